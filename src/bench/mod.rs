@@ -1,0 +1,2 @@
+//! Throughput measurements behind `bench/` and `graspforge bench`.
+pub mod geometry;

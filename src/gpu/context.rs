@@ -1,0 +1,210 @@
+//! Adapter selection, device creation and the one way to wait for the GPU.
+
+use std::sync::Arc;
+
+/// Why the GPU path cannot be used, or failed.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "no GPU adapter found (backends tried: {backends}). Install a Vulkan driver — on Debian \
+         `apt-get install mesa-vulkan-drivers` gives the lavapipe software driver — or use the CPU backend"
+    )]
+    NoAdapter { backends: String },
+    #[error("WGPU_ADAPTER_NAME='{wanted}' matches none of the adapters found: {available}")]
+    AdapterNotFound { wanted: String, available: String },
+    #[error("the adapter '{adapter}' refused to create a device: {reason}")]
+    RequestDevice { adapter: String, reason: String },
+    #[error("waiting for the GPU failed (device lost?): {0}")]
+    Poll(String),
+    #[error("reading results back from the GPU failed: {0}")]
+    Readback(String),
+    #[error("the GPU rejected a command: {0}")]
+    Validation(String),
+}
+
+/// A wgpu device and queue with the adapter's full limits.
+pub struct GpuContext {
+    pub adapter: wgpu::Adapter,
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    pub limits: wgpu::Limits,
+}
+
+/// What `graspforge info` prints about an adapter.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AdapterReport {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub driver_info: String,
+    pub vendor: u32,
+    pub device: u32,
+    pub limits: LimitsReport,
+    pub timestamps: bool,
+}
+
+/// The limits that size graspforge's batches.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct LimitsReport {
+    pub max_storage_buffer_binding_size: u64,
+    pub max_buffer_size: u64,
+    pub max_storage_buffers_per_shader_stage: u32,
+    pub max_compute_invocations_per_workgroup: u32,
+    pub max_compute_workgroup_size_x: u32,
+    pub max_compute_workgroups_per_dimension: u32,
+    pub max_compute_workgroup_storage_size: u32,
+}
+
+impl GpuContext {
+    /// Picks an adapter and opens a device on it.
+    ///
+    /// Honours `WGPU_BACKEND` (e.g. `vulkan`, `metal`, `dx12`, `gl`), `WGPU_ADAPTER_NAME`
+    /// (a case-insensitive substring of the adapter's name) and `WGPU_POWER_PREF`
+    /// (`low` or `high`). Without `WGPU_BACKEND` the primary backends are tried first
+    /// and OpenGL only when they offer nothing.
+    pub fn new() -> Result<GpuContext, GpuError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<GpuContext, GpuError> {
+        let from_env = wgpu::Backends::from_env();
+        let attempts = match from_env {
+            Some(b) => vec![b],
+            None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::GL],
+        };
+        let mut tried = Vec::new();
+        for backends in attempts {
+            tried.push(format!("{backends:?}"));
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            desc.backends = backends;
+            let instance = wgpu::Instance::new(desc);
+            if let Some(adapter) = pick_adapter(&instance, backends).await? {
+                return open(adapter).await;
+            }
+        }
+        Err(GpuError::NoAdapter {
+            backends: tried.join(", then "),
+        })
+    }
+
+    /// Blocks until all submitted work is done.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::Poll(e.to_string()))
+    }
+
+    /// Copies `size` bytes of `buffer` (which must allow COPY_SRC) back to the host.
+    pub fn read_buffer(&self, buffer: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+        self.queue.submit([encoder.finish()]);
+        let slice = staging.slice(..);
+        let status = Arc::new(std::sync::Mutex::new(None));
+        let s = status.clone();
+        slice.map_async(wgpu::MapMode::Read, move |r| *s.lock().unwrap() = Some(r));
+        self.wait()?;
+        match status.lock().unwrap().take() {
+            Some(Ok(())) => {}
+            Some(Err(e)) => return Err(GpuError::Readback(e.to_string())),
+            None => return Err(GpuError::Readback("the map callback never ran".into())),
+        }
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Readback(e.to_string()))?
+            .to_vec();
+        staging.unmap();
+        Ok(data)
+    }
+
+    /// Runs `f` inside a validation error scope and turns a captured error into [`GpuError`].
+    pub fn checked<T>(&self, f: impl FnOnce() -> T) -> Result<T, GpuError> {
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let out = f();
+        match pollster::block_on(scope.pop()) {
+            Some(e) => Err(GpuError::Validation(e.to_string())),
+            None => Ok(out),
+        }
+    }
+
+    pub fn report(&self) -> AdapterReport {
+        let l = &self.limits;
+        AdapterReport {
+            name: self.info.name.clone(),
+            backend: format!("{:?}", self.info.backend),
+            device_type: format!("{:?}", self.info.device_type),
+            driver: self.info.driver.clone(),
+            driver_info: self.info.driver_info.clone(),
+            vendor: self.info.vendor,
+            device: self.info.device,
+            limits: LimitsReport {
+                max_storage_buffer_binding_size: l.max_storage_buffer_binding_size as u64,
+                max_buffer_size: l.max_buffer_size,
+                max_storage_buffers_per_shader_stage: l.max_storage_buffers_per_shader_stage,
+                max_compute_invocations_per_workgroup: l.max_compute_invocations_per_workgroup,
+                max_compute_workgroup_size_x: l.max_compute_workgroup_size_x,
+                max_compute_workgroups_per_dimension: l.max_compute_workgroups_per_dimension,
+                max_compute_workgroup_storage_size: l.max_compute_workgroup_storage_size,
+            },
+            timestamps: self.device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
+        }
+    }
+}
+
+async fn pick_adapter(instance: &wgpu::Instance, backends: wgpu::Backends) -> Result<Option<wgpu::Adapter>, GpuError> {
+    if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
+        let adapters = instance.enumerate_adapters(backends).await;
+        let needle = wanted.to_lowercase();
+        let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+        return match adapters
+            .into_iter()
+            .find(|a| a.get_info().name.to_lowercase().contains(&needle))
+        {
+            Some(a) => Ok(Some(a)),
+            None if names.is_empty() => Ok(None),
+            None => Err(GpuError::AdapterNotFound {
+                wanted,
+                available: names.join(", "),
+            }),
+        };
+    }
+    let options = wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+        ..Default::default()
+    };
+    Ok(instance.request_adapter(&options).await.ok())
+}
+
+async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
+    let info = adapter.get_info();
+    let limits = adapter.limits();
+    let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
+    let (device, queue) = adapter
+        .request_device(&wgpu::DeviceDescriptor {
+            label: Some("graspforge"),
+            required_features: features,
+            required_limits: limits.clone(),
+            ..Default::default()
+        })
+        .await
+        .map_err(|e| GpuError::RequestDevice {
+            adapter: info.name.clone(),
+            reason: e.to_string(),
+        })?;
+    Ok(GpuContext {
+        adapter,
+        device,
+        queue,
+        info,
+        limits,
+    })
+}

@@ -1,0 +1,70 @@
+//! The WGSL sources, embedded at compile time. A top-level file of `shaders/` holds
+//! one entry point; `#import NAME` pulls in `shaders/shared/NAME.wgsl` (once).
+
+/// Shared modules, by import name.
+pub const SHARED: &[(&str, &str)] = &[
+    ("bvh", include_str!("../../shaders/shared/bvh.wgsl")),
+    ("geometry", include_str!("../../shaders/shared/geometry.wgsl")),
+];
+
+/// Entry-point shaders, by file stem.
+pub const SHADERS: &[(&str, &str)] = &[(
+    "point_triangle_distance",
+    include_str!("../../shaders/point_triangle_distance.wgsl"),
+)];
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ShaderError {
+    #[error("no shader named '{0}'")]
+    Unknown(String),
+    #[error("shader '{shader}' imports unknown module '{module}'")]
+    UnknownImport { shader: String, module: String },
+}
+
+/// The full source of shader `name`, imports resolved.
+pub fn source(name: &str) -> Result<String, ShaderError> {
+    let (_, text) = SHADERS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .ok_or_else(|| ShaderError::Unknown(name.to_string()))?;
+    resolve(name, text)
+}
+
+/// Resolves `#import` lines of `text` against the shared modules.
+pub fn resolve(name: &str, text: &str) -> Result<String, ShaderError> {
+    let mut out = String::new();
+    let mut done: Vec<&str> = Vec::new();
+    resolve_into(name, text, &mut out, &mut done)?;
+    Ok(out)
+}
+
+fn resolve_into(name: &str, text: &str, out: &mut String, done: &mut Vec<&'static str>) -> Result<(), ShaderError> {
+    for line in text.lines() {
+        if let Some(module) = line.trim().strip_prefix("#import ") {
+            let module = module.trim();
+            let Some(&(key, body)) = SHARED.iter().find(|(k, _)| *k == module) else {
+                return Err(ShaderError::UnknownImport {
+                    shader: name.to_string(),
+                    module: module.to_string(),
+                });
+            };
+            if !done.contains(&key) {
+                done.push(key);
+                resolve_into(name, body, out, done)?;
+            }
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    Ok(())
+}
+
+/// Compiles shader `name` on the device.
+pub fn module(device: &wgpu::Device, name: &str) -> Result<wgpu::ShaderModule, ShaderError> {
+    let src = source(name)?;
+    Ok(device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(src.into()),
+    }))
+}

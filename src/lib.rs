@@ -1,0 +1,14 @@
+//! graspforge: natural human grasps for arbitrary 3D objects, in bulk, on any GPU —
+//! or on none, through software Vulkan.
+//!
+//! The pipeline, one module a stage: [`mesh`] (loading, validation, BVH, exact
+//! closest-point and signed-distance queries), [`gpu`] (device context and kernels),
+//! [`bench`] (throughput measurements) and [`cli`] (the `graspforge` commands).
+
+pub mod bench;
+pub mod cli;
+pub mod gpu;
+pub mod mesh;
+
+/// The version written into every record and report.
+pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");

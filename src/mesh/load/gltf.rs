@@ -1,0 +1,118 @@
+//! glTF 2.0 (`.gltf` with its buffers, or binary `.glb`): every triangle primitive of
+//! every mesh node in the default scene (or the first scene), node transforms applied.
+//! Images are not decoded: geometry is all that is needed.
+
+use std::path::Path;
+
+use glam::{Mat4, Vec3};
+
+use super::RawMesh;
+use crate::mesh::{MeshErrorKind, malformed};
+
+pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed("glTF", e.to_string()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
+        .map_err(|e| malformed("glTF", format!("buffers: {e}")))?;
+    // The gltf crate validates references but not every accessor range; a reader
+    // that panics on a hostile file is turned into an error instead.
+    std::panic::catch_unwind(|| collect(&gltf.document, &buffers))
+        .unwrap_or_else(|_| Err(malformed("glTF", "an accessor or buffer view lies outside its buffer")))
+}
+
+fn collect(document: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<RawMesh, MeshErrorKind> {
+    let scene = document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+        .ok_or_else(|| malformed("glTF", "the file has no scene"))?;
+    let mut raw = RawMesh::default();
+    let mut skipped_modes = 0usize;
+    for node in scene.nodes() {
+        visit(&node, Mat4::IDENTITY, buffers, &mut raw, &mut skipped_modes, 0)?;
+    }
+    if skipped_modes > 0 {
+        raw.warnings
+            .push(format!("{skipped_modes} primitive(s) of points or lines were ignored"));
+    }
+    Ok(raw)
+}
+
+fn visit(
+    node: &gltf::Node,
+    parent: Mat4,
+    buffers: &[gltf::buffer::Data],
+    raw: &mut RawMesh,
+    skipped_modes: &mut usize,
+    depth: usize,
+) -> Result<(), MeshErrorKind> {
+    if depth > 64 {
+        return Err(malformed(
+            "glTF",
+            "the node hierarchy is deeper than 64 levels (a cycle?)",
+        ));
+    }
+    let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+    if let Some(mesh) = node.mesh() {
+        for primitive in mesh.primitives() {
+            use gltf::mesh::Mode;
+            let mode = primitive.mode();
+            if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+                *skipped_modes += 1;
+                continue;
+            }
+            let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let Some(positions) = reader.read_positions() else {
+                return Err(malformed(
+                    "glTF",
+                    format!("a primitive of mesh {} has no POSITION", mesh.index()),
+                ));
+            };
+            let base = raw.positions.len() as u64;
+            raw.positions
+                .extend(positions.map(|p| world.transform_point3(Vec3::from_array(p))));
+            let count = raw.positions.len() as u64 - base;
+            let indices: Vec<u64> = match reader.read_indices() {
+                Some(ix) => ix.into_u32().map(|i| i as u64).collect(),
+                None => (0..count).collect(),
+            };
+            let tris: Vec<[u64; 3]> = match mode {
+                Mode::Triangles => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+                Mode::TriangleStrip => (2..indices.len())
+                    .map(|i| {
+                        if i % 2 == 0 {
+                            [indices[i - 2], indices[i - 1], indices[i]]
+                        } else {
+                            [indices[i - 1], indices[i - 2], indices[i]]
+                        }
+                    })
+                    .collect(),
+                _ => (2..indices.len())
+                    .map(|i| [indices[0], indices[i - 1], indices[i]])
+                    .collect(),
+            };
+            if let Some(&bad) = indices.iter().find(|&&i| i >= count) {
+                return Err(malformed(
+                    "glTF",
+                    format!(
+                        "mesh {} has index {bad} but its primitive has only {count} vertices",
+                        mesh.index()
+                    ),
+                ));
+            }
+            // Indices are local to their primitive; a mirroring transform flips the
+            // winding, so swap two corners to keep faces outward.
+            let mirrored = world.determinant() < 0.0;
+            raw.triangles.extend(tris.into_iter().map(|[a, b, c]| {
+                if mirrored {
+                    [base + a, base + c, base + b]
+                } else {
+                    [base + a, base + b, base + c]
+                }
+            }));
+        }
+    }
+    for child in node.children() {
+        visit(&child, world, buffers, raw, skipped_modes, depth + 1)?;
+    }
+    Ok(())
+}
