@@ -2,7 +2,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{MeshArgs, print_warnings};
+use super::MeshArgs;
 use crate::mesh::{self, validate::topology};
 
 #[derive(Args)]
@@ -41,11 +41,11 @@ struct Inspection {
 }
 
 pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
-    let (m, report) = mesh::load(&args.mesh.mesh, &args.mesh.options())?;
+    let (m, report) = args.mesh.load()?;
     let topo = topology(&m);
     let (lo, hi) = m.bounds().expect("a loaded mesh has vertices");
     let out = Inspection {
-        path: args.mesh.mesh.display().to_string(),
+        path: args.mesh.name(),
         format: report.format,
         units: args.mesh.units,
         scale: args.mesh.scale,
@@ -65,7 +65,6 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
         load_seconds: report.load_seconds,
         warnings: report.warnings.clone(),
     };
-    print_warnings(&args.mesh.mesh, &report.warnings);
     if args.json {
         println!("{}", serde_json::to_string(&out)?);
         return Ok(ExitCode::SUCCESS);

@@ -32,8 +32,9 @@ enum Command {
 /// How to read a mesh file: shared by every command that reads one.
 #[derive(Args, Clone, Debug)]
 pub struct MeshArgs {
-    /// The mesh: .obj, .ply, .stl, .gltf or .glb.
-    pub mesh: PathBuf,
+    /// The mesh: .obj, .ply, .stl, .gltf or .glb. Without one, the embedded demo
+    /// object (a 20 cm bottle).
+    pub mesh: Option<PathBuf>,
     /// The unit the file's coordinates are in.
     #[arg(long, value_enum, default_value_t = Units::M)]
     pub units: Units,
@@ -49,6 +50,26 @@ impl MeshArgs {
             scale: self.scale,
         }
     }
+
+    /// The name to show for the mesh.
+    pub fn name(&self) -> String {
+        match &self.mesh {
+            Some(p) => p.display().to_string(),
+            None => crate::mesh::DEMO_OBJECT.0.to_string(),
+        }
+    }
+
+    /// Loads the mesh (or the demo object), printing load warnings to stderr.
+    pub fn load(&self) -> Result<(crate::mesh::Mesh, crate::mesh::LoadReport), crate::mesh::MeshError> {
+        let loaded = match &self.mesh {
+            Some(p) => crate::mesh::load(p, &self.options())?,
+            None => crate::mesh::load_demo(&self.options())?,
+        };
+        for w in &loaded.1.warnings {
+            eprintln!("warning: {}: {w}", self.name());
+        }
+        Ok(loaded)
+    }
 }
 
 /// Parses the command line and runs the command. Errors come back with their chain.
@@ -57,12 +78,5 @@ pub fn run() -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Info(args) => info::run(args),
         Command::Inspect(args) => inspect::run(args),
-    }
-}
-
-/// Prints load warnings to stderr, one line each.
-pub(crate) fn print_warnings(path: &std::path::Path, warnings: &[String]) {
-    for w in warnings {
-        eprintln!("warning: {}: {w}", path.display());
     }
 }

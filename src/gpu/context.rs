@@ -65,15 +65,21 @@ impl GpuContext {
     /// (`low` or `high`). Without `WGPU_BACKEND` the primary backends are tried first
     /// and OpenGL only when they offer nothing.
     pub fn new() -> Result<GpuContext, GpuError> {
-        pollster::block_on(Self::new_async())
-    }
-
-    async fn new_async() -> Result<GpuContext, GpuError> {
-        let from_env = wgpu::Backends::from_env();
-        let attempts = match from_env {
+        let attempts = match wgpu::Backends::from_env() {
             Some(b) => vec![b],
             None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::GL],
         };
+        pollster::block_on(Self::first_of(attempts))
+    }
+
+    /// Like [`GpuContext::new`], but only on the primary backends (Vulkan, Metal, DX12)
+    /// unless `WGPU_BACKEND` says otherwise: what the tests use, to keep OpenGL out.
+    pub fn new_primary() -> Result<GpuContext, GpuError> {
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
+        pollster::block_on(Self::first_of(vec![backends]))
+    }
+
+    async fn first_of(attempts: Vec<wgpu::Backends>) -> Result<GpuContext, GpuError> {
         let mut tried = Vec::new();
         for backends in attempts {
             tried.push(format!("{backends:?}"));

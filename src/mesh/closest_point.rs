@@ -119,7 +119,7 @@ impl Surface {
             if node.is_leaf() {
                 let first = node.left_first as usize;
                 for slot in first..first + node.count as usize {
-                    let [a, b, c] = self.slot_corners[slot];
+                    let [a, b, c] = self.slot_corners[slot].map(Vec3A::from);
                     let (x, f) = closest_on_triangle(q, a, b, c);
                     let d2 = (x - q).length_squared();
                     if d2 < best.0 {
@@ -154,7 +154,8 @@ impl Surface {
     pub fn closest_point_brute_force(&self, p: Vec3) -> ClosestPoint {
         let q = Vec3A::from(p);
         let mut best = (f32::INFINITY, 0usize, Vec3A::ZERO, Feature::Face);
-        for (slot, &[a, b, c]) in self.slot_corners.iter().enumerate() {
+        for (slot, corners) in self.slot_corners.iter().enumerate() {
+            let [a, b, c] = corners.map(Vec3A::from);
             let (x, f) = closest_on_triangle(q, a, b, c);
             let d2 = (x - q).length_squared();
             if d2 < best.0 {

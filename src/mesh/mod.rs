@@ -8,6 +8,7 @@ pub mod bvh;
 pub mod closest_point;
 pub mod load;
 pub mod proxy;
+pub mod sample;
 pub mod signed_distance;
 pub mod surface;
 pub mod validate;
@@ -19,7 +20,7 @@ use glam::Vec3;
 pub use aoi::AreaOfInterest;
 pub use bvh::{Bvh, BvhNode};
 pub use closest_point::{ClosestPoint, Feature};
-pub use load::{LoadOptions, LoadReport, Units, load};
+pub use load::{DEMO_OBJECT, LoadOptions, LoadReport, Units, load, load_bytes, load_demo};
 pub use surface::Surface;
 
 /// An indexed triangle mesh in metres.

@@ -10,10 +10,10 @@ use glam::{DVec3, Vec3};
 use super::bvh::STACK_SIZE;
 use super::{ClosestPoint, Surface};
 
-/// A node's triangles are replaced by their dipole once the query point is farther
-/// than `FAR_FIELD_BETA` x the node's radius from its centre. Barill et al. use 2;
-/// at 2.5 the error of the first-order expansion stays below 1e-3 on the shared meshes.
-pub const FAR_FIELD_BETA: f64 = 2.5;
+/// A node's triangles are replaced by their second-order far-field expansion once the
+/// query point is farther than `FAR_FIELD_BETA` x the node's radius from its centre
+/// (Barill et al. use 2). tests/meshes.rs bounds the error against the exact sum.
+pub const FAR_FIELD_BETA: f64 = 3.0;
 
 /// Winding numbers above this count as inside.
 pub const INSIDE_THRESHOLD: f64 = 0.5;
@@ -41,6 +41,12 @@ impl Surface {
     /// The generalized winding number at `p`: about 1 inside, 0 outside, fractional
     /// near holes; hierarchical (see [`FAR_FIELD_BETA`]).
     pub fn winding_number(&self, p: Vec3) -> f64 {
+        self.winding_number_with_beta(p, FAR_FIELD_BETA)
+    }
+
+    /// [`Surface::winding_number`] with another far-field distance (larger: slower and
+    /// more accurate; infinite: exact).
+    pub fn winding_number_with_beta(&self, p: Vec3, beta: f64) -> f64 {
         let q = p.as_dvec3();
         let mut sum = 0.0;
         let mut stack = [0u32; STACK_SIZE];
@@ -51,15 +57,18 @@ impl Surface {
             let w = &self.winding[i];
             let r = w.center - q;
             let d = r.length();
-            if d > FAR_FIELD_BETA * w.radius {
-                sum += r.dot(w.dipole) / (d * d * d);
+            if d > beta * w.radius {
+                // Taylor expansion of the dipole field r/|r|^3 about the centre, to second order.
+                let (d3, m) = (d * d * d, &w.quadrupole);
+                let trace = m.x_axis.x + m.y_axis.y + m.z_axis.z;
+                sum += r.dot(w.dipole) / d3 + trace / d3 - 3.0 * r.dot(*m * r) / (d3 * d * d);
                 continue;
             }
             let node = &self.bvh.nodes[i];
             if node.is_leaf() {
                 let first = node.left_first as usize;
                 for slot in first..first + node.count as usize {
-                    let [a, b, c] = self.slot_corners[slot].map(|v| Vec3::from(v).as_dvec3());
+                    let [a, b, c] = self.slot_corners[slot].map(|v| v.as_dvec3());
                     sum += solid_angle(q, a, b, c);
                 }
             } else {
@@ -77,7 +86,7 @@ impl Surface {
         self.slot_corners
             .iter()
             .map(|t| {
-                let [a, b, c] = t.map(|v| Vec3::from(v).as_dvec3());
+                let [a, b, c] = t.map(|v| v.as_dvec3());
                 solid_angle(q, a, b, c)
             })
             .sum::<f64>()

@@ -1,7 +1,7 @@
 //! A mesh prepared for queries: its BVH, triangle corners in leaf order, face, edge and
 //! vertex pseudonormals, and the per-node data of the fast winding number.
 
-use glam::{DVec3, Vec3, Vec3A};
+use glam::{DMat3, DVec3, Vec3};
 
 use super::Mesh;
 use super::bvh::{Bvh, BvhStats};
@@ -9,13 +9,16 @@ use super::closest_point::face_normal;
 use super::validate::{Topology, edge_faces, topology};
 
 /// Far-field data of one BVH node for the winding number (Barill et al. 2018): the
-/// triangles' area-weighted normal sum (a dipole), its centre and enclosing radius.
+/// triangles' area-weighted normal sum (a dipole) and its second-order moment about
+/// the node's area-weighted centre, and a radius that encloses the node.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct WindingNode {
     pub center: DVec3,
     pub radius: f64,
     /// Sum over the node's triangles of area x unit normal.
     pub dipole: DVec3,
+    /// Second-order moment: sum of area x normal (outer) (triangle centroid - centre).
+    pub quadrupole: DMat3,
 }
 
 /// A triangle mesh with everything the closest-point and signed-distance queries need.
@@ -38,7 +41,7 @@ pub struct Surface {
     pub bvh: Bvh,
     pub topology: Topology,
     /// Corners of the triangle in each leaf slot (the BVH's order).
-    pub(crate) slot_corners: Vec<[Vec3A; 3]>,
+    pub(crate) slot_corners: Vec<[Vec3; 3]>,
     /// Unit face normal of each mesh triangle.
     pub face_normals: Vec<Vec3>,
     /// For each mesh triangle, the unit pseudonormal of its edges 0 (v0-v1), 1, 2.
@@ -89,11 +92,7 @@ impl Surface {
             })
             .collect();
 
-        let slot_corners = bvh
-            .triangles
-            .iter()
-            .map(|&t| mesh.corners(t as usize).map(Vec3A::from))
-            .collect();
+        let slot_corners = bvh.triangles.iter().map(|&t| mesh.corners(t as usize)).collect();
         let winding = winding_nodes(&mesh, &bvh);
         Surface {
             mesh,
@@ -120,20 +119,25 @@ fn winding_nodes(mesh: &Mesh, bvh: &Bvh) -> Vec<WindingNode> {
     for i in (0..bvh.nodes.len()).rev() {
         let node = &bvh.nodes[i];
         let (mut dipole, mut weighted, mut total) = (DVec3::ZERO, DVec3::ZERO, 0f64);
+        // (area x normal, centroid) of each triangle, or (dipole, centre) of each child.
+        let mut parts: Vec<(DVec3, DVec3, DMat3)> = Vec::new();
         if node.is_leaf() {
             for &t in &bvh.triangles[node.left_first as usize..(node.left_first + node.count) as usize] {
                 let [a, b, c] = mesh.corners(t as usize).map(|p| p.as_dvec3());
                 let n2 = (b - a).cross(c - a);
                 let a2 = n2.length() * 0.5;
+                let centroid = (a + b + c) / 3.0;
                 dipole += 0.5 * n2;
-                weighted += a2 * (a + b + c) / 3.0;
+                weighted += a2 * centroid;
                 total += a2;
+                parts.push((0.5 * n2, centroid, DMat3::ZERO));
             }
         } else {
             for c in [node.left_first as usize, node.left_first as usize + 1] {
                 dipole += out[c].dipole;
                 weighted += area[c] * out[c].center;
                 total += area[c];
+                parts.push((out[c].dipole, out[c].center, out[c].quadrupole));
             }
         }
         let (lo, hi) = node.bounds();
@@ -142,6 +146,10 @@ fn winding_nodes(mesh: &Mesh, bvh: &Bvh) -> Vec<WindingNode> {
         } else {
             (0.5 * (lo + hi)).as_dvec3()
         };
+        let quadrupole = parts.iter().fold(DMat3::ZERO, |m, &(n, x, q)| {
+            let d = x - center;
+            m + q + DMat3::from_cols(n * d.x, n * d.y, n * d.z)
+        });
         // The farthest box corner bounds every triangle of the node.
         let radius = (0..8)
             .map(|k| {
@@ -153,7 +161,12 @@ fn winding_nodes(mesh: &Mesh, bvh: &Bvh) -> Vec<WindingNode> {
                 corner.as_dvec3().distance(center)
             })
             .fold(0.0, f64::max);
-        out[i] = WindingNode { center, radius, dipole };
+        out[i] = WindingNode {
+            center,
+            radius,
+            dipole,
+            quadrupole,
+        };
         area[i] = total;
     }
     out

@@ -100,6 +100,43 @@ impl RawMesh {
 /// # Ok::<(), graspforge::mesh::MeshError>(())
 /// ```
 pub fn load(path: &Path, options: &LoadOptions) -> Result<(Mesh, LoadReport), MeshError> {
+    let start = Instant::now();
+    let err = |kind| MeshError::new(path, kind);
+    if format_of(path).is_none() {
+        // Refuse before reading, but still say when the file is not there at all.
+        std::fs::metadata(path).map_err(|e| err(e.into()))?;
+    }
+    let bytes = std::fs::read(path).map_err(|e| err(e.into()))?;
+    let (mesh, mut report) = load_bytes(path, &bytes, options)?;
+    report.load_seconds = start.elapsed().as_secs_f64();
+    Ok((mesh, report))
+}
+
+/// The embedded demo object (`assets/objects/bottle.obj`): a 20 cm bottle, metres, +z up.
+pub const DEMO_OBJECT: (&str, &[u8]) = (
+    "embedded-demo/bottle.obj",
+    include_bytes!("../../../assets/objects/bottle.obj"),
+);
+
+/// Loads the embedded demo object.
+pub fn load_demo(options: &LoadOptions) -> Result<(Mesh, LoadReport), MeshError> {
+    load_bytes(Path::new(DEMO_OBJECT.0), DEMO_OBJECT.1, options)
+}
+
+fn format_of(path: &Path) -> Option<&'static str> {
+    let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+    Some(match ext.as_str() {
+        "obj" => "OBJ",
+        "ply" => "PLY",
+        "stl" => "STL",
+        "gltf" | "glb" => "glTF",
+        _ => return None,
+    })
+}
+
+/// Parses mesh `bytes` whose format is chosen from `path`'s extension; `path` also
+/// names the mesh in errors and locates .mtl files and external glTF buffers.
+pub fn load_bytes(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<(Mesh, LoadReport), MeshError> {
     let err = |kind| MeshError::new(path, kind);
     let start = Instant::now();
     let factor = options.factor();
@@ -111,26 +148,17 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<(Mesh, LoadReport), Me
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase())
         .unwrap_or_default();
-    let format: &'static str = match ext.as_str() {
-        "obj" => "OBJ",
-        "ply" => "PLY",
-        "stl" => "STL",
-        "gltf" | "glb" => "glTF",
-        _ => {
-            // Refuse before reading, but still say when the file is not there at all.
-            std::fs::metadata(path).map_err(|e| err(e.into()))?;
-            return Err(err(MeshErrorKind::UnknownFormat(ext)));
-        }
+    let Some(format) = format_of(path) else {
+        return Err(err(MeshErrorKind::UnknownFormat(ext)));
     };
-    let bytes = std::fs::read(path).map_err(|e| err(e.into()))?;
     if bytes.iter().all(|b| b.is_ascii_whitespace()) {
         return Err(err(MeshErrorKind::Empty));
     }
     let raw = match format {
-        "OBJ" => obj::parse(path, &bytes),
-        "PLY" => ply::parse(&bytes),
-        "STL" => stl::parse(&bytes),
-        _ => gltf::parse(path, &bytes),
+        "OBJ" => obj::parse(path, bytes),
+        "PLY" => ply::parse(bytes),
+        "STL" => stl::parse(bytes),
+        _ => gltf::parse(path, bytes),
     }
     .map_err(err)?;
     let input_triangles = raw.triangles.len();
