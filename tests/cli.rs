@@ -1,16 +1,15 @@
 //! The real binary: inspect, info, and every kind of bad input (exit 2, one line).
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::shared;
+
+use std::path::PathBuf;
 use std::process::Command;
 
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
     c.env("WGPU_BACKEND", "vulkan");
     c
-}
-
-fn shared(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared").join(rel)
 }
 
 fn tempdir() -> PathBuf {

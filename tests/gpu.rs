@@ -2,6 +2,9 @@
 //! without any Vulkan driver may set GRASPFORGE_SKIP_GPU_TESTS=1 to skip them
 //! explicitly; CI never sets it.
 
+mod common;
+use common::shared;
+
 use glam::Vec3;
 use graspforge::gpu::{GpuContext, point_triangle_distance::point_triangle_distance};
 use graspforge::mesh::{self, closest_point, sample};
@@ -13,12 +16,6 @@ fn context() -> Option<GpuContext> {
         return None;
     }
     Some(GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}")))
-}
-
-fn shared(rel: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared")
-        .join(rel)
 }
 
 #[test]

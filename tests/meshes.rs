@@ -1,15 +1,14 @@
 //! Mesh loading and the geometry core against brute force and analytic cases.
 
+mod common;
+use common::shared;
+
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use graspforge::mesh::{self, AreaOfInterest, Feature, LoadOptions, Mesh, Surface, Units, proxy, sample};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
-
-fn shared(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared").join(rel)
-}
 
 fn load(rel: &str) -> (Mesh, mesh::LoadReport) {
     mesh::load(&shared(rel), &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
@@ -63,6 +62,24 @@ fn the_demo_object_is_closed_and_faces_outward() {
         "{inside:?}"
     );
     assert!(s.signed_distance(Vec3::new(0.1, 0.0, 0.1)).distance > 0.0);
+}
+
+#[test]
+fn the_bvh_validator_catches_broken_trees() {
+    let (m, _) = load("meshes/stanford/bunny_1000.ply");
+    let good = mesh::Bvh::build(&m);
+    good.validate(&m).unwrap();
+    let leaf = good.nodes.iter().position(|n| n.is_leaf()).unwrap();
+    let mut shrunk = good.clone();
+    shrunk.nodes[leaf].max[0] = shrunk.nodes[leaf].min[0];
+    assert!(shrunk.validate(&m).is_err(), "a leaf box that misses its triangles");
+    let mut twice = good.clone();
+    twice.triangles[0] = twice.triangles[1];
+    assert!(twice.validate(&m).is_err(), "a triangle in two slots");
+    let mut cycle = good.clone();
+    let interior = cycle.nodes.iter().rposition(|n| !n.is_leaf()).unwrap();
+    cycle.nodes[interior].left_first = 0;
+    assert!(cycle.validate(&m).is_err(), "children before their parent");
 }
 
 #[test]
@@ -287,13 +304,8 @@ fn units_and_scale_convert_to_metres() {
 }
 
 /// Writes `mesh` as PLY in the given encoding and types.
-fn write_ply(mesh: &Mesh, path: &Path, format: &str, coord: &str, count: &str, index: &str, quads: bool) {
-    let faces: Vec<Vec<u32>> = if quads {
-        // Pair consecutive triangles that share their first edge into quads where possible.
-        mesh.triangles.iter().map(|t| t.to_vec()).collect()
-    } else {
-        mesh.triangles.iter().map(|t| t.to_vec()).collect()
-    };
+fn write_ply(mesh: &Mesh, path: &Path, format: &str, coord: &str, count: &str, index: &str) {
+    let faces: Vec<Vec<u32>> = mesh.triangles.iter().map(|t| t.to_vec()).collect();
     let mut out = format!(
         "ply\nformat {format} 1.0\ncomment test\nelement vertex {}\nproperty {coord} x\nproperty {coord} y\nproperty {coord} z\nproperty uchar red\nelement face {}\nproperty list {count} {index} vertex_indices\nend_header\n",
         mesh.positions.len(),
@@ -354,7 +366,7 @@ fn ply_encodings_and_types_give_the_same_mesh() {
     .enumerate()
     {
         let path = dir.join(format!("v{i}.ply"));
-        write_ply(&m, &path, format, coord, count, index, false);
+        write_ply(&m, &path, format, coord, count, index);
         let (back, _) = mesh::load(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(back.triangles, m.triangles, "{format} {coord} {count} {index}");
         for (a, b) in back.positions.iter().zip(&m.positions) {
