@@ -64,7 +64,7 @@ pub(crate) fn finish(raw: RawMesh, factor: f64) -> Result<Finished, MeshErrorKin
     let mut degenerate_removed = 0;
     for tri in &raw.triangles {
         let t = tri.map(|i| remap[i as usize]);
-        if is_degenerate(t.map(|i| welded[i as usize])) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || is_degenerate(t.map(|i| welded[i as usize])) {
             degenerate_removed += 1;
         } else {
             triangles.push(t);
