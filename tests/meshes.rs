@@ -58,7 +58,7 @@ fn the_demo_object_is_closed_and_faces_outward() {
     assert!((s.winding_number_exact(centre) - 1.0).abs() < 1e-9);
     let inside = s.signed_distance(centre);
     assert!(
-        (inside.winding_number - 1.0).abs() < 0.03 && inside.distance < -0.03,
+        (s.winding_number(centre) - 1.0).abs() < 0.03 && inside.distance < -0.03,
         "{inside:?}"
     );
     assert!(s.signed_distance(Vec3::new(0.1, 0.0, 0.1)).distance > 0.0);
@@ -124,15 +124,20 @@ fn check_against_brute_force(rel: &str) {
             let sd = surface.signed_distance(p);
             assert_eq!(sd.distance.abs(), fast.distance);
             if slow.distance > 1e-3 {
+                // Open meshes: the pseudonormal and the winding number may disagree
+                // far inside a hole's mouth; compare where the winding number is clear.
                 let exact = surface.winding_number_exact(p);
-                assert_eq!(
-                    sd.distance < 0.0,
-                    exact > 0.5,
-                    "{rel}: sign at {p:?}: winding {} (hierarchical) vs {exact} (exact)",
-                    sd.winding_number
-                );
-                let err = (sd.winding_number - exact).abs();
-                assert!(err < 0.03, "{rel}: winding {} vs exact {exact}", sd.winding_number);
+                let fast = surface.winding_number(p);
+                if surface.topology.watertight() || (exact - 0.5).abs() > 0.3 {
+                    assert_eq!(
+                        sd.distance < 0.0,
+                        exact > 0.5,
+                        "{rel}: sign at {p:?}: exact winding {exact}, decided by {:?}",
+                        sd.winding_number
+                    );
+                }
+                let err = (fast - exact).abs();
+                assert!(err < 0.03, "{rel}: winding {fast} vs exact {exact}");
                 1
             } else {
                 0
@@ -201,9 +206,11 @@ fn cube_features_normals_and_signs_are_exact() {
     assert!((c.normal - Vec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-5);
     // Inside and outside, exactly at winding numbers 1 and 0.
     let inside = s.signed_distance(Vec3::new(0.5, 0.5, 0.9));
-    assert!((inside.distance + 0.1).abs() < 1e-6 && (inside.winding_number - 1.0).abs() < 1e-9);
+    assert!((inside.distance + 0.1).abs() < 1e-6 && inside.winding_number.is_none());
+    assert!((s.winding_number(Vec3::new(0.5, 0.5, 0.9)) - 1.0).abs() < 1e-9);
     let outside = s.signed_distance(Vec3::new(0.5, 0.5, 1.1));
-    assert!((outside.distance - 0.1).abs() < 1e-6 && outside.winding_number.abs() < 1e-9);
+    assert!((outside.distance - 0.1).abs() < 1e-6 && outside.winding_number.is_none());
+    assert!(s.winding_number(Vec3::new(0.5, 0.5, 1.1)).abs() < 1e-9);
 }
 
 #[test]

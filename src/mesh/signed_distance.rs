@@ -1,7 +1,12 @@
-//! Signed distance: the distance of the closest point, negative inside. "Inside" is
-//! decided by the generalized winding number (Jacobson et al. 2013), so the sign is
-//! meaningful on open meshes too (scans with holes), and computed hierarchically with
-//! the far-field dipole approximation of Barill et al. 2018 ("Fast winding numbers").
+//! Signed distance: the distance of the closest point, negative inside.
+//!
+//! Where the closest feature (face, edge or vertex) lies on a closed part of the mesh,
+//! the sign is that of `(p - closest) . pseudonormal`, exact on closed manifold meshes
+//! (Bærentzen & Aanæs 2005) and free once the closest point is known. Where the closest
+//! feature touches a hole's border or a non-manifold edge, "inside" is decided by the
+//! generalized winding number (Jacobson et al. 2013), meaningful on open meshes too
+//! (scans with holes), computed hierarchically with the far-field expansion of Barill
+//! et al. 2018 ("Fast winding numbers").
 
 use std::f64::consts::PI;
 
@@ -22,7 +27,8 @@ pub const INSIDE_THRESHOLD: f64 = 0.5;
 pub struct SignedDistance {
     /// Metres; negative inside the object.
     pub distance: f32,
-    pub winding_number: f64,
+    /// The winding number where it decided the sign (the closest feature is open).
+    pub winding_number: Option<f64>,
     pub closest: ClosestPoint,
 }
 
@@ -93,15 +99,31 @@ impl Surface {
             / (4.0 * PI)
     }
 
-    /// Distance to the surface, negative where the winding number says inside.
+    /// Distance to the surface, negative inside (see the module's notes on the sign).
+    /// A point exactly on the surface is outside.
     pub fn signed_distance(&self, p: Vec3) -> SignedDistance {
         let closest = self.closest_point(p);
-        let winding_number = self.winding_number(p);
-        let inside = winding_number > INSIDE_THRESHOLD;
+        let (inside, winding_number) = if self.is_closed_at(&closest) {
+            ((p - closest.point).dot(closest.normal) < 0.0, None)
+        } else {
+            let w = self.winding_number(p);
+            (w > INSIDE_THRESHOLD, Some(w))
+        };
         SignedDistance {
             distance: if inside { -closest.distance } else { closest.distance },
             winding_number,
             closest,
+        }
+    }
+
+    /// Whether the closest point's feature lies on a closed part of the mesh.
+    #[inline]
+    pub fn is_closed_at(&self, c: &ClosestPoint) -> bool {
+        let bits = self.open_features[c.triangle as usize];
+        match c.feature {
+            crate::mesh::Feature::Face => true,
+            crate::mesh::Feature::Edge(k) => bits & (1 << k) == 0,
+            crate::mesh::Feature::Vertex(k) => bits & (1 << (3 + k)) == 0,
         }
     }
 }

@@ -49,6 +49,11 @@ pub struct Surface {
     /// Angle-weighted unit pseudonormal of each vertex.
     pub vertex_normals: Vec<Vec3>,
     pub(crate) winding: Vec<WindingNode>,
+    /// Per mesh triangle, which features touch an edge that is not shared by exactly
+    /// two triangles (a hole's border or a non-manifold edge): bit `k` edge `k`, bit
+    /// `3 + k` vertex `k`. Where the closest feature is closed, the pseudonormal gives
+    /// the sign exactly; elsewhere the winding number decides.
+    pub open_features: Vec<u8>,
 }
 
 impl Surface {
@@ -92,6 +97,26 @@ impl Surface {
             })
             .collect();
 
+        let mut vertex_open = vec![false; mesh.positions.len()];
+        for (&(a, b), f) in &faces {
+            if f.len() != 2 {
+                vertex_open[a as usize] = true;
+                vertex_open[b as usize] = true;
+            }
+        }
+        let open_features = mesh
+            .triangles
+            .iter()
+            .map(|tri| {
+                (0..3).fold(0u8, |bits, k| {
+                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                    let edge = (faces[&(a.min(b), a.max(b))].len() != 2) as u8;
+                    let vertex = vertex_open[tri[k] as usize] as u8;
+                    bits | edge << k | vertex << (3 + k)
+                })
+            })
+            .collect();
+
         let slot_corners = bvh.triangles.iter().map(|&t| mesh.corners(t as usize)).collect();
         let winding = winding_nodes(&mesh, &bvh);
         Surface {
@@ -103,6 +128,7 @@ impl Surface {
             edge_normals,
             vertex_normals,
             winding,
+            open_features,
         }
     }
 
