@@ -2,13 +2,18 @@
 //! or on none, through software Vulkan.
 //!
 //! The pipeline, one module a stage: [`mesh`] (loading, validation, BVH, exact
-//! closest-point and signed-distance queries), [`gpu`] (device context and kernels),
-//! [`bench`] (throughput measurements) and [`cli`] (the `graspforge` commands).
+//! closest-point and signed-distance queries), [`hand`] (skeleton, postures, sensors),
+//! [`metric`] (the grasp metric M, CPU reference), [`library`] (grasp records),
+//! [`gpu`] (device context and kernels), [`bench`] (throughput measurements) and
+//! [`cli`] (the `graspforge` commands).
 
 pub mod bench;
 pub mod cli;
 pub mod gpu;
+pub mod hand;
+pub mod library;
 pub mod mesh;
+pub mod metric;
 
 /// The version written into every record and report.
 pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");

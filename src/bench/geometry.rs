@@ -151,7 +151,8 @@ pub fn run(meshes: &[PathBuf], queries: usize) -> anyhow::Result<GeometryReport>
     })
 }
 
-fn display_name(path: &Path) -> String {
+/// A mesh's file name, for tables.
+pub fn display_name(path: &Path) -> String {
     path.file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default()

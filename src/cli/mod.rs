@@ -1,5 +1,7 @@
 //! The `graspforge` command line: one file per command.
 
+mod eval;
+mod hand;
 mod info;
 mod inspect;
 
@@ -27,6 +29,10 @@ enum Command {
     Info(info::InfoArgs),
     /// Load a mesh and report its size, bounds, area and topology.
     Inspect(inspect::InspectArgs),
+    /// Show a hand (skeleton, sensors, pairs), or write a hand file.
+    Hand(hand::HandArgs),
+    /// Evaluate grasp records on a mesh: every component of the grasp metric M.
+    Eval(eval::EvalArgs),
 }
 
 /// How to read a mesh file: shared by every command that reads one.
@@ -72,11 +78,40 @@ impl MeshArgs {
     }
 }
 
+/// The grasp metric's settings: shared by every command that evaluates grasps.
+#[derive(Args, Clone, Debug)]
+pub struct MetricArgs {
+    /// Coefficient of friction: the friction cone's half-angle is atan(mu).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub friction: f32,
+    /// A sensor within this gap of the surface is in contact (millimetres).
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub contact_tolerance_mm: f32,
+    /// The penalty V per penetrating pair member.
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub penetration_penalty: f32,
+}
+
+impl MetricArgs {
+    pub fn config(&self) -> anyhow::Result<crate::metric::MetricConfig> {
+        let c = crate::metric::MetricConfig {
+            friction: self.friction,
+            contact_tolerance_m: self.contact_tolerance_mm / 1000.0,
+            penetration_penalty: self.penetration_penalty,
+            ..Default::default()
+        };
+        c.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+        Ok(c)
+    }
+}
+
 /// Parses the command line and runs the command. Errors come back with their chain.
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::try_parse().unwrap_or_else(|e| e.exit());
     match cli.command {
         Command::Info(args) => info::run(args),
         Command::Inspect(args) => inspect::run(args),
+        Command::Hand(args) => hand::run(args),
+        Command::Eval(args) => eval::run(args),
     }
 }

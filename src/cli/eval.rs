@@ -1,0 +1,142 @@
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use rayon::prelude::*;
+
+use super::{MeshArgs, MetricArgs};
+use crate::hand::{Group, Hand};
+use crate::library::read_records;
+use crate::mesh::Surface;
+use crate::metric::{Evaluation, evaluate};
+
+#[derive(Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    mesh: MeshArgs,
+    /// The grasp records (JSON Lines, one grasp per line; see docs/records.md).
+    #[arg(long, short)]
+    grasps: PathBuf,
+    #[command(flatten)]
+    metric: MetricArgs,
+    /// One JSON object per grasp (the record, its metric, sensors and pairs) instead
+    /// of a table.
+    #[arg(long)]
+    json: bool,
+    /// In the table, every sensor's reading too.
+    #[arg(long)]
+    sensors: bool,
+}
+
+#[derive(serde::Serialize)]
+struct SensorOut<'a> {
+    name: &'a str,
+    group: Group,
+    center: [f32; 3],
+    radius: f32,
+    closest_point: [f32; 3],
+    normal: [f32; 3],
+    signed_distance: f32,
+    gap: f32,
+    penetrating: bool,
+}
+
+pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
+    let config = args.metric.config()?;
+    let records = read_records(&args.grasps)?;
+    let base = args.grasps.parent().map(|p| p.to_path_buf());
+    let mut hands: HashMap<String, Hand> = HashMap::new();
+    for (line, r) in &records {
+        if !hands.contains_key(&r.hand) {
+            let hand = Hand::resolve(&r.hand, base.as_deref())
+                .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
+            hands.insert(r.hand.clone(), hand);
+        }
+    }
+    let (mesh, _) = args.mesh.load()?;
+    let surface = Surface::new(mesh);
+    let results: Vec<Evaluation> = records
+        .par_iter()
+        .map(|(_, r)| evaluate(&surface, &hands[&r.hand], &r.posture(), &r.wrist, &config, None))
+        .collect();
+
+    if args.json {
+        let mut out = String::new();
+        for ((line, record), e) in records.iter().zip(&results) {
+            let hand = &hands[&record.hand];
+            let mut v = serde_json::to_value(record)?;
+            let obj = v.as_object_mut().expect("a record is an object");
+            obj.insert("line".into(), (*line).into());
+            obj.insert("metric".into(), serde_json::to_value(e.metric)?);
+            let sensors: Vec<SensorOut> = e
+                .sensors
+                .iter()
+                .zip(&hand.sensors)
+                .map(|(r, s)| SensorOut {
+                    name: &s.name,
+                    group: s.group,
+                    center: r.center.to_array(),
+                    radius: r.radius,
+                    closest_point: r.closest_point.to_array(),
+                    normal: r.normal.to_array(),
+                    signed_distance: r.signed_distance,
+                    gap: r.gap,
+                    penetrating: r.penetrating,
+                })
+                .collect();
+            obj.insert("sensors".into(), serde_json::to_value(sensors)?);
+            let pairs: Vec<[usize; 2]> = hand.pairs.iter().map(|p| p.sensors).collect();
+            obj.insert("pairs".into(), serde_json::to_value(pairs)?);
+            obj.insert("angles".into(), serde_json::to_value(&e.angles)?);
+            out.push_str(&serde_json::to_string(&v)?);
+            out.push('\n');
+        }
+        print!("{out}");
+        return Ok(ExitCode::SUCCESS);
+    }
+
+    println!(
+        "{} grasps on {} ({} triangles); distances in cm, angles in radians, friction cone {:.1} deg",
+        records.len(),
+        args.mesh.name(),
+        surface.mesh.triangles.len(),
+        config.cone_angle().to_degrees()
+    );
+    println!(
+        "{:>6}  {:>9} {:>9} {:>8} {:>8} {:>7}  {:>5} {:>8} {:>7} {:>6}  {:>5}",
+        "line", "M", "distance", "angle", "penalty", "joints", "pen.", "depth mm", "contact", "groups", "cone"
+    );
+    for ((line, record), e) in records.iter().zip(&results) {
+        let m = &e.metric;
+        let hand = &hands[&record.hand];
+        println!(
+            "{:>6}  {:>9.3} {:>9.3} {:>8.3} {:>8.1} {:>7.3}  {:>5} {:>8.2} {:>7} {:>6}  {:>2}/{:<2}",
+            line,
+            m.total,
+            m.distance,
+            m.angle,
+            m.penetration,
+            m.joint_limit,
+            m.penetrating,
+            m.max_penetration_m * 1000.0,
+            m.contacts,
+            m.contact_groups,
+            m.pairs_in_cone,
+            hand.pairs.len()
+        );
+        if args.sensors {
+            for (r, s) in e.sensors.iter().zip(&hand.sensors) {
+                println!(
+                    "          {:<17} {:<8} signed distance {:>8.2} mm  gap {:>7.2} mm{}",
+                    s.name,
+                    format!("{:?}", s.group).to_lowercase(),
+                    r.signed_distance * 1000.0,
+                    r.gap * 1000.0,
+                    if r.penetrating { "  PENETRATES" } else { "" }
+                );
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,372 @@
+//! Hand files: versioned JSON, as `assets/hands/default-right.json`. Loading checks
+//! everything a hand must satisfy and names what is wrong.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+
+use super::{Group, Hand, JOINT_COUNT, JOINT_NAMES, Joint, JointAxes, RangeOfMotion, Sensor, SensorPair, Side};
+
+/// The `format` field of a hand file.
+pub const HAND_FORMAT: &str = "graspforge-hand";
+/// The hand file version this program writes and reads.
+pub const HAND_VERSION: u32 = 1;
+
+/// The default right hand, embedded (its file is `assets/hands/default-right.json`).
+pub const DEFAULT_HAND_JSON: &str = include_str!("../../assets/hands/default-right.json");
+
+const FRAME: &str = "metres; origin at the wrist joint centre; +x from the wrist towards the middle finger's \
+    MCP joint; +y towards the thumb on a right hand (a left hand is the mirror image, thumb on -y); \
+    +z out of the back of the hand (the palm faces -z)";
+
+#[derive(Debug, thiserror::Error)]
+pub enum HandError {
+    #[error("cannot read hand file {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("hand file {path} is not a valid hand: {message}")]
+    Invalid { path: PathBuf, message: String },
+    #[error(
+        "unknown hand \"{0}\": use default-right, default-left, or the path of a hand file (.json) or a glTF hand (.glb, .gltf)"
+    )]
+    Unknown(String),
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HandFile {
+    format: String,
+    version: u32,
+    id: String,
+    side: Side,
+    description: String,
+    source: String,
+    frame: String,
+    /// Wrist joint centre to the middle fingertip, metres.
+    length_m: f32,
+    joints: Vec<JointEntry>,
+    tips: Vec<TipEntry>,
+    sensors: Vec<SensorEntry>,
+    pairs: Vec<PairEntry>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointEntry {
+    name: String,
+    parent: Option<String>,
+    rest: Vec3,
+    axes: JointAxes,
+    range_deg: RangeOfMotion,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TipEntry {
+    digit: super::Digit,
+    rest: Vec3,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SensorEntry {
+    name: String,
+    group: Group,
+    /// The joint whose segment carries the sensor; `null`: the palm.
+    joint: Option<String>,
+    rest: Vec3,
+    radius_m: f32,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PairEntry {
+    sensors: [String; 2],
+    role: String,
+}
+
+impl Hand {
+    /// The hand as a hand file (pretty JSON).
+    pub fn to_json(&self) -> String {
+        let name = |j: Option<usize>| j.map(|j| JOINT_NAMES[j].to_string());
+        let file = HandFile {
+            format: HAND_FORMAT.to_string(),
+            version: HAND_VERSION,
+            id: self.id.clone(),
+            side: self.side,
+            description: self.description.clone(),
+            source: self.source.clone(),
+            frame: FRAME.to_string(),
+            length_m: self.length,
+            joints: self
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(j, joint)| JointEntry {
+                    name: joint.name.to_string(),
+                    parent: name(super::parent(j)),
+                    rest: joint.rest,
+                    axes: joint.axes,
+                    range_deg: joint.range,
+                })
+                .collect(),
+            tips: super::Digit::ALL
+                .iter()
+                .zip(self.tips)
+                .map(|(&digit, rest)| TipEntry { digit, rest })
+                .collect(),
+            sensors: self
+                .sensors
+                .iter()
+                .map(|s| SensorEntry {
+                    name: s.name.clone(),
+                    group: s.group,
+                    joint: name(s.joint),
+                    rest: s.rest,
+                    radius_m: s.radius,
+                })
+                .collect(),
+            pairs: self
+                .pairs
+                .iter()
+                .map(|p| PairEntry {
+                    sensors: p.sensors.map(|i| self.sensors[i].name.clone()),
+                    role: p.role.clone(),
+                })
+                .collect(),
+        };
+        let mut s = serde_json::to_string_pretty(&file).expect("a hand serializes");
+        s.push('\n');
+        s
+    }
+
+    /// Parses and checks a hand file's text; `path` names it in errors.
+    pub fn from_json(text: &str, path: &Path) -> Result<Hand, HandError> {
+        let invalid = |message: String| HandError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        };
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| invalid(format!("not JSON: {e}")))?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(HAND_FORMAT) => {}
+            other => return Err(invalid(format!("format is {other:?}, expected \"{HAND_FORMAT}\""))),
+        }
+        match value.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == HAND_VERSION as u64 => {}
+            other => {
+                return Err(invalid(format!(
+                    "version {other:?}: this program reads hand files of version {HAND_VERSION}"
+                )));
+            }
+        }
+        let file: HandFile = serde_json::from_value(value).map_err(|e| invalid(e.to_string()))?;
+        file.into_hand().map_err(invalid)
+    }
+
+    /// Reads a hand: a hand file (.json) or a glTF hand (.glb, .gltf, see
+    /// [`super::gltf_hand`]).
+    pub fn load(path: &Path) -> Result<Hand, HandError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        if ext == "glb" || ext == "gltf" {
+            return super::gltf_hand::GltfHand::load(path, None).map(|g| g.hand);
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| HandError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Hand::from_json(&text, path)
+    }
+
+    /// A hand by id or path: `default-right` (also `default`), `default-left`, or a
+    /// file, relative paths taken from `base` when given.
+    pub fn resolve(spec: &str, base: Option<&Path>) -> Result<Hand, HandError> {
+        match spec {
+            "default" | "default-right" => return Ok(Hand::embedded_default()),
+            "default-left" => return Ok(Hand::embedded_default().mirrored()),
+            _ => {}
+        }
+        let path = Path::new(spec);
+        let candidates: Vec<PathBuf> = match base {
+            Some(b) if path.is_relative() => vec![b.join(path), path.to_path_buf()],
+            _ => vec![path.to_path_buf()],
+        };
+        match candidates.into_iter().find(|p| p.is_file()) {
+            Some(p) => Hand::load(&p),
+            None => Err(HandError::Unknown(spec.to_string())),
+        }
+    }
+
+    /// The shipped default right hand.
+    pub fn embedded_default() -> Hand {
+        Hand::from_json(DEFAULT_HAND_JSON, Path::new("assets/hands/default-right.json"))
+            .expect("the embedded default hand is valid (tests/hand.rs)")
+    }
+}
+
+fn finite(what: &str, values: &[f32]) -> Result<(), String> {
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(format!("{what} has a non-finite number ({v})")),
+        None => Ok(()),
+    }
+}
+
+impl HandFile {
+    fn into_hand(self) -> Result<Hand, String> {
+        if self.joints.len() != JOINT_COUNT {
+            return Err(format!("{} joints, expected {JOINT_COUNT}", self.joints.len()));
+        }
+        let mut joints = Vec::with_capacity(JOINT_COUNT);
+        for (j, e) in self.joints.into_iter().enumerate() {
+            if e.name != JOINT_NAMES[j] {
+                return Err(format!(
+                    "joint {j} is \"{}\", expected \"{}\" (joints are in MANO order: {})",
+                    e.name,
+                    JOINT_NAMES[j],
+                    JOINT_NAMES.join(", ")
+                ));
+            }
+            let parent = super::parent(j).map(|p| JOINT_NAMES[p].to_string());
+            if e.parent != parent {
+                return Err(format!(
+                    "joint {} has parent {:?}, expected {:?}",
+                    e.name, e.parent, parent
+                ));
+            }
+            let a = &e.axes;
+            finite(
+                &e.name,
+                &[
+                    a.flexion.to_array(),
+                    a.abduction.to_array(),
+                    a.twist.to_array(),
+                    e.rest.to_array(),
+                ]
+                .concat(),
+            )?;
+            for (axis, v) in [("flexion", a.flexion), ("abduction", a.abduction), ("twist", a.twist)] {
+                if (v.length() - 1.0).abs() > 1e-3 {
+                    return Err(format!("joint {}: {axis} axis is not a unit vector", e.name));
+                }
+            }
+            if a.flexion.dot(a.abduction).abs() > 1e-3
+                || a.flexion.dot(a.twist).abs() > 1e-3
+                || a.abduction.dot(a.twist).abs() > 1e-3
+            {
+                return Err(format!("joint {}: axes are not orthogonal", e.name));
+            }
+            let g = &e.range_deg;
+            for (axis, [lo, hi]) in [("flexion", g.flexion), ("abduction", g.abduction), ("twist", g.twist)] {
+                if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                    return Err(format!("joint {}: {axis} range [{lo}, {hi}] is not a range", e.name));
+                }
+            }
+            joints.push(Joint {
+                name: JOINT_NAMES[j],
+                rest: e.rest,
+                axes: e.axes,
+                range: e.range_deg,
+            });
+        }
+        if self.tips.len() != 5 {
+            return Err(format!("{} tips, expected 5", self.tips.len()));
+        }
+        let mut tips = [Vec3::ZERO; 5];
+        for (d, t) in self.tips.iter().enumerate() {
+            if t.digit != super::Digit::ALL[d] {
+                return Err(format!(
+                    "tip {d} is for {:?}, expected {:?}",
+                    t.digit,
+                    super::Digit::ALL[d]
+                ));
+            }
+            finite("a tip", &t.rest.to_array())?;
+            tips[d] = t.rest;
+        }
+        if self.sensors.is_empty() {
+            return Err("no sensors".into());
+        }
+        let mut names = HashSet::new();
+        let mut sensors = Vec::with_capacity(self.sensors.len());
+        for s in self.sensors {
+            if !names.insert(s.name.clone()) {
+                return Err(format!("two sensors are named \"{}\"", s.name));
+            }
+            let joint = match &s.joint {
+                None => None,
+                Some(n) => Some(
+                    JOINT_NAMES
+                        .iter()
+                        .position(|j| j == n)
+                        .ok_or_else(|| format!("sensor {} is on unknown joint \"{n}\"", s.name))?,
+                ),
+            };
+            finite(
+                &format!("sensor {}", s.name),
+                &[s.rest.x, s.rest.y, s.rest.z, s.radius_m],
+            )?;
+            if s.radius_m <= 0.0 {
+                return Err(format!(
+                    "sensor {} has radius {} m; radii are positive",
+                    s.name, s.radius_m
+                ));
+            }
+            sensors.push(Sensor {
+                name: s.name,
+                group: s.group,
+                joint,
+                rest: s.rest,
+                radius: s.radius_m,
+            });
+        }
+        let mut pairs = Vec::with_capacity(self.pairs.len());
+        for p in self.pairs {
+            let ids: Vec<usize> = p
+                .sensors
+                .iter()
+                .map(|n| {
+                    sensors.iter().position(|s| &s.name == n).ok_or_else(|| {
+                        format!("pair ({}, {}) names unknown sensor \"{n}\"", p.sensors[0], p.sensors[1])
+                    })
+                })
+                .collect::<Result<_, _>>()?;
+            if sensors[ids[0]].group == sensors[ids[1]].group {
+                return Err(format!(
+                    "pair ({}, {}): both sensors are in group {:?}; antagonistic pairs join different groups",
+                    p.sensors[0], p.sensors[1], sensors[ids[0]].group
+                ));
+            }
+            pairs.push(SensorPair {
+                sensors: [ids[0], ids[1]],
+                role: p.role,
+            });
+        }
+        if pairs.is_empty() {
+            return Err("no antagonistic pairs".into());
+        }
+        if !(self.length_m.is_finite() && self.length_m > 0.0) {
+            return Err(format!("length_m is {}", self.length_m));
+        }
+        if self.length_m > 0.5 || self.length_m < 0.05 {
+            return Err(format!(
+                "length_m is {} m: a hand is 0.05 to 0.5 m long (hand files are in metres)",
+                self.length_m
+            ));
+        }
+        Ok(Hand {
+            id: self.id,
+            side: self.side,
+            description: self.description,
+            source: self.source,
+            length: self.length_m,
+            joints,
+            tips,
+            sensors,
+            pairs,
+        })
+    }
+}

@@ -1,0 +1,345 @@
+//! A skinned glTF hand with WebXR joint names (`wrist`, `thumb-metacarpal`,
+//! `index-finger-phalanx-proximal`, ..., `pinky-finger-tip`; see the WebXR Hand Input
+//! spec) as a [`Hand`]. The joints may be flat siblings, as in the WebXR generic hand:
+//! the chains are rebuilt from the names, never from the node tree. The rest joint
+//! positions become the hand's skeleton (so its zero posture is the file's rest pose),
+//! each segment sensor's radius is fitted to the skin around that segment, and the
+//! skin is kept for rendering.
+
+use std::path::Path;
+
+use glam::{Mat3, Mat4, Vec3};
+
+use super::anthropometry::HandGeometry;
+use super::{Hand, HandError, JOINT_COUNT, Side};
+
+/// WebXR names of the 15 joints (posture order) and of the 5 tips.
+pub const WEBXR_JOINTS: [&str; JOINT_COUNT] = [
+    "index-finger-phalanx-proximal",
+    "index-finger-phalanx-intermediate",
+    "index-finger-phalanx-distal",
+    "middle-finger-phalanx-proximal",
+    "middle-finger-phalanx-intermediate",
+    "middle-finger-phalanx-distal",
+    "pinky-finger-phalanx-proximal",
+    "pinky-finger-phalanx-intermediate",
+    "pinky-finger-phalanx-distal",
+    "ring-finger-phalanx-proximal",
+    "ring-finger-phalanx-intermediate",
+    "ring-finger-phalanx-distal",
+    "thumb-metacarpal",
+    "thumb-phalanx-proximal",
+    "thumb-phalanx-distal",
+];
+pub const WEBXR_TIPS: [&str; 5] = [
+    "index-finger-tip",
+    "middle-finger-tip",
+    "pinky-finger-tip",
+    "ring-finger-tip",
+    "thumb-tip",
+];
+
+/// The skin of a glTF hand in the hand frame, bind pose, for rendering.
+#[derive(Clone, Debug, Default)]
+pub struct SkinnedMesh {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+    /// Up to four skin joints per vertex (indices into `joint_names`) and their weights.
+    pub joints: Vec<[u16; 4]>,
+    pub weights: Vec<[f32; 4]>,
+    pub joint_names: Vec<String>,
+    /// Each skin joint's hand-frame position at bind.
+    pub joint_rest: Vec<Vec3>,
+    /// For each skin joint, the posture joint whose motion it follows (`None`: the
+    /// wrist and the finger metacarpals, which move with the palm).
+    pub follows: Vec<Option<usize>>,
+}
+
+/// A glTF hand: the [`Hand`] and its skin.
+#[derive(Clone, Debug)]
+pub struct GltfHand {
+    pub hand: Hand,
+    pub skin: SkinnedMesh,
+    /// glTF scene coordinates to the hand frame.
+    pub to_hand_frame: Mat4,
+}
+
+fn invalid(path: &Path, message: impl Into<String>) -> HandError {
+    HandError::Invalid {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+impl GltfHand {
+    /// Loads a glTF hand. Its side is found from how the fingers curl at rest; pass
+    /// `side` for a perfectly flat hand (the file name's "left"/"right" is tried too).
+    pub fn load(path: &Path, side: Option<Side>) -> Result<GltfHand, HandError> {
+        let bytes = std::fs::read(path).map_err(|source| HandError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| invalid(path, format!("not glTF: {e}")))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
+            .map_err(|e| invalid(path, format!("glTF buffers: {e}")))?;
+        std::panic::catch_unwind(|| build(path, &gltf.document, &buffers, side))
+            .unwrap_or_else(|_| Err(invalid(path, "an accessor or buffer view lies outside its buffer")))
+    }
+}
+
+fn build(
+    path: &Path,
+    doc: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    side: Option<Side>,
+) -> Result<GltfHand, HandError> {
+    // Global transforms of every node of the scene.
+    let mut global = vec![None; doc.nodes().len()];
+    let scene = doc
+        .default_scene()
+        .or_else(|| doc.scenes().next())
+        .ok_or_else(|| invalid(path, "the file has no scene"))?;
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> = scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    while let Some((node, parent, depth)) = stack.pop() {
+        if depth > 64 {
+            return Err(invalid(path, "the node hierarchy is deeper than 64 levels"));
+        }
+        let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        global[node.index()] = Some(m);
+        stack.extend(node.children().map(|c| (c, m, depth + 1)));
+    }
+    let find = |name: &str| -> Result<usize, HandError> {
+        let hits: Vec<usize> = doc
+            .nodes()
+            .filter(|n| {
+                let own = n.name().unwrap_or("").to_ascii_lowercase();
+                global[n.index()].is_some()
+                    && (own == name || own.ends_with(&format!("_{name}")) || own.ends_with(&format!(":{name}")))
+            })
+            .map(|n| n.index())
+            .collect();
+        match hits[..] {
+            [one] => Ok(one),
+            [] => Err(invalid(
+                path,
+                format!("no joint named \"{name}\" (WebXR hand joint names are expected)"),
+            )),
+            _ => Err(invalid(path, format!("{} joints are named \"{name}\"", hits.len()))),
+        }
+    };
+    let at = |i: usize| {
+        global[i]
+            .expect("found nodes are in the scene")
+            .transform_point3(Vec3::ZERO)
+    };
+    let wrist_node = find("wrist")?;
+    let joint_nodes: Vec<usize> = WEBXR_JOINTS.iter().map(|n| find(n)).collect::<Result<_, _>>()?;
+    let tip_nodes: Vec<usize> = WEBXR_TIPS.iter().map(|n| find(n)).collect::<Result<_, _>>()?;
+    let wrist = at(wrist_node);
+    let joints_g: Vec<Vec3> = joint_nodes.iter().map(|&i| at(i)).collect();
+    let tips_g: Vec<Vec3> = tip_nodes.iter().map(|&i| at(i)).collect();
+
+    // The hand frame: x to the middle MCP, radial from the pinky MCP to the index MCP.
+    let x = (joints_g[3] - wrist).normalize_or_zero();
+    let radial = joints_g[0] - joints_g[6];
+    let radial = (radial - radial.dot(x) * x).normalize_or_zero();
+    if x == Vec3::ZERO || radial == Vec3::ZERO || !x.is_finite() {
+        return Err(invalid(path, "the wrist and the MCP joints do not span a palm"));
+    }
+    // On a right hand x x radial is dorsal; resting fingers curl the other way.
+    let c = x.cross(radial);
+    let length = (tips_g[1] - wrist).length();
+    let curl: f32 = (0..4).map(|f| (tips_g[f] - joints_g[3 * f]).dot(c)).sum::<f32>() / 4.0;
+    let name_hint = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .map(|n| n.to_ascii_lowercase())
+        .and_then(|n| {
+            if n.contains("left") {
+                Some(Side::Left)
+            } else if n.contains("right") {
+                Some(Side::Right)
+            } else {
+                None
+            }
+        });
+    let found = if curl < -0.01 * length {
+        Some(Side::Right)
+    } else if curl > 0.01 * length {
+        Some(Side::Left)
+    } else {
+        None
+    };
+    let side = match (side, found) {
+        (Some(s), Some(f)) if s != f => {
+            return Err(invalid(
+                path,
+                format!("the fingers curl like a {f:?} hand, but {s:?} was asked for"),
+            ));
+        }
+        (Some(s), _) | (None, Some(s)) => s,
+        (None, None) => name_hint.ok_or_else(|| {
+            invalid(
+                path,
+                "the hand is flat, so its side cannot be told: say which (right or left)",
+            )
+        })?,
+    };
+    // Coordinates of a right hand: for a left hand, its mirror image, so that the
+    // builder sees a right hand; the result is mirrored back at the end.
+    let y = radial;
+    let z = if side == Side::Right { c } else { -c };
+    let basis = Mat3::from_cols(x, y, z).transpose();
+    // A proper rotation on a right hand, a reflection (the mirror image) on a left one.
+    let to_right = |p: Vec3| basis * (p - wrist);
+    let mut geometry = HandGeometry::anthropometric(length);
+    for j in 0..JOINT_COUNT {
+        geometry.joints[j] = to_right(joints_g[j]);
+    }
+    for d in 0..5 {
+        geometry.tips[d] = to_right(tips_g[d]);
+    }
+
+    // The skin, and each segment's thickness fitted to the skin around it.
+    let skin = doc
+        .skins()
+        .next()
+        .ok_or_else(|| invalid(path, "the file has no skin"))?;
+    let skin_joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+    let mut mesh = SkinnedMesh {
+        joint_names: skin.joints().map(|j| j.name().unwrap_or("").to_string()).collect(),
+        joint_rest: skin_joints.iter().map(|&i| to_right(at(i))).collect(),
+        follows: skin_joints
+            .iter()
+            .map(|i| {
+                joint_nodes
+                    .iter()
+                    .position(|j| j == i)
+                    .or_else(|| tip_nodes.iter().position(|t| t == i).map(|d| 3 * d + 2))
+            })
+            .collect(),
+        ..Default::default()
+    };
+    for node in doc.nodes().filter(|n| n.skin().is_some() && n.mesh().is_some()) {
+        let m = global[node.index()].unwrap_or(Mat4::IDENTITY);
+        for primitive in node.mesh().expect("filtered").primitives() {
+            if primitive.mode() != gltf::mesh::Mode::Triangles {
+                continue;
+            }
+            let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let (Some(pos), Some(joints), Some(weights)) =
+                (reader.read_positions(), reader.read_joints(0), reader.read_weights(0))
+            else {
+                continue;
+            };
+            let base = mesh.positions.len() as u32;
+            mesh.positions
+                .extend(pos.map(|p| to_right(m.transform_point3(Vec3::from(p)))));
+            let n = mesh.positions.len() as u32 - base;
+            if let Some(normals) = reader.read_normals() {
+                mesh.normals
+                    .extend(normals.map(|v| (basis * m.transform_vector3(Vec3::from(v))).normalize_or_zero()));
+            }
+            mesh.joints.extend(joints.into_u16());
+            mesh.weights.extend(weights.into_f32());
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(ix) => ix.into_u32().collect(),
+                None => (0..n).collect(),
+            };
+            if indices.iter().any(|&i| i >= n) {
+                return Err(invalid(path, "a skin index lies outside its primitive"));
+            }
+            mesh.triangles
+                .extend(indices.chunks_exact(3).map(|t| [base + t[0], base + t[1], base + t[2]]));
+        }
+    }
+    if mesh.joints.len() != mesh.positions.len() || mesh.weights.len() != mesh.positions.len() {
+        return Err(invalid(path, "the skin's JOINTS_0/WEIGHTS_0 do not match its vertices"));
+    }
+    if mesh.normals.len() != mesh.positions.len() {
+        mesh.normals.clear();
+    }
+    for j in 0..JOINT_COUNT {
+        let Some(skin_id) = skin_joints.iter().position(|&i| i == joint_nodes[j]) else {
+            continue;
+        };
+        let a = geometry.joints[j];
+        let b = if j % 3 == 2 {
+            geometry.tips[j / 3]
+        } else {
+            geometry.joints[j + 1]
+        };
+        let mut radii: Vec<f32> = mesh
+            .positions
+            .iter()
+            .zip(&mesh.joints)
+            .zip(&mesh.weights)
+            .filter(|((_, js), ws)| {
+                let best = (0..4).max_by(|&p, &q| ws[p].total_cmp(&ws[q])).unwrap_or(0);
+                js[best] as usize == skin_id && ws[best] > 0.5
+            })
+            .filter_map(|((p, _), _)| {
+                let t = (*p - a).dot(b - a) / (b - a).length_squared();
+                (0.2..=0.8).contains(&t).then(|| (*p - (a + t * (b - a))).length())
+            })
+            .collect();
+        if radii.len() >= 8 {
+            radii.sort_by(f32::total_cmp);
+            geometry.thickness[j] = 2.0 * radii[radii.len() / 2];
+        }
+    }
+    // Back to the file's own side.
+    let mut to_hand_frame = Mat4::from_mat3(basis) * Mat4::from_translation(-wrist);
+    if side == Side::Left {
+        to_hand_frame = Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0)) * to_hand_frame;
+    }
+    // "right.glb" in "webxr-generic-hand/" is "webxr-generic-hand-right".
+    let mut stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("gltf-hand")
+        .to_string();
+    for suffix in ["right", "left", "_r", "_l", "-r", "-l"] {
+        if stem.to_ascii_lowercase().ends_with(suffix) {
+            stem.truncate(stem.len() - suffix.len());
+        }
+    }
+    let stem = stem.trim_end_matches(['-', '_', '.']);
+    let stem = if stem.is_empty() {
+        path.parent()
+            .and_then(|p| p.file_name())
+            .and_then(|s| s.to_str())
+            .unwrap_or("gltf-hand")
+    } else {
+        stem
+    };
+    let right = geometry.build(
+        &format!("{stem}-right"),
+        &format!("Imported from the glTF hand {}", path.display()),
+        &format!(
+            "rest joint positions of {}; ranges of motion and sensor layout as the default hand",
+            path.display()
+        ),
+    );
+    let hand = if side == Side::Right {
+        right
+    } else {
+        let mut left = right.mirrored();
+        left.id = format!("{stem}-left");
+        // The skin was read as its right-hand mirror image: flip it back.
+        for p in mesh.positions.iter_mut().chain(mesh.joint_rest.iter_mut()) {
+            p.y = -p.y;
+        }
+        for n in &mut mesh.normals {
+            n.y = -n.y;
+        }
+        left
+    };
+    Ok(GltfHand {
+        hand,
+        skin: mesh,
+        to_hand_frame,
+    })
+}

@@ -1,0 +1,5 @@
+//! What graspforge writes and reads: grasp records, one JSON object per line.
+
+pub mod record;
+
+pub use record::{GraspRecord, RecordError, read_records};

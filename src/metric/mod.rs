@@ -1,0 +1,289 @@
+//! The grasp metric M of the paper (eq. 5-6), computed exactly on the CPU with every
+//! component visible. The GPU evaluator is held against this.
+//!
+//! # Units
+//! The paper adds distances and angles without saying in which units. Here distances
+//! are in **centimetres** and angles in **radians** ([`MetricConfig::distance_unit_m`]):
+//! at the scale of a hand, a 1 cm gap and a 1 rad (57 degree) miss of the friction
+//! cone are about equally bad, so neither term swamps the other. In metres the
+//! distances would be a hundredth of the angles and the fingers would not close; in
+//! millimetres the angles would not matter. The penalty V = 100 per penetrating sensor
+//! then outweighs a metre of gap, as the paper intends.
+//!
+//! # Terms, per antagonistic pair (i, j)
+//! - `d` = the gap between the sensor's sphere and the surface: `max(0, s - r)` for a
+//!   centre at signed distance `s` and radius `r`, so 0 when the sphere touches;
+//! - `a` = the angle at each end between the line joining the two contact points (the
+//!   closest surface points) and the inward contact normal (the direction a finger
+//!   pushes); a line shorter than 1 um counts as a right angle at both ends;
+//! - `v` = V when the sensor penetrates: its centre is inside the object (signed
+//!   distance below 0). The sphere itself may overlap the surface by up to its radius:
+//!   that is the soft pad pressing on the object, counted as contact, not penetration.
+//!
+//! M = sum over pairs of `d_i + a_i + v_i + d_j + a_j + v_j`, plus two hooks: the
+//! grasp-space feasibility penalty (when the posture's GMM log-density is below
+//! log tau) and a joint-limit penalty proportional to how far a posture leaves the
+//! hand's ranges of motion.
+
+pub mod candidates;
+
+use glam::Vec3;
+use serde::Serialize;
+
+use crate::hand::{Group, Hand, Posture, WristPose};
+use crate::mesh::Surface;
+
+/// The metric's weights and tolerances.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MetricConfig {
+    /// V of eq. 5: added per pair member whose sensor penetrates.
+    pub penetration_penalty: f32,
+    /// Metres per distance unit of M (0.01: centimetres).
+    pub distance_unit_m: f32,
+    /// A sensor whose gap is at most this (metres) is in contact.
+    pub contact_tolerance_m: f32,
+    /// Coefficient of friction mu: the cone's half-angle is atan(mu).
+    pub friction: f32,
+    /// Added when the posture's log-density is below log tau.
+    pub infeasible_penalty: f32,
+    /// Added per radian a posture leaves the ranges of motion.
+    pub joint_limit_weight: f32,
+}
+
+impl Default for MetricConfig {
+    fn default() -> Self {
+        MetricConfig {
+            penetration_penalty: 100.0,
+            distance_unit_m: 0.01,
+            contact_tolerance_m: 0.002,
+            friction: 0.5,
+            infeasible_penalty: 1000.0,
+            joint_limit_weight: 10.0,
+        }
+    }
+}
+
+impl MetricConfig {
+    /// The friction cone's half-angle, radians.
+    pub fn cone_angle(&self) -> f32 {
+        self.friction.atan()
+    }
+
+    /// Checks that every weight is finite and non-negative, the tolerances positive.
+    pub fn validate(&self) -> Result<(), String> {
+        let fields = [
+            ("penetration penalty", self.penetration_penalty),
+            ("distance unit", self.distance_unit_m),
+            ("contact tolerance", self.contact_tolerance_m),
+            ("friction coefficient", self.friction),
+            ("infeasible penalty", self.infeasible_penalty),
+            ("joint-limit weight", self.joint_limit_weight),
+        ];
+        for (name, v) in fields {
+            if !v.is_finite() || v < 0.0 {
+                return Err(format!("the {name} must be a finite number >= 0, not {v}"));
+            }
+        }
+        if self.distance_unit_m == 0.0 {
+            return Err("the distance unit must be positive".into());
+        }
+        Ok(())
+    }
+}
+
+/// What one sensor sees.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SensorReading {
+    /// Object frame, metres.
+    pub center: Vec3,
+    pub radius: f32,
+    /// From the centre to the surface, negative inside.
+    pub signed_distance: f32,
+    pub closest_point: Vec3,
+    /// The outward normal of the closest feature.
+    pub normal: Vec3,
+    /// `max(0, signed_distance - radius)`, metres.
+    pub gap: f32,
+    pub penetrating: bool,
+}
+
+/// A sensor's reading: its signed distance and closest point.
+#[inline]
+pub fn read_sensor(surface: &Surface, center: Vec3, radius: f32) -> SensorReading {
+    let sd = surface.signed_distance(center);
+    SensorReading {
+        center,
+        radius,
+        signed_distance: sd.distance,
+        closest_point: sd.closest.point,
+        normal: sd.closest.normal,
+        gap: (sd.distance - radius).max(0.0),
+        penetrating: sd.distance < 0.0,
+    }
+}
+
+/// Below this length (metres) the line between two contact points has no direction.
+pub const MIN_CONTACT_LINE: f32 = 1e-6;
+
+/// The angles (radians) between the line joining two contact points and each inward
+/// contact normal.
+#[inline]
+pub fn pair_angles(a: &SensorReading, b: &SensorReading) -> [f32; 2] {
+    let line = b.closest_point - a.closest_point;
+    let len = line.length();
+    if len < MIN_CONTACT_LINE {
+        return [std::f32::consts::FRAC_PI_2; 2];
+    }
+    let u = line / len;
+    [(-a.normal).dot(u), (-b.normal).dot(-u)].map(|c| c.clamp(-1.0, 1.0).acos())
+}
+
+/// Penalties that do not come from the sensors.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PostureTerms {
+    /// Radians outside the ranges of motion, summed ([`Hand::range_excess`]).
+    pub range_excess: f32,
+    pub joints_out_of_range: u32,
+    /// The posture's GMM log-density and the model's log tau, when a grasp-space
+    /// model is in use.
+    pub density: Option<(f32, f32)>,
+}
+
+/// Every component of M for one grasp.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Metric {
+    /// The sum of every term below that is a cost.
+    pub total: f32,
+    /// Sum of the pairs' gaps, in distance units (cm).
+    pub distance: f32,
+    /// Sum of the pairs' cone angles, radians.
+    pub angle: f32,
+    /// The V sum over pair members.
+    pub penetration: f32,
+    /// Sensors whose centre is inside the object.
+    pub penetrating: u32,
+    /// How deep the deepest penetrating centre is, metres (0 if none).
+    pub max_penetration_m: f32,
+    /// Sensors whose gap is within the contact tolerance.
+    pub contacts: u32,
+    /// Opposition groups with at least one contact.
+    pub contact_groups: u32,
+    /// Pairs whose both angles are inside the friction cone.
+    pub pairs_in_cone: u32,
+    /// Pairs in the cone with both sensors in contact and neither penetrating.
+    pub stable_pairs: u32,
+    /// The joint-limit penalty.
+    pub joint_limit: f32,
+    pub joints_out_of_range: u32,
+    /// The feasibility penalty (0, or the infeasible penalty when below tau).
+    pub feasibility: f32,
+    /// The posture's GMM log-density, when a model is in use.
+    pub log_density: Option<f32>,
+}
+
+/// M from the sensor readings: the part of the metric the GPU's score shader twins.
+/// `groups[i]` is sensor `i`'s opposition group.
+pub fn score(
+    readings: &[SensorReading],
+    groups: &[Group],
+    pairs: &[[usize; 2]],
+    config: &MetricConfig,
+    terms: &PostureTerms,
+) -> Metric {
+    let mut m = Metric::default();
+    let cone = config.cone_angle();
+    for &[i, j] in pairs {
+        let (a, b) = (&readings[i], &readings[j]);
+        let [ai, aj] = pair_angles(a, b);
+        m.distance += (a.gap + b.gap) / config.distance_unit_m;
+        m.angle += ai + aj;
+        m.penetration += config.penetration_penalty * (a.penetrating as u32 + b.penetrating as u32) as f32;
+        if ai < cone && aj < cone {
+            m.pairs_in_cone += 1;
+            let touching = |r: &SensorReading| r.gap <= config.contact_tolerance_m && !r.penetrating;
+            if touching(a) && touching(b) {
+                m.stable_pairs += 1;
+            }
+        }
+    }
+    let mut groups_touching = [false; 3];
+    for (r, g) in readings.iter().zip(groups) {
+        if r.penetrating {
+            m.penetrating += 1;
+            m.max_penetration_m = m.max_penetration_m.max(-r.signed_distance);
+        }
+        if r.gap <= config.contact_tolerance_m {
+            m.contacts += 1;
+            groups_touching[g.index()] = true;
+        }
+    }
+    m.contact_groups = groups_touching.iter().filter(|&&t| t).count() as u32;
+    m.joint_limit = config.joint_limit_weight * terms.range_excess;
+    m.joints_out_of_range = terms.joints_out_of_range;
+    if let Some((log_density, log_tau)) = terms.density {
+        m.log_density = Some(log_density);
+        if !(log_density >= log_tau) {
+            m.feasibility = config.infeasible_penalty;
+        }
+    }
+    m.total = m.distance + m.angle + m.penetration + m.joint_limit + m.feasibility;
+    m
+}
+
+/// One grasp evaluated: every sensor's reading and the metric.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Evaluation {
+    pub sensors: Vec<SensorReading>,
+    /// Each pair's two angles, radians, in the hand's pair order.
+    pub angles: Vec<[f32; 2]>,
+    pub metric: Metric,
+}
+
+/// Evaluates a grasp on the CPU: the reference.
+///
+/// ```
+/// use glam::Vec3;
+/// use graspforge::hand::{Hand, WristPose, POSTURE_LEN};
+/// use graspforge::mesh::{self, Surface};
+/// use graspforge::metric::{evaluate, MetricConfig};
+/// let (bottle, _) = mesh::load_demo(&Default::default()).unwrap();
+/// let surface = Surface::new(bottle);
+/// let hand = Hand::default_right();
+/// let far = WristPose { rotation: Vec3::ZERO, translation: Vec3::new(1.0, 0.0, 0.0) };
+/// let e = evaluate(&surface, &hand, &[0.0; POSTURE_LEN], &far, &MetricConfig::default(), None);
+/// assert_eq!(e.metric.penetrating, 0);
+/// assert!(e.metric.distance > 100.0 * hand.pairs.len() as f32); // a metre away from the bottle
+/// ```
+pub fn evaluate(
+    surface: &Surface,
+    hand: &Hand,
+    posture: &Posture,
+    wrist: &WristPose,
+    config: &MetricConfig,
+    density: Option<(f32, f32)>,
+) -> Evaluation {
+    let centers = hand.sensor_centers(posture, wrist);
+    let sensors: Vec<SensorReading> = centers
+        .iter()
+        .zip(&hand.sensors)
+        .map(|(&c, s)| read_sensor(surface, c, s.radius))
+        .collect();
+    let groups: Vec<Group> = hand.sensors.iter().map(|s| s.group).collect();
+    let pairs: Vec<[usize; 2]> = hand.pairs.iter().map(|p| p.sensors).collect();
+    let (range_excess, joints_out_of_range) = hand.range_excess(posture);
+    let terms = PostureTerms {
+        range_excess,
+        joints_out_of_range,
+        density,
+    };
+    let metric = score(&sensors, &groups, &pairs, config, &terms);
+    let angles = pairs
+        .iter()
+        .map(|&[i, j]| pair_angles(&sensors[i], &sensors[j]))
+        .collect();
+    Evaluation {
+        sensors,
+        angles,
+        metric,
+    }
+}

@@ -1,0 +1,289 @@
+//! The hand: shipped default, kinematics, mirroring, ranges, hand files, glTF import.
+
+mod common;
+use common::shared;
+
+use std::f32::consts::FRAC_PI_2;
+use std::path::Path;
+
+use glam::Vec3;
+use graspforge::hand::gltf_hand::GltfHand;
+use graspforge::hand::posture::{self, exp_map, log_map};
+use graspforge::hand::{Group, Hand, POSTURE_LEN, Posture, SENSOR_COUNT, Side, WristPose};
+use graspforge::metric::candidates::random_posture;
+use rand::{Rng, SeedableRng};
+
+fn close(a: Vec3, b: Vec3, tol: f32) -> bool {
+    (a - b).length() <= tol
+}
+
+#[test]
+fn the_shipped_default_hand_is_the_generator_output() {
+    let shipped =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/hands/default-right.json")).unwrap();
+    assert_eq!(
+        shipped,
+        Hand::default_right().to_json(),
+        "assets/hands/default-right.json is stale: regenerate it with \
+         `cargo run --release -- hand --length 0.19 -o assets/hands/default-right.json`"
+    );
+    let hand = Hand::embedded_default();
+    assert_eq!(hand, Hand::default_right());
+    assert_eq!(hand.sensors.len(), SENSOR_COUNT);
+    for g in Group::ALL {
+        assert!(hand.sensors.iter().any(|s| s.group == g), "{g:?}");
+    }
+    // Every sensor is in a pair, and pairs join different groups.
+    for (i, s) in hand.sensors.iter().enumerate() {
+        assert!(
+            hand.pairs.iter().any(|p| p.sensors.contains(&i)),
+            "{} is in no pair",
+            s.name
+        );
+    }
+    for p in &hand.pairs {
+        assert_ne!(hand.group_of(p.sensors[0]), hand.group_of(p.sensors[1]));
+    }
+    // Anthropometry: about 19 cm long, the middle finger longest, the thumb on +y.
+    assert!((hand.length - 0.19).abs() < 0.005, "{}", hand.length);
+    assert!(hand.tips[1].x > hand.tips[0].x && hand.tips[1].x > hand.tips[3].x && hand.tips[3].x > hand.tips[2].x);
+    assert!(hand.tips[4].y > hand.tips[0].y);
+    for s in &hand.sensors {
+        assert!(s.radius > 0.005 && s.radius < 0.02, "{} radius {}", s.name, s.radius);
+    }
+}
+
+#[test]
+fn the_zero_posture_is_the_rest_pose() {
+    let hand = Hand::default_right();
+    let pose = hand.forward(&[0.0; POSTURE_LEN]);
+    for (j, joint) in hand.joints.iter().enumerate() {
+        assert_eq!(pose.positions[j], joint.rest);
+        assert_eq!(pose.rotations[j], glam::Mat3::IDENTITY);
+    }
+    assert_eq!(pose.tips, hand.tips);
+    let centers = hand.sensor_centers(&[0.0; POSTURE_LEN], &WristPose::default());
+    for (c, s) in centers.iter().zip(&hand.sensors) {
+        assert!(close(*c, s.rest, 1e-7), "{}", s.name);
+    }
+}
+
+#[test]
+fn known_single_joint_rotations() {
+    let hand = Hand::default_right();
+    let rest = hand.forward(&[0.0; POSTURE_LEN]);
+    // Index MCP flexed by 90 degrees: the proximal phalanx points into the palm (-z).
+    let mut p: Posture = [0.0; POSTURE_LEN];
+    let axis = hand.joints[0].axes.flexion;
+    p[0..3].copy_from_slice(&(axis * FRAC_PI_2).to_array());
+    let pose = hand.forward(&p);
+    let l1 = (hand.joints[1].rest - hand.joints[0].rest).length();
+    assert!(
+        close(pose.positions[1], hand.joints[0].rest + Vec3::NEG_Z * l1, 1e-6),
+        "{:?}",
+        pose.positions[1]
+    );
+    // The whole finger turns with it, rigidly.
+    let tip_dist = (pose.tips[0] - pose.positions[0]).length();
+    assert!((tip_dist - (hand.tips[0] - hand.joints[0].rest).length()).abs() < 1e-6);
+    assert!(pose.tips[0].z < -0.08);
+    // Other digits do not move.
+    for j in 3..15 {
+        assert_eq!(pose.positions[j], rest.positions[j]);
+    }
+    // PIP alone: the MCP and PIP stay, the middle phalanx turns.
+    let mut p: Posture = [0.0; POSTURE_LEN];
+    p[3..6].copy_from_slice(&(hand.joints[1].axes.flexion * FRAC_PI_2).to_array());
+    let pose = hand.forward(&p);
+    assert_eq!(pose.positions[1], hand.joints[1].rest);
+    let l2 = (hand.joints[2].rest - hand.joints[1].rest).length();
+    assert!(close(pose.positions[2], hand.joints[1].rest + Vec3::NEG_Z * l2, 1e-6));
+    // Abduction of the middle MCP by +10 degrees turns the finger towards the thumb.
+    let mut p: Posture = [0.0; POSTURE_LEN];
+    p[9..12].copy_from_slice(&(hand.joints[3].axes.abduction * 10f32.to_radians()).to_array());
+    let tip = hand.forward(&p).tips[1];
+    assert!(tip.y > 0.01 && (tip.z).abs() < 1e-6, "{tip:?}");
+    // Thumb flexion brings its tip across the palm (ulnar) and palmar.
+    let mut p: Posture = [0.0; POSTURE_LEN];
+    for j in 12..15 {
+        p[3 * j..3 * j + 3].copy_from_slice(&(hand.joints[j].axes.flexion * 0.6).to_array());
+    }
+    let thumb = hand.forward(&p).tips[4];
+    assert!(
+        thumb.y < hand.tips[4].y - 0.02 && thumb.z < hand.tips[4].z - 0.02,
+        "{thumb:?}"
+    );
+}
+
+#[test]
+fn exponential_maps() {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+    for _ in 0..1000 {
+        let dir = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        // Angles below pi, where the exponential map is unique.
+        let v = dir.normalize() * rng.random_range(0.0..3.1f32);
+        let r = exp_map(v);
+        assert!((r.determinant() - 1.0).abs() < 1e-5);
+        assert!(
+            close(log_map(r), v, 2e-3 * v.length().max(1.0)),
+            "{v:?} -> {:?}",
+            log_map(r)
+        );
+        let q = glam::Mat3::from_axis_angle(v.normalize(), v.length());
+        assert!((r - q).abs_diff_eq(glam::Mat3::ZERO, 1e-5));
+    }
+    // Continuous across the small-angle switch.
+    let below = exp_map(Vec3::X * posture::SMALL_ANGLE * 0.999);
+    let above = exp_map(Vec3::X * posture::SMALL_ANGLE * 1.001);
+    assert!((below - above).abs_diff_eq(glam::Mat3::ZERO, 1e-6));
+}
+
+#[test]
+fn a_mirrored_left_hand_mirrors_every_point() {
+    let right = Hand::default_right();
+    let left = right.mirrored();
+    assert_eq!(left.side, Side::Left);
+    assert_eq!(left.id, "default-left");
+    assert_eq!(left.mirrored(), right);
+    let s = |v: Vec3| Vec3::new(v.x, -v.y, v.z);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(4);
+    for _ in 0..100 {
+        let p = random_posture(&right, &mut rng);
+        let (a, b) = (right.forward(&p), left.forward(&posture::mirror(&p)));
+        for j in 0..15 {
+            assert!(close(b.positions[j], s(a.positions[j]), 1e-6));
+        }
+        for d in 0..5 {
+            assert!(close(b.tips[d], s(a.tips[d]), 1e-6));
+        }
+        let ca = right.sensor_centers(&p, &WristPose::default());
+        let cb = left.sensor_centers(&posture::mirror(&p), &WristPose::default());
+        for (x, y) in ca.iter().zip(&cb) {
+            assert!(close(*y, s(*x), 1e-6));
+        }
+        // Ranges of motion mean the same on both sides.
+        assert_eq!(right.range_excess(&p), left.range_excess(&posture::mirror(&p)));
+    }
+    // The left thumb is on -y and the palm still faces -z.
+    assert!(left.tips[4].y < 0.0);
+    let mut p: Posture = [0.0; POSTURE_LEN];
+    p[0..3].copy_from_slice(&(left.joints[0].axes.flexion * 1.2).to_array());
+    assert!(left.forward(&p).tips[0].z < -0.05);
+}
+
+#[test]
+fn ranges_of_motion_flag_implausible_postures() {
+    let hand = Hand::default_right();
+    assert_eq!(hand.range_excess(&[0.0; POSTURE_LEN]), (0.0, 0));
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+    for _ in 0..100 {
+        assert_eq!(hand.range_excess(&random_posture(&hand, &mut rng)).1, 0);
+    }
+    // Index PIP bent backwards by 60 degrees: 50 degrees past its -10 degree limit.
+    let mut p: Posture = [0.0; POSTURE_LEN];
+    p[3..6].copy_from_slice(&(hand.joints[1].axes.flexion * -60f32.to_radians()).to_array());
+    let (excess, joints) = hand.range_excess(&p);
+    assert_eq!(joints, 1);
+    assert!((excess - 50f32.to_radians()).abs() < 1e-4, "{excess}");
+}
+
+#[test]
+fn hand_files_round_trip_and_bad_ones_are_named() {
+    let left = Hand::default_right().mirrored();
+    let back = Hand::from_json(&left.to_json(), Path::new("left.json")).unwrap();
+    assert_eq!(back, left);
+
+    let good = Hand::default_right().to_json();
+    let cases: Vec<(String, &str)> = vec![
+        (
+            good.replacen("\"index_mcp\"", "\"knuckle\"", 1),
+            "expected \"index_mcp\"",
+        ),
+        (good.replacen("\"version\": 1", "\"version\": 7", 1), "version"),
+        (
+            good.replacen("\"radius_m\": 0.0133", "\"radius_m\": -0.0133", 1),
+            "radius",
+        ),
+        (good.replacen("\"graspforge-hand\"", "\"other\"", 1), "format"),
+        (
+            good.replacen(
+                "\"thumb_distal\",\n        \"index_distal\"",
+                "\"index_middle\",\n        \"index_distal\"",
+                1,
+            ),
+            "different groups",
+        ),
+        (
+            good.replacen(
+                "\"thumb_distal\",\n        \"index_distal\"",
+                "\"thumb_nail\",\n        \"index_distal\"",
+                1,
+            ),
+            "unknown sensor",
+        ),
+        (
+            good.replacen("\"length_m\": 0.1881", "\"length_m\": 188.1", 1),
+            "metres",
+        ),
+        ("{".to_string(), "not JSON"),
+        (String::new(), "not JSON"),
+    ];
+    for (text, needle) in cases {
+        assert_ne!(text, good, "the test's edit did not apply for {needle}");
+        let err = Hand::from_json(&text, Path::new("bad.json")).unwrap_err().to_string();
+        assert!(err.contains("bad.json") && err.contains(needle), "{needle}: {err}");
+    }
+    let err = Hand::resolve("no-such-hand", None).unwrap_err().to_string();
+    assert!(err.contains("unknown hand") && err.contains("default-right"), "{err}");
+    assert_eq!(Hand::resolve("default-left", None).unwrap(), left);
+}
+
+#[test]
+fn the_webxr_glb_hands_import() {
+    let right = GltfHand::load(&shared("hands/webxr-generic-hand/right.glb"), None).unwrap();
+    let left = GltfHand::load(&shared("hands/webxr-generic-hand/left.glb"), None).unwrap();
+    assert_eq!(right.hand.side, Side::Right);
+    assert_eq!(left.hand.side, Side::Left);
+    assert_eq!(right.hand.id, "webxr-generic-hand-right");
+    for g in [&right, &left] {
+        let h = &g.hand;
+        assert_eq!(h.sensors.len(), SENSOR_COUNT);
+        assert!(h.length > 0.15 && h.length < 0.21, "{}", h.length);
+        // The skin: 2,314 triangles, weights summing to one, bones within the skin.
+        assert_eq!(g.skin.triangles.len(), 2314);
+        assert_eq!(g.skin.joint_names.len(), 25);
+        for w in &g.skin.weights {
+            assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-2);
+        }
+        for s in &h.sensors {
+            assert!(s.radius > 0.004 && s.radius < 0.025, "{} {}", s.name, s.radius);
+        }
+        // Its fingers flex into the palm like the default hand's.
+        let mut p: Posture = [0.0; POSTURE_LEN];
+        p[0..3].copy_from_slice(&(h.joints[0].axes.flexion * 1.2).to_array());
+        assert!(h.forward(&p).tips[0].z < h.tips[0].z - 0.04);
+    }
+    assert!(right.hand.tips[4].y > 0.0 && left.hand.tips[4].y < 0.0);
+    // The two files are near mirror images of each other.
+    for j in 0..15 {
+        let (a, b) = (right.hand.joints[j].rest, left.hand.joints[j].rest);
+        assert!(
+            close(a, Vec3::new(b.x, -b.y, b.z), 0.005),
+            "{}: {a:?} vs {b:?}",
+            right.hand.joints[j].name
+        );
+    }
+    // The loaded hand file form, through the common entry point.
+    assert_eq!(
+        Hand::load(&shared("hands/webxr-generic-hand/right.glb")).unwrap(),
+        right.hand
+    );
+    let err = GltfHand::load(&shared("hands/webxr-generic-hand/right.glb"), Some(Side::Left)).unwrap_err();
+    assert!(err.to_string().contains("curl like a Right hand"), "{err}");
+    let err = GltfHand::load(&shared("meshes/ycb/power_drill.glb"), None).unwrap_err();
+    assert!(err.to_string().contains("no joint named \"wrist\""), "{err}");
+}
