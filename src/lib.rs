@@ -3,6 +3,7 @@
 //!
 //! The pipeline, one module a stage: [`mesh`] (loading, validation, BVH, exact
 //! closest-point and signed-distance queries), [`hand`] (skeleton, postures, sensors),
+//! [`space`] (PCA + GMM grasp spaces from demonstrations),
 //! [`metric`] (the grasp metric M, CPU reference), [`library`] (grasp records),
 //! [`gpu`] (device context and kernels), [`bench`] (throughput measurements) and
 //! [`cli`] (the `graspforge` commands).
@@ -14,6 +15,8 @@ pub mod hand;
 pub mod library;
 pub mod mesh;
 pub mod metric;
+pub mod render;
+pub mod space;
 
 /// The version written into every record and report.
 pub const PROGRAM_VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,6 +1,7 @@
 //! Throughput measurements behind `bench/` and `graspforge bench`.
 pub mod geometry;
 pub mod metric;
+pub mod train;
 
 use std::path::PathBuf;
 

@@ -4,6 +4,8 @@ mod eval;
 mod hand;
 mod info;
 mod inspect;
+mod space;
+mod train;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -33,6 +35,10 @@ enum Command {
     Hand(hand::HandArgs),
     /// Evaluate grasp records on a mesh: every component of the grasp metric M.
     Eval(eval::EvalArgs),
+    /// Train grasp-space models (PCA + Gaussian mixture) from demonstrations.
+    Train(train::TrainArgs),
+    /// Draw a grasp space: the density over the PCA plane and a grid of its postures.
+    Space(space::SpaceArgs),
 }
 
 /// How to read a mesh file: shared by every command that reads one.
@@ -113,5 +119,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Inspect(args) => inspect::run(args),
         Command::Hand(args) => hand::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Train(args) => train::run(args),
+        Command::Space(args) => space::run(args),
     }
 }

@@ -1,0 +1,56 @@
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Args;
+
+use crate::hand::Hand;
+use crate::render::plots;
+use crate::space::ModelSet;
+
+#[derive(Args)]
+pub struct SpaceArgs {
+    /// A model file (default: the embedded default models).
+    model: Option<PathBuf>,
+    /// Only this model of the set (a grasp type, or "all").
+    #[arg(long)]
+    grasp_type: Option<String>,
+    /// The folder to write the pictures to.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Heatmap size in pixels.
+    #[arg(long, default_value_t = 512)]
+    size: u32,
+}
+
+pub fn run(args: SpaceArgs) -> anyhow::Result<ExitCode> {
+    let (set, name) = match &args.model {
+        Some(p) => (ModelSet::load(p)?, p.clone()),
+        None => (
+            ModelSet::embedded_default(),
+            PathBuf::from("assets/models/default.json"),
+        ),
+    };
+    if !(64..=4096).contains(&args.size) {
+        anyhow::bail!("--size must be 64 to 4096 pixels, not {}", args.size);
+    }
+    let models: Vec<_> = match &args.grasp_type {
+        Some(t) => vec![set.get(Some(t), &name)?],
+        None => set.models.iter().collect(),
+    };
+    std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
+    for m in models {
+        let hand = Hand::resolve(&m.hand, name.parent())
+            .with_context(|| format!("model \"{}\" is for hand \"{}\"", m.label, m.hand))?;
+        let density = args.output.join(format!("density-{}.png", m.label));
+        plots::density_map(m, args.size)
+            .save(&density)
+            .with_context(|| format!("cannot write {}", density.display()))?;
+        let grid = args.output.join(format!("postures-{}.png", m.label));
+        plots::posture_grid(m, &hand, 5, 160)
+            .save(&grid)
+            .with_context(|| format!("cannot write {}", grid.display()))?;
+        println!("{}: {} and {}", m.label, density.display(), grid.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,170 @@
+//! The grasp space (paper §3): postures from demonstrations reduced by PCA to a few
+//! dimensions, a Gaussian mixture over them that says which postures are natural, and
+//! the threshold tau below which a posture is not.
+//!
+//! ```text
+//! import (exp-map | glove | bvh | mano | synthetic) -> continuity -> PCA -> GMM (K by BIC) -> tau
+//! ```
+
+pub mod gmm;
+pub mod import;
+pub mod model;
+pub mod pca;
+pub mod synthetic;
+
+use rand::SeedableRng;
+use rand::seq::index::sample;
+use serde::Serialize;
+
+pub use gmm::{EmConfig, Gmm};
+pub use import::{Demonstrations, ImportReport};
+pub use model::{GENERAL_LABEL, GraspSpace, ModelSet, TauRule};
+pub use pca::Pca;
+pub use synthetic::GraspType;
+
+/// How a grasp space is trained.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TrainConfig {
+    /// Grasp-space dimensions (1 to 10; the paper uses 2 or 3).
+    pub dims: usize,
+    /// Largest K tried.
+    pub max_k: usize,
+    pub seed: u64,
+    pub em: EmConfig,
+    pub tau: TauRule,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            dims: 2,
+            max_k: 10,
+            seed: synthetic::DEFAULT_SEED,
+            em: EmConfig::default(),
+            tau: TauRule::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        if !(1..=pca::MAX_DIMS).contains(&self.dims) {
+            return Err(format!("--dims must be 1 to {}, not {}", pca::MAX_DIMS, self.dims));
+        }
+        if !(1..=64).contains(&self.max_k) {
+            return Err(format!("--max-k must be 1 to 64, not {}", self.max_k));
+        }
+        let TauRule::Percentile { percentile } = self.tau;
+        if !(0.0..=100.0).contains(&percentile) {
+            return Err(format!("the tau percentile must be 0 to 100, not {percentile}"));
+        }
+        Ok(())
+    }
+}
+
+/// Trains one grasp space on demonstrations.
+pub fn train(demos: &Demonstrations, hand_id: &str, label: &str, config: &TrainConfig) -> Result<GraspSpace, String> {
+    config.validate()?;
+    let n = demos.len();
+    let needed = minimum_samples(config.dims);
+    if n < needed {
+        return Err(format!(
+            "{n} postures for \"{label}\": at least {needed} are needed for a {}-D grasp space",
+            config.dims
+        ));
+    }
+    let mut postures = demos.postures.clone();
+    pca::make_continuous(&mut postures, &demos.sequence);
+    let pca = Pca::fit(&postures, config.dims);
+    let coords: Vec<f64> = postures.iter().flat_map(|p| pca.project(p)).collect();
+    let samples = gmm::Samples {
+        data: &coords,
+        d: config.dims,
+    };
+    let (gmm, bic) = gmm::select(&samples, config.max_k, config.seed, &config.em);
+    let mut logs: Vec<f64> = coords.chunks(config.dims).map(|x| gmm.log_density(x)).collect();
+    let mean_log_likelihood = logs.iter().sum::<f64>() / n as f64;
+    logs.sort_by(f64::total_cmp);
+    let TauRule::Percentile { percentile } = config.tau;
+    let log_tau = logs[(((percentile / 100.0) * n as f64).floor() as usize).min(n - 1)];
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(config.seed);
+    let mut picks = sample(&mut rng, n, n.min(1000)).into_vec();
+    picks.sort_unstable();
+    let preview = picks
+        .iter()
+        .map(|&i| coords[i * config.dims..(i + 1) * config.dims].to_vec())
+        .collect();
+    Ok(GraspSpace {
+        label: label.to_string(),
+        hand: hand_id.to_string(),
+        samples: n,
+        pca,
+        gmm,
+        log_tau,
+        tau_rule: config.tau,
+        bic,
+        mean_log_likelihood,
+        preview,
+        provenance: model::Provenance {
+            sources: demos
+                .reports
+                .iter()
+                .map(|r| model::Source {
+                    file: r.file.clone(),
+                    format: r.format.to_string(),
+                    rows_read: r.rows_read,
+                    rows_kept: r.rows_kept,
+                })
+                .collect(),
+            seed: config.seed,
+            program_version: crate::PROGRAM_VERSION.to_string(),
+        },
+    })
+}
+
+/// The fewest postures a grasp space of `dims` dimensions is trained on.
+pub fn minimum_samples(dims: usize) -> usize {
+    (gmm::Gmm::parameters(1, dims) + 1).max(dims + 2)
+}
+
+/// Trains the general model ("all") and, when the demonstrations carry labels, one
+/// model per label. Labels with too few postures for a model are skipped and named in
+/// the second value, with the reason.
+pub fn train_set(
+    demos: &Demonstrations,
+    hand_id: &str,
+    config: &TrainConfig,
+    description: &str,
+) -> Result<(ModelSet, Vec<String>), String> {
+    let mut models = vec![train(demos, hand_id, GENERAL_LABEL, config)?];
+    let mut skipped = Vec::new();
+    for class in demos.classes() {
+        if class == GENERAL_LABEL {
+            return Err(format!(
+                "\"{GENERAL_LABEL}\" is reserved for the general model: rename that class"
+            ));
+        }
+        let subset = demos.of_class(&class);
+        if subset.len() < minimum_samples(config.dims) {
+            skipped.push(format!(
+                "class \"{class}\": {} postures, a {}-D model needs at least {}",
+                subset.len(),
+                config.dims,
+                minimum_samples(config.dims)
+            ));
+            continue;
+        }
+        models.push(train(&subset, hand_id, &class, config)?);
+    }
+    Ok((ModelSet::new(description, models), skipped))
+}
+
+/// The shipped default model set: the general model and one per Schlesinger type,
+/// trained from the synthetic demonstrations with the default settings.
+pub fn default_model_set() -> ModelSet {
+    let hand = crate::hand::Hand::embedded_default();
+    let demos = synthetic::generate(&hand, &synthetic::SyntheticConfig::default(), synthetic::DEFAULT_SEED);
+    train_set(&demos, &hand.id, &TrainConfig::default(), synthetic::DESCRIPTION)
+        .expect("the synthetic demonstrations train")
+        .0
+}

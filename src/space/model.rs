@@ -1,0 +1,245 @@
+//! Grasp-space models: PCA + GMM + tau for one class of grasps, and model sets (a
+//! general model and one per grasp type) in one versioned JSON file.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::gmm::{BicRow, Gmm};
+use super::pca::{MAX_DIMS, Pca};
+use crate::hand::{POSTURE_LEN, Posture};
+
+pub const MODEL_FORMAT: &str = "graspforge-grasp-space";
+pub const MODEL_VERSION: u32 = 1;
+/// The label of the model trained on every demonstration of a set.
+pub const GENERAL_LABEL: &str = "all";
+
+/// How tau, the feasibility threshold on the log-density, is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "rule", rename_all = "lowercase")]
+pub enum TauRule {
+    /// This percentile of the training samples' log-densities: that share of the
+    /// demonstrations counts as implausible (the default is 1%).
+    Percentile { percentile: f64 },
+}
+
+impl Default for TauRule {
+    fn default() -> Self {
+        TauRule::Percentile { percentile: 1.0 }
+    }
+}
+
+/// Where a model comes from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    pub sources: Vec<Source>,
+    pub seed: u64,
+    pub program_version: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Source {
+    pub file: String,
+    pub format: String,
+    pub rows_read: usize,
+    pub rows_kept: usize,
+}
+
+/// One grasp space.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GraspSpace {
+    /// The grasp type or class it was trained on, or "all".
+    pub label: String,
+    /// The hand whose postures it models.
+    pub hand: String,
+    pub samples: usize,
+    pub pca: Pca,
+    pub gmm: Gmm,
+    /// Natural log of tau.
+    pub log_tau: f64,
+    pub tau_rule: TauRule,
+    pub bic: Vec<BicRow>,
+    /// Mean log-likelihood per training sample of the chosen mixture (natural log).
+    pub mean_log_likelihood: f64,
+    /// Up to 1,000 training samples' coordinates (seeded pick), for pictures.
+    pub preview: Vec<Vec<f64>>,
+    pub provenance: Provenance,
+}
+
+impl GraspSpace {
+    pub fn dims(&self) -> usize {
+        self.pca.dims()
+    }
+
+    pub fn tau(&self) -> f64 {
+        self.log_tau.exp()
+    }
+
+    /// The log-density of a posture's grasp-space coordinates.
+    pub fn log_density(&self, coords: &[f64]) -> f64 {
+        self.gmm.log_density(coords)
+    }
+
+    /// The log-density of a posture (projected first).
+    pub fn posture_log_density(&self, p: &Posture) -> f64 {
+        self.gmm.log_density(&self.pca.project(p))
+    }
+
+    pub fn is_feasible(&self, coords: &[f64]) -> bool {
+        self.log_density(coords) >= self.log_tau
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let d = self.pca.dims();
+        if d == 0 || d > MAX_DIMS {
+            return Err(format!("{d} grasp-space dimensions: 1 to {MAX_DIMS} are supported"));
+        }
+        if self.pca.mean.len() != POSTURE_LEN {
+            return Err(format!(
+                "the PCA mean has {} numbers, a posture {POSTURE_LEN}",
+                self.pca.mean.len()
+            ));
+        }
+        if let Some(c) = self.pca.components.iter().find(|c| c.len() != POSTURE_LEN) {
+            return Err(format!(
+                "a PCA component has {} numbers, a posture {POSTURE_LEN}",
+                c.len()
+            ));
+        }
+        if self.pca.variances.len() != d {
+            return Err(format!("{} PCA variances for {d} components", self.pca.variances.len()));
+        }
+        if self
+            .pca
+            .mean
+            .iter()
+            .chain(self.pca.components.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
+            return Err("the PCA has a non-finite number".into());
+        }
+        if self.gmm.dims() != d {
+            return Err(format!(
+                "the mixture is {}-dimensional, the PCA keeps {d} components",
+                self.gmm.dims()
+            ));
+        }
+        if !self.log_tau.is_finite() {
+            return Err("log_tau is not a finite number".into());
+        }
+        if self.preview.iter().any(|p| p.len() != d) {
+            return Err("a preview point has the wrong dimension".into());
+        }
+        Ok(())
+    }
+}
+
+/// A model file: one or more grasp spaces keyed by label.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelSet {
+    pub format: String,
+    pub version: u32,
+    pub description: String,
+    pub models: Vec<GraspSpace>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("cannot read model {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("model {path} is not a valid grasp-space model: {message}")]
+    Invalid { path: PathBuf, message: String },
+    #[error("model {path} has no grasp type \"{label}\"; it has: {available}")]
+    NoLabel {
+        path: PathBuf,
+        label: String,
+        available: String,
+    },
+}
+
+/// The default model set, trained from the synthetic demonstrations
+/// (`assets/models/default.json`; see [`super::synthetic`]).
+pub const DEFAULT_MODEL_JSON: &str = include_str!("../../assets/models/default.json");
+
+impl ModelSet {
+    pub fn new(description: &str, models: Vec<GraspSpace>) -> ModelSet {
+        ModelSet {
+            format: MODEL_FORMAT.into(),
+            version: MODEL_VERSION,
+            description: description.into(),
+            models,
+        }
+    }
+
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("a model serializes");
+        s.push('\n');
+        s
+    }
+
+    pub fn from_json(text: &str, path: &Path) -> Result<ModelSet, ModelError> {
+        let invalid = |message: String| ModelError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        };
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| invalid(format!("not JSON: {e}")))?;
+        match v.get("format").and_then(|f| f.as_str()) {
+            Some(MODEL_FORMAT) => {}
+            other => return Err(invalid(format!("format is {other:?}, expected \"{MODEL_FORMAT}\""))),
+        }
+        match v.get("version").and_then(|f| f.as_u64()) {
+            Some(x) if x == MODEL_VERSION as u64 => {}
+            other => {
+                return Err(invalid(format!(
+                    "version {other:?}: this program reads version {MODEL_VERSION}"
+                )));
+            }
+        }
+        let mut set: ModelSet = serde_json::from_value(v).map_err(|e| invalid(e.to_string()))?;
+        if set.models.is_empty() {
+            return Err(invalid("it holds no models".into()));
+        }
+        for m in &mut set.models {
+            m.gmm = m
+                .gmm
+                .clone()
+                .prepared()
+                .map_err(|e| invalid(format!("model \"{}\": {e}", m.label)))?;
+            m.check().map_err(|e| invalid(format!("model \"{}\": {e}", m.label)))?;
+        }
+        Ok(set)
+    }
+
+    pub fn load(path: &Path) -> Result<ModelSet, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        ModelSet::from_json(&text, path)
+    }
+
+    /// The shipped default set.
+    pub fn embedded_default() -> ModelSet {
+        ModelSet::from_json(DEFAULT_MODEL_JSON, Path::new("assets/models/default.json"))
+            .expect("the embedded default model is valid (tests/space.rs)")
+    }
+
+    /// The model of a label; `None` asks for the general one (or the only one).
+    pub fn get(&self, label: Option<&str>, path: &Path) -> Result<&GraspSpace, ModelError> {
+        let want = label.unwrap_or(GENERAL_LABEL);
+        self.models
+            .iter()
+            .find(|m| m.label == want)
+            .or_else(|| if label.is_none() { self.models.first() } else { None })
+            .ok_or_else(|| ModelError::NoLabel {
+                path: path.to_path_buf(),
+                label: want.to_string(),
+                available: self
+                    .models
+                    .iter()
+                    .map(|m| m.label.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+}

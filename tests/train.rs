@@ -1,0 +1,193 @@
+//! `graspforge train` and `graspforge space`, the real binary.
+
+mod common;
+use common::shared;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_graspforge"))
+}
+
+fn tempdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("graspforge-train-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run_json(args: &[&str], extra: &[&Path]) -> Value {
+    let out = bin().args(args).args(extra).arg("--json").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn train_on_the_cyberglove_recordings_prints_its_summary() {
+    let dir = tempdir("glove");
+    let model = dir.join("glove.json");
+    let v = run_json(
+        &["train", "--format", "glove", "-o"],
+        &[&model, &shared("data/cyberglove_reach_to_grasp/reach_to_grasp.csv")],
+    );
+    assert_eq!(v["samples"], 55_069);
+    assert_eq!(v["explained_variance_ratio"].as_array().unwrap().len(), 2);
+    assert_eq!(v["spectrum"].as_array().unwrap().len(), 45);
+    assert_eq!(v["bic"].as_array().unwrap().len(), 10);
+    let k = v["k"].as_u64().unwrap();
+    assert!((1..=10).contains(&k));
+    // K is the minimum of the BIC table.
+    let bic: Vec<f64> = v["bic"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b.as_f64().unwrap())
+        .collect();
+    let best = (0..bic.len()).min_by(|&a, &b| bic[a].total_cmp(&bic[b])).unwrap();
+    assert_eq!(best as u64 + 1, k);
+    assert!(v["mean_log_likelihood"].as_f64().unwrap().is_finite());
+    assert!(v["tau"].as_f64().unwrap() > 0.0);
+    let evr: f64 = v["explained_variance_ratio"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .sum();
+    assert!(evr > 0.4 && evr < 1.0, "{evr}");
+    assert_eq!(v["imports"][0]["ignored_columns"].as_array().unwrap().len(), 3);
+    // The model it wrote loads and draws.
+    let pictures = dir.join("pictures");
+    let out = bin()
+        .arg("space")
+        .arg(&model)
+        .arg("-o")
+        .arg(&pictures)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(pictures.join("density-all.png").is_file() && pictures.join("postures-all.png").is_file());
+}
+
+#[test]
+fn train_on_mano_poses_makes_a_model_per_class_it_can() {
+    let dir = tempdir("mano");
+    let model = dir.join("mano.json");
+    let v = run_json(
+        &[
+            "train",
+            "--format",
+            "mano",
+            "--class-column",
+            "feix_taxonomy",
+            "--dims",
+            "3",
+            "-o",
+        ],
+        &[&model, &shared("data/ycb_affordance_mano/mano_pose_367.csv")],
+    );
+    assert_eq!(v["samples"], 367);
+    assert_eq!(v["explained_variance_ratio"].as_array().unwrap().len(), 3);
+    assert!(v["classes"].as_array().unwrap().len() >= 10);
+    // Classes of a handful of grasps are named, not trained.
+    assert!(!v["skipped_classes"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn train_synthetic_reproduces_the_shipped_default_models_byte_for_byte() {
+    let dir = tempdir("synthetic");
+    let model = dir.join("default.json");
+    let out = bin()
+        .args(["train", "--format", "synthetic", "-o"])
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let shipped = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/default.json")).unwrap();
+    assert!(
+        std::fs::read(&model).unwrap() == shipped,
+        "the CLI's synthetic training differs from assets/models/default.json"
+    );
+}
+
+#[test]
+fn space_draws_every_default_model() {
+    let dir = tempdir("space");
+    let out = bin().arg("space").arg("-o").arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for label in ["all", "cylindrical", "tip", "hook", "palmar", "spherical", "lateral"] {
+        let density = image::open(dir.join(format!("density-{label}.png"))).unwrap().to_rgb8();
+        assert_eq!(density.dimensions(), (512, 512));
+        let colours: std::collections::HashSet<[u8; 3]> = density.pixels().map(|p| p.0).collect();
+        assert!(colours.len() > 50, "{label}: {} colours", colours.len());
+        // The tau contour is drawn in white.
+        assert!(density.pixels().any(|p| p.0 == [255, 255, 255]), "{label}: no contour");
+        let grid = image::open(dir.join(format!("postures-{label}.png")))
+            .unwrap()
+            .to_rgb8();
+        let inked = grid
+            .pixels()
+            .filter(|p| p.0 != [255, 255, 255] && p.0 != [250, 225, 228] && p.0 != [200, 200, 200])
+            .count();
+        assert!(inked > 5_000, "{label}: {inked} skeleton pixels");
+    }
+}
+
+#[test]
+fn nonsense_training_is_refused_clearly() {
+    let dir = tempdir("bad");
+    let bad_row = dir.join("bad.csv");
+    std::fs::write(
+        &bad_row,
+        format!("{}\n{}\n", vec!["0.1"; 45].join(","), vec!["0.1"; 40].join(",")),
+    )
+    .unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["--format".into(), "exp-map".into(), bad_row.display().to_string()],
+            "line 2",
+        ),
+        (vec!["--format".into(), "exp-map".into()], "no INPUT"),
+        (
+            vec!["--format".into(), "synthetic".into(), "--dims".into(), "11".into()],
+            "--dims",
+        ),
+        (
+            vec!["--format".into(), "mano".into(), "/nonexistent.csv".into()],
+            "cannot read",
+        ),
+        (
+            vec![
+                "--format".into(),
+                "glove".into(),
+                "--mapping".into(),
+                "/nonexistent.json".into(),
+                bad_row.display().to_string(),
+            ],
+            "cannot read",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = bin()
+            .arg("train")
+            .args(&args)
+            .arg("-o")
+            .arg(dir.join("m.json"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: expected {needle:?} in {err}");
+    }
+    // A corrupt model file.
+    let corrupt = dir.join("corrupt.json");
+    std::fs::write(
+        &corrupt,
+        "{\"format\": \"graspforge-grasp-space\", \"version\": 1, \"models\": [",
+    )
+    .unwrap();
+    let out = bin().arg("space").arg(&corrupt).arg("-o").arg(&dir).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("corrupt.json is not a valid grasp-space model"));
+}
