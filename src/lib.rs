@@ -10,6 +10,7 @@
 
 pub mod bench;
 pub mod cli;
+pub mod eval;
 pub mod gpu;
 pub mod hand;
 pub mod library;

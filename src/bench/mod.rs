@@ -1,4 +1,5 @@
 //! Throughput measurements behind `bench/` and `graspforge bench`.
+pub mod evaluator;
 pub mod geometry;
 pub mod metric;
 pub mod train;

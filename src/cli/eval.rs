@@ -3,13 +3,13 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use rayon::prelude::*;
 
 use super::{MeshArgs, MetricArgs};
+use crate::eval::{self, Backend, Batch, Intrinsics, Scene};
 use crate::hand::{Group, Hand};
 use crate::library::read_records;
 use crate::mesh::Surface;
-use crate::metric::{Evaluation, evaluate};
+use crate::metric::{Evaluation, pair_angles};
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -20,6 +20,9 @@ pub struct EvalArgs {
     grasps: PathBuf,
     #[command(flatten)]
     metric: MetricArgs,
+    /// Where to evaluate: the GPU when one opens (auto), or insist on one.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
     /// One JSON object per grasp (the record, its metric, sensors and pairs) instead
     /// of a table.
     #[arg(long)]
@@ -56,9 +59,51 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
     }
     let (mesh, _) = args.mesh.load()?;
     let surface = Surface::new(mesh);
-    let results: Vec<Evaluation> = records
-        .par_iter()
-        .map(|(_, r)| evaluate(&surface, &hands[&r.hand], &r.posture(), &r.wrist, &config, None))
+    // One evaluator per hand, each over all of that hand's records.
+    let mut results: Vec<Option<Evaluation>> = vec![None; records.len()];
+    let mut ids: Vec<&String> = hands.keys().collect();
+    ids.sort();
+    for id in ids {
+        let hand = &hands[id];
+        let idx: Vec<usize> = (0..records.len()).filter(|&i| &records[i].1.hand == id).collect();
+        let postures: Vec<_> = idx.iter().map(|&i| records[i].1.posture()).collect();
+        let wrists: Vec<_> = idx.iter().map(|&i| records[i].1.wrist).collect();
+        let scene = Scene {
+            surface: &surface,
+            hand,
+            space: None,
+            config,
+        };
+        let mut evaluator = eval::open(args.backend, scene)?;
+        let out = evaluator.evaluate(
+            &Batch {
+                intrinsics: Intrinsics::Postures(&postures),
+                wrists: &wrists,
+            },
+            true,
+        )?;
+        let readings = out.sensors.expect("sensors were asked for");
+        let s = hand.sensors.len();
+        for (k, &i) in idx.iter().enumerate() {
+            let sensors = readings[k * s..(k + 1) * s].to_vec();
+            let angles = hand
+                .pairs
+                .iter()
+                .map(|p| pair_angles(&sensors[p.sensors[0]], &sensors[p.sensors[1]]))
+                .collect();
+            results[i] = Some(Evaluation {
+                sensors,
+                angles,
+                metric: out.metrics[k],
+            });
+        }
+        if !args.json {
+            eprintln!("{}: evaluated on {}", id, evaluator.describe());
+        }
+    }
+    let results: Vec<Evaluation> = results
+        .into_iter()
+        .map(|r| r.expect("every record has a hand"))
         .collect();
 
     if args.json {

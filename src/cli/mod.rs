@@ -1,5 +1,6 @@
 //! The `graspforge` command line: one file per command.
 
+mod bench;
 mod eval;
 mod hand;
 mod info;
@@ -39,6 +40,8 @@ enum Command {
     Train(train::TrainArgs),
     /// Draw a grasp space: the density over the PCA plane and a grid of its postures.
     Space(space::SpaceArgs),
+    /// Measure candidate evaluations per second on the GPU and the CPU, side by side.
+    Bench(bench::BenchArgs),
 }
 
 /// How to read a mesh file: shared by every command that reads one.
@@ -121,5 +124,6 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Eval(args) => eval::run(args),
         Command::Train(args) => train::run(args),
         Command::Space(args) => space::run(args),
+        Command::Bench(args) => bench::run(args),
     }
 }

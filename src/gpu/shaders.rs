@@ -4,14 +4,20 @@
 /// Shared modules, by import name.
 pub const SHARED: &[(&str, &str)] = &[
     ("bvh", include_str!("../../shaders/shared/bvh.wgsl")),
+    ("evaluator", include_str!("../../shaders/shared/evaluator.wgsl")),
     ("geometry", include_str!("../../shaders/shared/geometry.wgsl")),
 ];
 
 /// Entry-point shaders, by file stem.
-pub const SHADERS: &[(&str, &str)] = &[(
-    "point_triangle_distance",
-    include_str!("../../shaders/point_triangle_distance.wgsl"),
-)];
+pub const SHADERS: &[(&str, &str)] = &[
+    ("kinematics", include_str!("../../shaders/kinematics.wgsl")),
+    (
+        "point_triangle_distance",
+        include_str!("../../shaders/point_triangle_distance.wgsl"),
+    ),
+    ("score", include_str!("../../shaders/score.wgsl")),
+    ("sensors", include_str!("../../shaders/sensors.wgsl")),
+];
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ShaderError {

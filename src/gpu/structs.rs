@@ -35,6 +35,91 @@ pub struct PointTriangleParams {
     pub _pad: u32,
 }
 
+/// `Params` in shaders/shared/evaluator.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct EvalParams {
+    pub candidates: u32,
+    pub sensors: u32,
+    pub pairs: u32,
+    pub dims: u32,
+    pub components: u32,
+    pub stride: u32,
+    pub row_stride: u32,
+    pub has_model: u32,
+    pub penetration_penalty: f32,
+    pub distance_unit_m: f32,
+    pub contact_tolerance_m: f32,
+    pub cone_angle: f32,
+    pub infeasible_penalty: f32,
+    pub joint_limit_weight: f32,
+    pub log_tau: f32,
+    pub _pad: f32,
+}
+
+/// `Hand` in shaders/shared/evaluator.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GpuHand {
+    pub joint_rest: [[f32; 4]; 15],
+    pub tips: [[f32; 4]; 5],
+    pub axes: [[f32; 4]; 45],
+    pub ranges: [[f32; 4]; 30],
+    pub sensor_rest: [[f32; 4]; 32],
+    pub sensor_info: [[u32; 4]; 32],
+    pub pairs: [[u32; 4]; 32],
+}
+
+/// `SensorReading` in shaders/shared/evaluator.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SensorOut {
+    pub closest: [f32; 4],
+    pub normal: [f32; 3],
+    pub flags: u32,
+}
+
+/// `Record` in shaders/shared/evaluator.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuRecord {
+    pub total: f32,
+    pub distance: f32,
+    pub angle: f32,
+    pub penetration: f32,
+    pub penetrating: u32,
+    pub max_penetration_m: f32,
+    pub contacts: u32,
+    pub contact_groups: u32,
+    pub pairs_in_cone: u32,
+    pub stable_pairs: u32,
+    pub joint_limit: f32,
+    pub joints_out_of_range: u32,
+    pub feasibility: f32,
+    pub log_density: f32,
+    pub flags: u32,
+    pub _pad: u32,
+}
+
+/// `SlotFeatures` in shaders/sensors.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SlotFeatures {
+    pub face: [f32; 3],
+    pub open: u32,
+    pub edges: [[f32; 4]; 3],
+    pub vertices: [[f32; 4]; 3],
+}
+
+/// `WindingNode` in shaders/sensors.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuWindingNode {
+    pub center_radius: [f32; 4],
+    pub dipole: [f32; 4],
+    pub quadrupole: [[f32; 4]; 3],
+}
+
 /// Every twin with the WGSL struct name it mirrors, its size and field offsets.
 pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
     use std::mem::{offset_of, size_of};
@@ -58,6 +143,97 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(PointTriangleParams, triangles),
                 offset_of!(PointTriangleParams, row_stride),
                 offset_of!(PointTriangleParams, _pad),
+            ],
+        ),
+        (
+            "evaluator",
+            "Params",
+            size_of::<EvalParams>(),
+            vec![
+                offset_of!(EvalParams, candidates),
+                offset_of!(EvalParams, sensors),
+                offset_of!(EvalParams, pairs),
+                offset_of!(EvalParams, dims),
+                offset_of!(EvalParams, components),
+                offset_of!(EvalParams, stride),
+                offset_of!(EvalParams, row_stride),
+                offset_of!(EvalParams, has_model),
+                offset_of!(EvalParams, penetration_penalty),
+                offset_of!(EvalParams, distance_unit_m),
+                offset_of!(EvalParams, contact_tolerance_m),
+                offset_of!(EvalParams, cone_angle),
+                offset_of!(EvalParams, infeasible_penalty),
+                offset_of!(EvalParams, joint_limit_weight),
+                offset_of!(EvalParams, log_tau),
+                offset_of!(EvalParams, _pad),
+            ],
+        ),
+        (
+            "evaluator",
+            "Hand",
+            size_of::<GpuHand>(),
+            vec![
+                offset_of!(GpuHand, joint_rest),
+                offset_of!(GpuHand, tips),
+                offset_of!(GpuHand, axes),
+                offset_of!(GpuHand, ranges),
+                offset_of!(GpuHand, sensor_rest),
+                offset_of!(GpuHand, sensor_info),
+                offset_of!(GpuHand, pairs),
+            ],
+        ),
+        (
+            "evaluator",
+            "SensorReading",
+            size_of::<SensorOut>(),
+            vec![
+                offset_of!(SensorOut, closest),
+                offset_of!(SensorOut, normal),
+                offset_of!(SensorOut, flags),
+            ],
+        ),
+        (
+            "evaluator",
+            "Record",
+            size_of::<GpuRecord>(),
+            vec![
+                offset_of!(GpuRecord, total),
+                offset_of!(GpuRecord, distance),
+                offset_of!(GpuRecord, angle),
+                offset_of!(GpuRecord, penetration),
+                offset_of!(GpuRecord, penetrating),
+                offset_of!(GpuRecord, max_penetration_m),
+                offset_of!(GpuRecord, contacts),
+                offset_of!(GpuRecord, contact_groups),
+                offset_of!(GpuRecord, pairs_in_cone),
+                offset_of!(GpuRecord, stable_pairs),
+                offset_of!(GpuRecord, joint_limit),
+                offset_of!(GpuRecord, joints_out_of_range),
+                offset_of!(GpuRecord, feasibility),
+                offset_of!(GpuRecord, log_density),
+                offset_of!(GpuRecord, flags),
+                offset_of!(GpuRecord, _pad),
+            ],
+        ),
+        (
+            "sensors",
+            "SlotFeatures",
+            size_of::<SlotFeatures>(),
+            vec![
+                offset_of!(SlotFeatures, face),
+                offset_of!(SlotFeatures, open),
+                offset_of!(SlotFeatures, edges),
+                offset_of!(SlotFeatures, vertices),
+            ],
+        ),
+        (
+            "sensors",
+            "WindingNode",
+            size_of::<GpuWindingNode>(),
+            vec![
+                offset_of!(GpuWindingNode, center_radius),
+                offset_of!(GpuWindingNode, dipole),
+                offset_of!(GpuWindingNode, quadrupole),
             ],
         ),
         (

@@ -135,7 +135,14 @@ pub fn pair_angles(a: &SensorReading, b: &SensorReading) -> [f32; 2] {
         return [std::f32::consts::FRAC_PI_2; 2];
     }
     let u = line / len;
-    [(-a.normal).dot(u), (-b.normal).dot(-u)].map(|c| c.clamp(-1.0, 1.0).acos())
+    [angle_between(u, -a.normal), angle_between(-u, -b.normal)]
+}
+
+/// The angle between two vectors, radians, as atan2(|u x n|, u . n): well conditioned
+/// near 0 and pi, where acos of the dot product is not.
+#[inline]
+pub fn angle_between(u: Vec3, n: Vec3) -> f32 {
+    u.cross(n).length().atan2(u.dot(n))
 }
 
 /// Penalties that do not come from the sensors.

@@ -185,6 +185,19 @@ impl Gmm {
         self.log_density(x).exp()
     }
 
+    /// The mixture as the GPU evaluator reads it: per component its mean (MAX_DIMS
+    /// numbers), the lower Cholesky factor of its covariance (MAX_DIMS x MAX_DIMS,
+    /// row-major) and the log of weight x normaliser.
+    pub fn packed(&self) -> Vec<f32> {
+        let mut out = Vec::with_capacity(self.k() * (MAX_DIMS + MAX_DIMS * MAX_DIMS + 1));
+        for c in &self.cache {
+            out.extend(c.mean.iter().map(|&v| v as f32));
+            out.extend(c.chol.iter().flatten().map(|&v| v as f32));
+            out.push(c.log_scale as f32);
+        }
+        out
+    }
+
     /// Free parameters: K - 1 weights, K d means, K d (d + 1) / 2 covariance entries.
     pub fn parameters(k: usize, d: usize) -> usize {
         k - 1 + k * d + k * d * (d + 1) / 2

@@ -1,0 +1,29 @@
+use std::process::ExitCode;
+
+use clap::Args;
+
+use crate::bench::evaluator;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// The mesh to measure on.
+    mesh: std::path::PathBuf,
+    /// Batch sizes to time on the GPU.
+    #[arg(long, value_delimiter = ',', default_values_t = evaluator::DEFAULT_BATCHES.to_vec())]
+    batches: Vec<usize>,
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
+    if args.batches.is_empty() || args.batches.contains(&0) {
+        anyhow::bail!("--batches needs sizes of at least 1");
+    }
+    let r = evaluator::run_mesh(&args.mesh, &args.batches)?;
+    if args.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        evaluator::print(std::slice::from_ref(&r));
+    }
+    Ok(ExitCode::SUCCESS)
+}

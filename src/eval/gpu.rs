@@ -1,0 +1,459 @@
+//! The GPU evaluator: the host side of shaders/kinematics.wgsl, shaders/sensors.wgsl
+//! and shaders/score.wgsl. The mesh (BVH nodes, triangle corners and feature normals
+//! in leaf order, winding-number nodes), the hand and the grasp space are uploaded
+//! once; batch buffers are sized once for the largest batch the limits allow and
+//! reused; per batch only the candidates go up and the records (and the sensor
+//! readings, when asked for) come back. Candidates whose traversal ran out of stack
+//! or iteration budget are re-evaluated exactly on the CPU and counted.
+
+use std::time::Instant;
+
+use glam::Vec3;
+use wgpu::util::DeviceExt;
+
+use super::cpu::CpuEvaluator;
+use super::{Batch, EvalError, EvalStats, Evaluated, Evaluator, Intrinsics, Scene, check_batch};
+use crate::gpu::structs::{EvalParams, GpuHand, GpuRecord, GpuTriangle, GpuWindingNode, SensorOut, SlotFeatures};
+use crate::gpu::{GpuContext, GpuError};
+use crate::hand::{Group, Hand, POSTURE_LEN};
+use crate::metric::{Metric, SensorReading};
+use crate::space::pca::MAX_DIMS;
+
+const WORKGROUP: u32 = 64;
+/// Workgroups per row of a 2-D dispatch: every kernel uses the same row stride.
+const ROW_GROUPS: u32 = 256;
+/// The most candidates one submission carries.
+pub const MAX_BATCH: usize = 65_536;
+pub const MAX_SENSORS: usize = 32;
+pub const MAX_PAIRS: usize = 64;
+pub const MAX_COMPONENTS: usize = 16;
+const FLAG_STACK_OVERFLOW: u32 = 2;
+const FLAG_BUDGET: u32 = 4;
+
+struct Kernel {
+    pipeline: wgpu::ComputePipeline,
+    bind: wgpu::BindGroup,
+}
+
+pub struct GpuEvaluator<'a> {
+    ctx: GpuContext,
+    scene: Scene<'a>,
+    cpu: CpuEvaluator<'a>,
+    capacity: usize,
+    sensors_per: usize,
+    params: wgpu::Buffer,
+    candidates: wgpu::Buffer,
+    centres: wgpu::Buffer,
+    readings: wgpu::Buffer,
+    records: wgpu::Buffer,
+    kernels: [Kernel; 3],
+    stats: EvalStats,
+}
+
+fn storage(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+    // An empty binding is not allowed: pad to 16 bytes.
+    let mut data = bytes.to_vec();
+    data.resize(data.len().max(16), 0);
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: &data,
+        usage: wgpu::BufferUsages::STORAGE,
+    })
+}
+
+fn v4(v: Vec3, w: f32) -> [f32; 4] {
+    v.extend(w).to_array()
+}
+
+/// The hand as the kernels read it.
+fn gpu_hand(hand: &Hand) -> Result<GpuHand, EvalError> {
+    if hand.sensors.len() > MAX_SENSORS || hand.pairs.len() > MAX_PAIRS {
+        return Err(EvalError::Unsupported(format!(
+            "the GPU evaluator takes up to {MAX_SENSORS} sensors and {MAX_PAIRS} pairs; hand {} has {} and {} (use --backend cpu)",
+            hand.id,
+            hand.sensors.len(),
+            hand.pairs.len()
+        )));
+    }
+    let mut g: GpuHand = bytemuck::Zeroable::zeroed();
+    for (j, joint) in hand.joints.iter().enumerate() {
+        g.joint_rest[j] = v4(joint.rest, 0.0);
+        let a = &joint.axes;
+        g.axes[3 * j] = v4(a.flexion, 0.0);
+        g.axes[3 * j + 1] = v4(a.abduction, 0.0);
+        g.axes[3 * j + 2] = v4(a.twist, 0.0);
+        let r = &joint.range;
+        g.ranges[2 * j] = [r.flexion[0], r.flexion[1], r.abduction[0], r.abduction[1]].map(f32::to_radians);
+        g.ranges[2 * j + 1] = [r.twist[0].to_radians(), r.twist[1].to_radians(), 0.0, 0.0];
+    }
+    for (d, t) in hand.tips.iter().enumerate() {
+        g.tips[d] = v4(*t, 0.0);
+    }
+    for (i, s) in hand.sensors.iter().enumerate() {
+        g.sensor_rest[i] = v4(s.rest, s.radius);
+        let group = match s.group {
+            Group::Thumb => 0,
+            Group::Fingers => 1,
+            Group::Palm => 2,
+        };
+        g.sensor_info[i] = [s.joint.map_or(0, |j| j as u32 + 1), group, 0, 0];
+    }
+    for (k, p) in hand.pairs.iter().enumerate() {
+        let e = &mut g.pairs[k / 2];
+        e[2 * (k % 2)] = p.sensors[0] as u32;
+        e[2 * (k % 2) + 1] = p.sensors[1] as u32;
+    }
+    Ok(g)
+}
+
+impl<'a> GpuEvaluator<'a> {
+    /// Opens a GPU (see [`GpuContext::new`]) and uploads the scene.
+    pub fn new(scene: Scene<'a>) -> Result<GpuEvaluator<'a>, EvalError> {
+        GpuEvaluator::with_context(GpuContext::new()?, scene)
+    }
+
+    pub fn with_context(ctx: GpuContext, scene: Scene<'a>) -> Result<GpuEvaluator<'a>, EvalError> {
+        let t = Instant::now();
+        let device = &ctx.device;
+        let hand = gpu_hand(scene.hand)?;
+        let surface = scene.surface;
+        let s = scene.hand.sensors.len();
+
+        // The mesh in BVH leaf order.
+        let corners: Vec<GpuTriangle> = surface.slot_corners.iter().map(|&c| GpuTriangle::new(c)).collect();
+        let features: Vec<SlotFeatures> = surface
+            .bvh
+            .triangles
+            .iter()
+            .map(|&t| {
+                let t = t as usize;
+                let tri = surface.mesh.triangles[t];
+                SlotFeatures {
+                    face: surface.face_normals[t].to_array(),
+                    open: surface.open_features[t] as u32,
+                    edges: surface.edge_normals[t].map(|n| v4(n, 0.0)),
+                    vertices: tri.map(|v| v4(surface.vertex_normals[v as usize], 0.0)),
+                }
+            })
+            .collect();
+        let winding: Vec<GpuWindingNode> = surface
+            .winding
+            .iter()
+            .map(|w| GpuWindingNode {
+                center_radius: v4(w.center.as_vec3(), w.radius as f32),
+                dipole: v4(w.dipole.as_vec3(), 0.0),
+                quadrupole: [w.quadrupole.x_axis, w.quadrupole.y_axis, w.quadrupole.z_axis]
+                    .map(|c| v4(c.as_vec3(), 0.0)),
+            })
+            .collect();
+        let largest = [
+            std::mem::size_of_val(&corners[..]),
+            std::mem::size_of_val(&features[..]),
+            std::mem::size_of_val(&winding[..]),
+        ]
+        .into_iter()
+        .max()
+        .unwrap_or(0) as u64;
+        let binding = ctx.limits.max_storage_buffer_binding_size as u64;
+        if largest > binding {
+            return Err(EvalError::Unsupported(format!(
+                "the mesh needs a {largest}-byte storage binding, the adapter allows {binding}: simplify it (--proxy-triangles) or use --backend cpu"
+            )));
+        }
+        // The grasp space: PCA mean, components, then the packed mixture.
+        let mut model: Vec<f32> = Vec::new();
+        if let Some(space) = scene.space {
+            if space.gmm.k() > MAX_COMPONENTS {
+                return Err(EvalError::Unsupported(format!(
+                    "the GPU evaluator takes mixtures of up to {MAX_COMPONENTS} components; model \"{}\" has {} (use --backend cpu)",
+                    space.label,
+                    space.gmm.k()
+                )));
+            }
+            model.extend(space.pca.mean.iter().map(|&v| v as f32));
+            for c in &space.pca.components {
+                model.extend(c.iter().map(|&v| v as f32));
+            }
+            model.extend(space.gmm.packed());
+        }
+
+        // Batch buffers, sized once: readings are the largest per candidate.
+        let per_candidate = (s * std::mem::size_of::<SensorOut>()) as u64;
+        let capacity = (binding / per_candidate.max(1)).min(MAX_BATCH as u64).max(1) as usize;
+        let stride = (POSTURE_LEN + 6) as u64;
+        let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let params = buf(
+            "params",
+            std::mem::size_of::<EvalParams>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let candidates = buf("candidates", capacity as u64 * stride * 4, rw);
+        let centres = buf("centres", (capacity * s * 16) as u64, rw);
+        let posture_terms = buf("posture terms", capacity as u64 * 16, rw);
+        let readings = buf("readings", capacity as u64 * per_candidate, rw);
+        let records = buf("records", (capacity * std::mem::size_of::<GpuRecord>()) as u64, rw);
+        let hand_buf = storage(device, "hand", bytemuck::bytes_of(&hand));
+        let model_buf = storage(device, "model", bytemuck::cast_slice(&model));
+        let nodes_buf = storage(device, "bvh nodes", bytemuck::cast_slice(&surface.bvh.nodes));
+        let corners_buf = storage(device, "corners", bytemuck::cast_slice(&corners));
+        let features_buf = storage(device, "features", bytemuck::cast_slice(&features));
+        let winding_buf = storage(device, "winding", bytemuck::cast_slice(&winding));
+
+        let kernel = |name: &str, buffers: &[&wgpu::Buffer]| -> Result<Kernel, EvalError> {
+            let module = crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
+            ctx.checked(|| {
+                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                let entries: Vec<wgpu::BindGroupEntry> = buffers
+                    .iter()
+                    .enumerate()
+                    .map(|(i, b)| wgpu::BindGroupEntry {
+                        binding: i as u32,
+                        resource: b.as_entire_binding(),
+                    })
+                    .collect();
+                let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(name),
+                    layout: &pipeline.get_bind_group_layout(0),
+                    entries: &entries,
+                });
+                Kernel { pipeline, bind }
+            })
+            .map_err(EvalError::from)
+        };
+        let kernels = [
+            kernel(
+                "kinematics",
+                &[&params, &hand_buf, &model_buf, &candidates, &centres, &posture_terms],
+            )?,
+            kernel(
+                "sensors",
+                &[
+                    &params,
+                    &nodes_buf,
+                    &corners_buf,
+                    &features_buf,
+                    &winding_buf,
+                    &centres,
+                    &readings,
+                ],
+            )?,
+            kernel(
+                "score",
+                &[&params, &hand_buf, &centres, &readings, &posture_terms, &records],
+            )?,
+        ];
+        ctx.wait()?;
+        let stats = EvalStats {
+            upload_s: t.elapsed().as_secs_f64(),
+            ..Default::default()
+        };
+        Ok(GpuEvaluator {
+            scene,
+            cpu: CpuEvaluator::new(scene),
+            capacity,
+            sensors_per: s,
+            params,
+            candidates,
+            centres,
+            readings,
+            records,
+            kernels,
+            stats,
+            ctx,
+        })
+    }
+
+    /// The most candidates one submission carries on this device.
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
+    pub fn adapter(&self) -> String {
+        format!("{} ({:?})", self.ctx.info.name, self.ctx.info.backend)
+    }
+
+    fn params(&self, n: usize, dims: usize, stride: usize) -> EvalParams {
+        let c = &self.scene.config;
+        let space = self.scene.space;
+        EvalParams {
+            candidates: n as u32,
+            sensors: self.sensors_per as u32,
+            pairs: self.scene.hand.pairs.len() as u32,
+            dims: dims as u32,
+            components: space.map_or(0, |s| s.gmm.k() as u32),
+            stride: stride as u32,
+            row_stride: ROW_GROUPS * WORKGROUP,
+            has_model: space.is_some() as u32,
+            penetration_penalty: c.penetration_penalty,
+            distance_unit_m: c.distance_unit_m,
+            contact_tolerance_m: c.contact_tolerance_m,
+            cone_angle: c.cone_angle(),
+            infeasible_penalty: c.infeasible_penalty,
+            joint_limit_weight: c.joint_limit_weight,
+            log_tau: space.map_or(0.0, |s| s.log_tau as f32),
+            _pad: 0.0,
+        }
+    }
+
+    /// One submission of at most `capacity` candidates.
+    fn run(
+        &mut self,
+        batch: &Batch,
+        start: usize,
+        n: usize,
+        want_sensors: bool,
+    ) -> Result<(Vec<Metric>, Vec<SensorReading>), EvalError> {
+        let t = Instant::now();
+        let (dims, intr): (usize, Box<dyn Fn(usize, &mut Vec<f32>)>) = match batch.intrinsics {
+            Intrinsics::Postures(p) => (0, Box::new(move |i, out: &mut Vec<f32>| out.extend_from_slice(&p[i]))),
+            Intrinsics::Coords(c) => {
+                let d = self.scene.space.expect("checked").dims();
+                (
+                    d,
+                    Box::new(move |i, out: &mut Vec<f32>| out.extend_from_slice(&c[i * d..(i + 1) * d])),
+                )
+            }
+        };
+        let stride = if dims == 0 { POSTURE_LEN } else { dims } + 6;
+        debug_assert!(dims <= MAX_DIMS);
+        let mut data = Vec::with_capacity(n * stride);
+        for i in start..start + n {
+            intr(i, &mut data);
+            let w = &batch.wrists[i];
+            data.extend_from_slice(&w.rotation.to_array());
+            data.extend_from_slice(&w.translation.to_array());
+        }
+        let q = &self.ctx.queue;
+        q.write_buffer(&self.params, 0, bytemuck::bytes_of(&self.params(n, dims, stride)));
+        q.write_buffer(&self.candidates, 0, bytemuck::cast_slice(&data));
+        self.stats.upload_s += t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        let s = self.sensors_per;
+        let device = &self.ctx.device;
+        let kernels = &self.kernels;
+        self.ctx.checked(|| {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            for (k, invocations) in kernels.iter().zip([n, n * s, n]) {
+                let groups = (invocations as u32).div_ceil(WORKGROUP);
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&k.pipeline);
+                pass.set_bind_group(0, &k.bind, &[]);
+                pass.dispatch_workgroups(groups.min(ROW_GROUPS), groups.div_ceil(ROW_GROUPS), 1);
+            }
+            q.submit([encoder.finish()]);
+        })?;
+        self.ctx.wait()?;
+        self.stats.dispatch_s += t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        let bytes = self
+            .ctx
+            .read_buffer(&self.records, (n * std::mem::size_of::<GpuRecord>()) as u64)?;
+        let records: &[GpuRecord] = bytemuck::cast_slice(&bytes);
+        let mut metrics: Vec<Metric> = records
+            .iter()
+            .map(|r| metric_of(r, self.scene.space.is_some() && dims > 0))
+            .collect();
+        let mut readings = Vec::new();
+        if want_sensors {
+            let bytes = self
+                .ctx
+                .read_buffer(&self.readings, (n * s * std::mem::size_of::<SensorOut>()) as u64)?;
+            let out: &[SensorOut] = bytemuck::cast_slice(&bytes);
+            let bytes = self.ctx.read_buffer(&self.centres, (n * s * 16) as u64)?;
+            let centres: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+            readings = out.iter().zip(centres).map(|(o, c)| reading_of(o, c)).collect();
+        }
+        self.stats.readback_s += t.elapsed().as_secs_f64();
+        // Traversals that ran out of stack or budget: exact answers from the CPU.
+        for (i, r) in records.iter().enumerate() {
+            if r.flags & (FLAG_STACK_OVERFLOW | FLAG_BUDGET) != 0 {
+                let (m, rs) = self.cpu.one(batch, start + i);
+                metrics[i] = m;
+                if want_sensors {
+                    readings[i * s..(i + 1) * s].copy_from_slice(&rs);
+                }
+                self.stats.cpu_rechecked += 1;
+            }
+        }
+        self.stats.submissions += 1;
+        self.stats.candidates += n as u64;
+        Ok((metrics, readings))
+    }
+}
+
+fn metric_of(r: &GpuRecord, density: bool) -> Metric {
+    Metric {
+        total: r.total,
+        distance: r.distance,
+        angle: r.angle,
+        penetration: r.penetration,
+        penetrating: r.penetrating,
+        max_penetration_m: r.max_penetration_m,
+        contacts: r.contacts,
+        contact_groups: r.contact_groups,
+        pairs_in_cone: r.pairs_in_cone,
+        stable_pairs: r.stable_pairs,
+        joint_limit: r.joint_limit,
+        joints_out_of_range: r.joints_out_of_range,
+        feasibility: r.feasibility,
+        log_density: density.then_some(r.log_density),
+    }
+}
+
+fn reading_of(o: &SensorOut, centre: &[f32; 4]) -> SensorReading {
+    let (sd, radius) = (o.closest[3], centre[3]);
+    SensorReading {
+        center: Vec3::new(centre[0], centre[1], centre[2]),
+        radius,
+        signed_distance: sd,
+        closest_point: Vec3::new(o.closest[0], o.closest[1], o.closest[2]),
+        normal: Vec3::from_array(o.normal),
+        gap: (sd - radius).max(0.0),
+        penetrating: o.flags & 1 != 0,
+    }
+}
+
+impl Evaluator for GpuEvaluator<'_> {
+    fn describe(&self) -> String {
+        format!("gpu: {}", self.adapter())
+    }
+
+    fn evaluate(&mut self, batch: &Batch, want_sensors: bool) -> Result<Evaluated, EvalError> {
+        check_batch(&self.scene, batch)?;
+        let mut metrics = Vec::with_capacity(batch.len());
+        let mut readings = Vec::new();
+        let mut start = 0;
+        while start < batch.len() {
+            let n = (batch.len() - start).min(self.capacity);
+            let (m, r) = self.run(batch, start, n, want_sensors)?;
+            metrics.extend(m);
+            readings.extend(r);
+            start += n;
+        }
+        Ok(Evaluated {
+            metrics,
+            sensors: want_sensors.then_some(readings),
+        })
+    }
+
+    fn stats(&self) -> EvalStats {
+        self.stats
+    }
+}

@@ -1,0 +1,265 @@
+//! The GPU evaluator against the CPU reference on 10,000 seeded candidates per mesh,
+//! on the adapter (lavapipe in CI). Fails, not skips, without an adapter (set
+//! GRASPFORGE_SKIP_GPU_TESTS=1 to skip explicitly).
+
+mod common;
+use common::shared;
+
+use graspforge::eval::cpu::{CpuEvaluator, kinematics, score, sensors};
+use graspforge::eval::{Batch, Evaluated, Evaluator, Intrinsics, Scene, gpu::GpuEvaluator};
+use graspforge::gpu::GpuContext;
+use graspforge::hand::Hand;
+use graspforge::mesh::{self, LoadOptions, Surface};
+use graspforge::metric::candidates::random_candidates;
+use graspforge::metric::{MetricConfig, pair_angles};
+use graspforge::space::ModelSet;
+use rand::{Rng, SeedableRng};
+
+fn context() -> Option<GpuContext> {
+    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_some() {
+        eprintln!("GRASPFORGE_SKIP_GPU_TESTS is set: skipping the GPU parity test");
+        return None;
+    }
+    unsafe {
+        std::env::set_var(
+            "WGPU_BACKEND",
+            std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()),
+        )
+    };
+    Some(GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}")))
+}
+
+struct Comparison {
+    ties: usize,
+    compared: usize,
+    angles: usize,
+    /// Angles more than 1e-4 rad apart (all on short contact lines).
+    beyond_1e4: usize,
+}
+
+/// Compares every sensor and every record; candidates where GPU and CPU found
+/// different closest features at the same distance (a tie to f32 precision, whose
+/// normal is legitimately either) are counted and their angles left out.
+fn compare(rel: &str, scene: &Scene, batch: &Batch, gpu: &Evaluated, cpu: &Evaluated) -> Comparison {
+    let hand = scene.hand;
+    let (sg, sc) = (gpu.sensors.as_ref().unwrap(), cpu.sensors.as_ref().unwrap());
+    let s = hand.sensors.len();
+    // Kinematics: the GPU's sensor centres against the CPU's.
+    let worst = sg
+        .iter()
+        .zip(sc)
+        .map(|(a, b)| (a.center - b.center).length())
+        .fold(0f32, f32::max);
+    assert!(worst <= 1e-5, "{rel}: sensor centres differ by up to {worst} m");
+    // Sensors and score: the GPU against the CPU reference at the GPU's own centres, so
+    // that f32 differences of sin/cos in the kinematics (about 1e-7 m) do not move a
+    // query across a face/edge boundary where the feature normal jumps.
+    let mut cpu_at_gpu = Evaluated {
+        metrics: Vec::new(),
+        sensors: Some(Vec::new()),
+    };
+    for i in 0..batch.len() {
+        let centres: Vec<_> = sg[i * s..(i + 1) * s].iter().map(|r| r.center).collect();
+        let readings = sensors(scene, &centres);
+        let coords = match batch.intrinsics {
+            Intrinsics::Coords(c) => {
+                let d = c.len() / batch.len();
+                Some(&c[i * d..(i + 1) * d])
+            }
+            Intrinsics::Postures(_) => None,
+        };
+        let posture = match batch.intrinsics {
+            Intrinsics::Postures(p) => p[i],
+            Intrinsics::Coords(c) => {
+                let space = scene.space.unwrap();
+                let d = space.dims();
+                space
+                    .pca
+                    .reproject(&c[i * d..(i + 1) * d].iter().map(|&v| v as f64).collect::<Vec<_>>())
+            }
+        };
+        let (_, terms) = kinematics(scene, &posture, coords, &batch.wrists[i]);
+        cpu_at_gpu.metrics.push(score(scene, &readings, &terms));
+        cpu_at_gpu.sensors.as_mut().unwrap().extend(readings);
+    }
+    let cpu = &cpu_at_gpu;
+    let sc = cpu.sensors.as_ref().unwrap();
+    let mut c = Comparison {
+        ties: 0,
+        compared: 0,
+        angles: 0,
+        beyond_1e4: 0,
+    };
+    for (i, (mg, mc)) in gpu.metrics.iter().zip(&cpu.metrics).enumerate() {
+        let (rg, rc) = (&sg[i * s..(i + 1) * s], &sc[i * s..(i + 1) * s]);
+        let mut tie = false;
+        for k in 0..s {
+            let (a, b) = (&rg[k], &rc[k]);
+            assert!(
+                (a.signed_distance - b.signed_distance).abs() <= 1e-5,
+                "{rel}: candidate {i} sensor {k}: signed distance {} (GPU) vs {} (CPU)",
+                a.signed_distance,
+                b.signed_distance
+            );
+            if b.signed_distance.abs() >= 1e-6 {
+                assert_eq!(
+                    a.penetrating, b.penetrating,
+                    "{rel}: candidate {i} sensor {k} at {}",
+                    b.signed_distance
+                );
+            }
+            if (a.closest_point - b.closest_point).length() > 1e-5 || (a.normal - b.normal).length() > 1e-5 {
+                tie = true;
+            }
+        }
+        assert_eq!(mg.penetrating, mc.penetrating, "{rel}: candidate {i}");
+        if tie {
+            c.ties += 1;
+            continue;
+        }
+        for p in &hand.pairs {
+            let [i0, j0] = p.sensors;
+            let (ag, ac) = (pair_angles(&rg[i0], &rg[j0]), pair_angles(&rc[i0], &rc[j0]));
+            // 1e-4 rad, plus what the two closest points' own difference (f32
+            // kinematics: about 1e-7 m) turns into over a short contact line.
+            let line = (rc[j0].closest_point - rc[i0].closest_point).length();
+            let shift = (rg[i0].closest_point - rc[i0].closest_point).length()
+                + (rg[j0].closest_point - rc[j0].closest_point).length();
+            let tol = 1e-4 + if line > 1e-6 { shift / line } else { 0.0 };
+            for k in 0..2 {
+                let d = (ag[k] - ac[k]).abs();
+                assert!(
+                    d <= tol,
+                    "{rel}: candidate {i}: angle {} vs {} (line {line} m)",
+                    ag[k],
+                    ac[k]
+                );
+                c.angles += 1;
+                c.beyond_1e4 += (d > 1e-4) as usize;
+            }
+        }
+        assert!(
+            (mg.angle - mc.angle).abs() <= 1e-3 * mc.angle.max(1.0),
+            "{rel}: candidate {i}: angle sum {} vs {}",
+            mg.angle,
+            mc.angle
+        );
+        assert!(
+            (mg.total - mc.total).abs() <= 1e-4 * mc.total.abs().max(1.0),
+            "{rel}: candidate {i}: M {} (GPU) vs {} (CPU)",
+            mg.total,
+            mc.total
+        );
+        assert_eq!(
+            (mg.contacts, mg.pairs_in_cone),
+            (mc.contacts, mc.pairs_in_cone),
+            "{rel}: candidate {i}"
+        );
+        c.compared += 1;
+    }
+    c
+}
+
+#[test]
+fn gpu_matches_cpu_on_ten_thousand_candidates_per_mesh() {
+    let Some(_probe) = context() else { return };
+    let hand = Hand::embedded_default();
+    for rel in [
+        "meshes/stanford/bunny_146148.ply",
+        "meshes/stanford/dragon_150000.ply",
+        "meshes/ycb/banana.obj",
+        "meshes/ycb/tomato_soup_can.obj",
+    ] {
+        let (m, _) = mesh::load(&shared(rel), &LoadOptions::default()).unwrap();
+        let surface = Surface::new(m);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(17);
+        let cands = random_candidates(&surface, &hand, 10_000, &mut rng);
+        let postures: Vec<_> = cands.iter().map(|c| c.posture).collect();
+        let wrists: Vec<_> = cands.iter().map(|c| c.wrist).collect();
+        let batch = Batch {
+            intrinsics: Intrinsics::Postures(&postures),
+            wrists: &wrists,
+        };
+        let scene = Scene {
+            surface: &surface,
+            hand: &hand,
+            space: None,
+            config: MetricConfig::default(),
+        };
+        let mut gpu = GpuEvaluator::with_context(GpuContext::new_primary().unwrap(), scene).unwrap();
+        let g = gpu.evaluate(&batch, true).unwrap();
+        let c = CpuEvaluator::new(scene).evaluate(&batch, true).unwrap();
+        let cmp = compare(rel, &scene, &batch, &g, &c);
+        eprintln!(
+            "{rel}: {} candidates compared, {} ties, {} re-checked on the CPU, {} of {} angles beyond 1e-4 rad",
+            cmp.compared,
+            cmp.ties,
+            gpu.stats().cpu_rechecked,
+            cmp.beyond_1e4,
+            cmp.angles
+        );
+        assert!(
+            cmp.beyond_1e4 * 1000 <= cmp.angles,
+            "{rel}: too many angles beyond 1e-4"
+        );
+        assert!(
+            cmp.ties * 100 <= cands.len(),
+            "{rel}: {} ties in {}",
+            cmp.ties,
+            cands.len()
+        );
+        // The mix exercises penetration and contact.
+        assert!(c.metrics.iter().any(|m| m.penetrating > 0) && c.metrics.iter().any(|m| m.contacts > 0));
+    }
+}
+
+#[test]
+fn gpu_matches_cpu_in_the_grasp_space() {
+    let Some(ctx) = context() else { return };
+    let hand = Hand::embedded_default();
+    let set = ModelSet::embedded_default();
+    let space = set.get(Some("cylindrical"), std::path::Path::new("default")).unwrap();
+    let (m, _) = mesh::load_demo(&LoadOptions::default()).unwrap();
+    let surface = Surface::new(m);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+    let cands = random_candidates(&surface, &hand, 5_000, &mut rng);
+    let wrists: Vec<_> = cands.iter().map(|c| c.wrist).collect();
+    let sd: Vec<f32> = space.pca.variances.iter().map(|v| v.sqrt() as f32).collect();
+    let coords: Vec<f32> = (0..cands.len() * space.dims())
+        .map(|i| rng.random_range(-2.5..2.5f32) * sd[i % space.dims()])
+        .collect();
+    let batch = Batch {
+        intrinsics: Intrinsics::Coords(&coords),
+        wrists: &wrists,
+    };
+    let scene = Scene {
+        surface: &surface,
+        hand: &hand,
+        space: Some(space),
+        config: MetricConfig::default(),
+    };
+    let g = GpuEvaluator::with_context(ctx, scene)
+        .unwrap()
+        .evaluate(&batch, true)
+        .unwrap();
+    let c = CpuEvaluator::new(scene).evaluate(&batch, true).unwrap();
+    let (mut feasible, mut infeasible) = (0, 0);
+    for (mg, mc) in g.metrics.iter().zip(&c.metrics) {
+        let (lg, lc) = (mg.log_density.unwrap(), mc.log_density.unwrap());
+        assert!((lg - lc).abs() <= 1e-3 * lc.abs().max(1.0), "log-density {lg} vs {lc}");
+        if (lc - space.log_tau as f32).abs() > 1e-3 {
+            assert_eq!(mg.feasibility, mc.feasibility);
+        }
+        if mc.feasibility == 0.0 {
+            feasible += 1
+        } else {
+            infeasible += 1
+        }
+    }
+    assert!(
+        feasible > 100 && infeasible > 100,
+        "{feasible} feasible, {infeasible} infeasible"
+    );
+    let cmp = compare("bottle (grasp space)", &scene, &batch, &g, &c);
+    assert!(cmp.ties * 100 <= cands.len());
+}
