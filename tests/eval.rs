@@ -241,3 +241,55 @@ fn malformed_records_are_rejected_naming_the_line() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("friction"));
 }
+
+#[test]
+fn backends_agree_and_auto_falls_back_with_a_message() {
+    let dir = tempdir("backend");
+    let (m, _) = mesh::load_demo(&LoadOptions::default()).unwrap();
+    let records = dir.join("g.jsonl");
+    write_records(&records, &Surface::new(m), 20, 4);
+    let run = |backend: &str, no_gpu: bool| {
+        let mut c = bin();
+        c.args(["eval", "--json", "--backend", backend, "--grasps"])
+            .arg(&records);
+        if no_gpu {
+            c.env("VK_ICD_FILENAMES", "/nonexistent/icd.json");
+        }
+        c.output().unwrap()
+    };
+    let metrics = |o: &std::process::Output| {
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(|l| {
+                serde_json::from_str::<Value>(l).unwrap()["metric"]["total"]
+                    .as_f64()
+                    .unwrap()
+            })
+            .collect::<Vec<_>>()
+    };
+    let cpu = run("cpu", false);
+    assert!(cpu.status.success());
+    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_none() {
+        let gpu = run("gpu", false);
+        assert!(gpu.status.success(), "{}", String::from_utf8_lossy(&gpu.stderr));
+        for (a, b) in metrics(&gpu).iter().zip(metrics(&cpu)) {
+            assert!((a - b).abs() <= 1e-4 * b.max(1.0), "{a} vs {b}");
+        }
+    }
+    // No adapter: auto says why and goes on on the CPU; gpu refuses.
+    let auto = run("auto", true);
+    assert!(auto.status.success(), "{}", String::from_utf8_lossy(&auto.stderr));
+    assert!(
+        String::from_utf8_lossy(&auto.stderr).contains("evaluating on the CPU"),
+        "{}",
+        String::from_utf8_lossy(&auto.stderr)
+    );
+    assert_eq!(metrics(&auto), metrics(&cpu));
+    let gpu = run("gpu", true);
+    assert_eq!(gpu.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&gpu.stderr).contains("no GPU adapter"),
+        "{}",
+        String::from_utf8_lossy(&gpu.stderr)
+    );
+}

@@ -35,6 +35,8 @@ struct Comparison {
     angles: usize,
     /// Angles more than 1e-4 rad apart (all on short contact lines).
     beyond_1e4: usize,
+    /// Sensors whose inside/outside rests on a winding number at the threshold.
+    ambiguous: usize,
 }
 
 /// Compares every sensor and every record; candidates where GPU and CPU found
@@ -89,34 +91,43 @@ fn compare(rel: &str, scene: &Scene, batch: &Batch, gpu: &Evaluated, cpu: &Evalu
         compared: 0,
         angles: 0,
         beyond_1e4: 0,
+        ambiguous: 0,
     };
     for (i, (mg, mc)) in gpu.metrics.iter().zip(&cpu.metrics).enumerate() {
         let (rg, rc) = (&sg[i * s..(i + 1) * s], &sc[i * s..(i + 1) * s]);
         let mut tie = false;
         for k in 0..s {
             let (a, b) = (&rg[k], &rc[k]);
+            // Where the winding number decides the sign (an open feature) and sits
+            // within 0.05 of its 0.5 threshold, the GPU's f32 far field and the CPU's
+            // f64 one may fall on either side: counted, not compared.
+            if a.penetrating != b.penetrating && b.signed_distance.abs() >= 1e-6 {
+                let w = scene.surface.winding_number_exact(b.center);
+                assert!(
+                    (w - 0.5).abs() < 0.05,
+                    "{rel}: candidate {i} sensor {k}: signed distance {} (GPU) vs {} (CPU), winding number {w}",
+                    a.signed_distance,
+                    b.signed_distance
+                );
+                c.ambiguous += 1;
+                tie = true;
+                continue;
+            }
             assert!(
                 (a.signed_distance - b.signed_distance).abs() <= 1e-5,
                 "{rel}: candidate {i} sensor {k}: signed distance {} (GPU) vs {} (CPU)",
                 a.signed_distance,
                 b.signed_distance
             );
-            if b.signed_distance.abs() >= 1e-6 {
-                assert_eq!(
-                    a.penetrating, b.penetrating,
-                    "{rel}: candidate {i} sensor {k} at {}",
-                    b.signed_distance
-                );
-            }
             if (a.closest_point - b.closest_point).length() > 1e-5 || (a.normal - b.normal).length() > 1e-5 {
                 tie = true;
             }
         }
-        assert_eq!(mg.penetrating, mc.penetrating, "{rel}: candidate {i}");
         if tie {
             c.ties += 1;
             continue;
         }
+        assert_eq!(mg.penetrating, mc.penetrating, "{rel}: candidate {i}");
         for p in &hand.pairs {
             let [i0, j0] = p.sensors;
             let (ag, ac) = (pair_angles(&rg[i0], &rg[j0]), pair_angles(&rc[i0], &rc[j0]));
@@ -191,9 +202,10 @@ fn gpu_matches_cpu_on_ten_thousand_candidates_per_mesh() {
         let c = CpuEvaluator::new(scene).evaluate(&batch, true).unwrap();
         let cmp = compare(rel, &scene, &batch, &g, &c);
         eprintln!(
-            "{rel}: {} candidates compared, {} ties, {} re-checked on the CPU, {} of {} angles beyond 1e-4 rad",
+            "{rel}: {} candidates compared, {} ties, {} winding-ambiguous sensors, {} re-checked on the CPU, {} of {} angles beyond 1e-4 rad",
             cmp.compared,
             cmp.ties,
+            cmp.ambiguous,
             gpu.stats().cpu_rechecked,
             cmp.beyond_1e4,
             cmp.angles

@@ -208,7 +208,8 @@ impl<'a> GpuEvaluator<'a> {
         let winding_buf = storage(device, "winding", bytemuck::cast_slice(&winding));
 
         let kernel = |name: &str, buffers: &[&wgpu::Buffer]| -> Result<Kernel, EvalError> {
-            let module = crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
+            let module =
+                crate::gpu::shaders::trusted_module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
             ctx.checked(|| {
                 let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(name),

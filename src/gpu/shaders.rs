@@ -74,3 +74,22 @@ pub fn module(device: &wgpu::Device, name: &str) -> Result<wgpu::ShaderModule, S
         source: wgpu::ShaderSource::Wgsl(src.into()),
     }))
 }
+
+/// Compiles one of graspforge's own evaluator kernels without wgpu's injected loop
+/// bounding, which costs the divergent BVH traversal dearly on software rasterizers.
+/// The kernels bound every loop themselves (an explicit iteration budget, flagged when
+/// reached); index clamping stays on.
+pub fn trusted_module(device: &wgpu::Device, name: &str) -> Result<wgpu::ShaderModule, ShaderError> {
+    let src = source(name)?;
+    let desc = wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(src.into()),
+    };
+    let checks = wgpu::ShaderRuntimeChecks {
+        force_loop_bounding: false,
+        ..wgpu::ShaderRuntimeChecks::checked()
+    };
+    // SAFETY: every loop of the evaluator kernels runs under its own iteration budget
+    // (shaders/sensors.wgsl), or over a fixed or uniform-bounded count.
+    Ok(unsafe { device.create_shader_module_trusted(desc, checks) })
+}
