@@ -154,10 +154,10 @@ impl<'a> GpuEvaluator<'a> {
         .into_iter()
         .max()
         .unwrap_or(0) as u64;
-        let binding = ctx.limits.max_storage_buffer_binding_size as u64;
+        let binding = ctx.limits.max_storage_buffer_binding_size;
         if largest > binding {
             return Err(EvalError::Unsupported(format!(
-                "the mesh needs a {largest}-byte storage binding, the adapter allows {binding}: simplify it (--proxy-triangles) or use --backend cpu"
+                "the mesh needs a {largest}-byte storage binding, the adapter allows {binding}: simplify the mesh or use --backend cpu"
             )));
         }
         // The grasp space: PCA mean, components, then the packed mixture.
