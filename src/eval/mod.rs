@@ -127,12 +127,22 @@ pub(crate) fn check_batch(scene: &Scene, batch: &Batch) -> Result<(), EvalError>
 }
 
 /// Opens an evaluator. `Auto` tries the GPU and falls back to the CPU, printing the
-/// reason to stderr; `Gpu` fails when no GPU opens; `Cpu` never touches the GPU.
+/// reason to stderr — also when the only adapter is a software rasterizer, which
+/// evaluates slower than the CPU path (`graspforge bench` measures both); `Gpu` fails
+/// when no GPU opens and uses a software one; `Cpu` never touches the GPU.
 pub fn open<'a>(backend: Backend, scene: Scene<'a>) -> Result<Box<dyn Evaluator + 'a>, EvalError> {
     match backend {
         Backend::Cpu => Ok(Box::new(cpu::CpuEvaluator::new(scene))),
         Backend::Gpu => Ok(Box::new(gpu::GpuEvaluator::new(scene)?)),
         Backend::Auto => match gpu::GpuEvaluator::new(scene) {
+            Ok(g) if g.is_software() => {
+                eprintln!(
+                    "note: evaluating on the CPU: the only GPU is the software rasterizer {}, slower than the CPU path \
+                     (--backend gpu uses it anyway)",
+                    g.adapter()
+                );
+                Ok(Box::new(cpu::CpuEvaluator::new(scene)))
+            }
             Ok(g) => Ok(Box::new(Fallback {
                 gpu: Some(g),
                 cpu: cpu::CpuEvaluator::new(scene),
