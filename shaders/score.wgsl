@@ -47,8 +47,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         rec.distance += (ga + gb) / params.distance_unit_m;
         rec.angle += ai + aj;
-        let pa = (a.flags & FLAG_PENETRATING) != 0u;
-        let pb = (b.flags & FLAG_PENETRATING) != 0u;
+        let pa = (a.flags & FLAG_PENETRATING) != 0u || a.closest.w < params.penetration_margin_m;
+        let pb = (b.flags & FLAG_PENETRATING) != 0u || b.closest.w < params.penetration_margin_m;
         rec.penetration += params.penetration_penalty * (f32(pa) + f32(pb));
         if ai < params.cone_angle && aj < params.cone_angle {
             rec.pairs_in_cone += 1u;
@@ -63,7 +63,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var s = 0u; s < params.sensors; s++) {
         let r = readings[first + s];
         rec.flags |= r.flags & (FLAG_STACK_OVERFLOW | FLAG_BUDGET);
-        if (r.flags & FLAG_PENETRATING) != 0u {
+        if (r.flags & FLAG_PENETRATING) != 0u || r.closest.w < params.penetration_margin_m {
             rec.penetrating += 1u;
             rec.max_penetration_m = max(rec.max_penetration_m, -r.closest.w);
         }

@@ -16,6 +16,7 @@ pub mod hand;
 pub mod library;
 pub mod mesh;
 pub mod metric;
+pub mod optimize;
 pub mod render;
 pub mod space;
 

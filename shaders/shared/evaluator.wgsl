@@ -35,7 +35,8 @@ struct Params {
     infeasible_penalty: f32,
     joint_limit_weight: f32,
     log_tau: f32,
-    _pad: f32,
+    // A sensor closer than this outside the surface counts as penetrating (metres).
+    penetration_margin_m: f32,
 }
 
 // Twin: GpuHand. Axes per joint: flexion, abduction, twist. Ranges in radians:

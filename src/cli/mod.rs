@@ -6,6 +6,7 @@ mod hand;
 mod info;
 mod inspect;
 mod space;
+mod synth;
 mod train;
 
 use std::path::PathBuf;
@@ -28,6 +29,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Synthesize grasps for an object: the main job.
+    Synth(synth::SynthArgs),
     /// Show the GPU adapter that would be used, or that the CPU fallback will be.
     Info(info::InfoArgs),
     /// Load a mesh and report its size, bounds, area and topology.
@@ -118,6 +121,7 @@ impl MetricArgs {
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::try_parse().unwrap_or_else(|e| e.exit());
     match cli.command {
+        Command::Synth(args) => synth::run(args),
         Command::Info(args) => info::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Hand(args) => hand::run(args),

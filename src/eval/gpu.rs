@@ -312,7 +312,7 @@ impl<'a> GpuEvaluator<'a> {
             infeasible_penalty: c.infeasible_penalty,
             joint_limit_weight: c.joint_limit_weight,
             log_tau: space.map_or(0.0, |s| s.log_tau as f32),
-            _pad: 0.0,
+            penetration_margin_m: c.penetration_margin_m,
         }
     }
 

@@ -54,7 +54,7 @@ pub struct EvalParams {
     pub infeasible_penalty: f32,
     pub joint_limit_weight: f32,
     pub log_tau: f32,
-    pub _pad: f32,
+    pub penetration_margin_m: f32,
 }
 
 /// `Hand` in shaders/shared/evaluator.wgsl.
@@ -165,7 +165,7 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(EvalParams, infeasible_penalty),
                 offset_of!(EvalParams, joint_limit_weight),
                 offset_of!(EvalParams, log_tau),
-                offset_of!(EvalParams, _pad),
+                offset_of!(EvalParams, penetration_margin_m),
             ],
         ),
         (

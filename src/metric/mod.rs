@@ -48,6 +48,10 @@ pub struct MetricConfig {
     pub infeasible_penalty: f32,
     /// Added per radian a posture leaves the ranges of motion.
     pub joint_limit_weight: f32,
+    /// A sensor counts as penetrating when its centre is less than this far outside
+    /// (metres; 0: only when inside). Searching on a simplified proxy, the proxy's
+    /// deviation from the object keeps the search on the safe side.
+    pub penetration_margin_m: f32,
 }
 
 impl Default for MetricConfig {
@@ -59,6 +63,7 @@ impl Default for MetricConfig {
             friction: 0.5,
             infeasible_penalty: 1000.0,
             joint_limit_weight: 10.0,
+            penetration_margin_m: 0.0,
         }
     }
 }
@@ -78,6 +83,7 @@ impl MetricConfig {
             ("friction coefficient", self.friction),
             ("infeasible penalty", self.infeasible_penalty),
             ("joint-limit weight", self.joint_limit_weight),
+            ("penetration margin", self.penetration_margin_m),
         ];
         for (name, v) in fields {
             if !v.is_finite() || v < 0.0 {
@@ -199,15 +205,16 @@ pub fn score(
 ) -> Metric {
     let mut m = Metric::default();
     let cone = config.cone_angle();
+    let pen = |r: &SensorReading| r.penetrating || r.signed_distance < config.penetration_margin_m;
     for &[i, j] in pairs {
         let (a, b) = (&readings[i], &readings[j]);
         let [ai, aj] = pair_angles(a, b);
         m.distance += (a.gap + b.gap) / config.distance_unit_m;
         m.angle += ai + aj;
-        m.penetration += config.penetration_penalty * (a.penetrating as u32 + b.penetrating as u32) as f32;
+        m.penetration += config.penetration_penalty * (pen(a) as u32 + pen(b) as u32) as f32;
         if ai < cone && aj < cone {
             m.pairs_in_cone += 1;
-            let touching = |r: &SensorReading| r.gap <= config.contact_tolerance_m && !r.penetrating;
+            let touching = |r: &SensorReading| r.gap <= config.contact_tolerance_m && !pen(r);
             if touching(a) && touching(b) {
                 m.stable_pairs += 1;
             }
@@ -215,7 +222,7 @@ pub fn score(
     }
     let mut groups_touching = [false; 3];
     for (r, g) in readings.iter().zip(groups) {
-        if r.penetrating {
+        if pen(r) {
             m.penetrating += 1;
             m.max_penetration_m = m.max_penetration_m.max(-r.signed_distance);
         }
