@@ -1,15 +1,18 @@
 //! Simulated annealing (Kirkpatrick et al. 1983): one Gaussian proposal per step, the
-//! Metropolis rule, a geometric temperature schedule from `T0` to `T_END` over the
-//! budget and a proposal width shrinking with it.
+//! Metropolis rule, a geometric temperature schedule over the budget from
+//! `T0_SHARE` of the first value found down by `COOLING`, and a proposal width
+//! shrinking with it.
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
 use super::{Optimizer, clip, normal};
 
-/// Temperatures in units of the metric M.
-pub const T0: f64 = 30.0;
-pub const T_END: f64 = 0.05;
+/// The starting temperature as a share of the first value's magnitude (M of a random
+/// grasp is in the hundreds, so about 10 to 100 for grasps).
+pub const T0_SHARE: f64 = 0.1;
+/// The last temperature over the first.
+pub const COOLING: f64 = 1e-4;
 /// Proposal width (share of each range) at the start and the end.
 pub const SIGMA0: f64 = 0.2;
 pub const SIGMA_END: f64 = 0.005;
@@ -22,6 +25,7 @@ pub struct Annealing {
     fx: f64,
     best: (Vec<f64>, f64),
     pending: Vec<f64>,
+    t0: f64,
 }
 
 impl Annealing {
@@ -36,6 +40,7 @@ impl Annealing {
             x,
             fx: f64::INFINITY,
             pending: Vec::new(),
+            t0: 1.0,
         }
     }
 
@@ -63,7 +68,10 @@ impl Optimizer for Annealing {
 
     fn tell(&mut self, values: &[f64]) {
         let Some(&f) = values.first() else { return };
-        let temperature = T0 * (T_END / T0).powf(self.progress());
+        if !self.fx.is_finite() {
+            self.t0 = T0_SHARE * f.abs().max(1e-12);
+        }
+        let temperature = self.t0 * COOLING.powf(self.progress());
         let accept =
             !self.fx.is_finite() || f < self.fx || self.rng.random::<f64>() < (-(f - self.fx) / temperature).exp();
         if accept {

@@ -1,0 +1,215 @@
+//! `graspforge synth`, the real binary.
+
+mod common;
+use common::shared;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use glam::Vec3;
+use graspforge::hand::Hand;
+use serde_json::Value;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
+    c.env("WGPU_BACKEND", "vulkan");
+    c
+}
+
+fn tempdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("graspforge-synth-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn synth(args: &[&str], out: &Path) -> Vec<Value> {
+    let o = bin().arg("synth").args(args).arg("-o").arg(out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(out.join("grasps.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn synth_on_the_demo_is_deterministic_and_sound() {
+    let (a, b) = (tempdir("det-a"), tempdir("det-b"));
+    let args = ["--grasps", "6", "--budget", "300", "--seed", "7", "--backend", "cpu"];
+    let ra = synth(&args, &a);
+    synth(&args, &b);
+    assert_eq!(
+        std::fs::read(a.join("grasps.jsonl")).unwrap(),
+        std::fs::read(b.join("grasps.jsonl")).unwrap()
+    );
+    assert_eq!(ra.len(), 6);
+    let mut last = f64::NEG_INFINITY;
+    for r in &ra {
+        let m = &r["metric"];
+        assert_eq!(m["penetrating"], 0);
+        assert!(m["contact_groups"].as_u64().unwrap() >= 2);
+        assert_eq!(m["feasibility"], 0.0);
+        assert!(m["log_density"].as_f64().unwrap().is_finite());
+        for key in [
+            "object",
+            "grasp_type",
+            "intrinsic",
+            "optimizer",
+            "seed",
+            "evaluations",
+            "program_version",
+            "schema_version",
+        ] {
+            assert!(!r[key].is_null(), "{key}");
+        }
+        assert_eq!(r["object"]["sha256"].as_str().unwrap().len(), 64);
+        assert!(r["evaluations"].as_u64().unwrap() <= 300);
+        let total = m["total"].as_f64().unwrap();
+        assert!(total >= last);
+        last = total;
+    }
+    // Another seed, other grasps; and the records are what eval reads.
+    let c = tempdir("det-c");
+    synth(
+        &["--grasps", "6", "--budget", "300", "--seed", "8", "--backend", "cpu"],
+        &c,
+    );
+    assert_ne!(
+        std::fs::read(a.join("grasps.jsonl")).unwrap(),
+        std::fs::read(c.join("grasps.jsonl")).unwrap()
+    );
+    let out = bin()
+        .args(["eval", "--json", "--backend", "cpu", "--grasps"])
+        .arg(a.join("grasps.jsonl"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    for (line, r) in String::from_utf8(out.stdout).unwrap().lines().zip(&ra) {
+        let v: Value = serde_json::from_str(line).unwrap();
+        let (x, y) = (
+            v["metric"]["total"].as_f64().unwrap(),
+            r["metric"]["total"].as_f64().unwrap(),
+        );
+        // eval has no grasp space: the same M less the (zero) feasibility term.
+        assert!((x - y).abs() <= 1e-4 * y.max(1.0), "{x} vs {y}");
+    }
+}
+
+#[test]
+fn with_an_area_of_interest_every_contact_lies_inside_it() {
+    let dir = tempdir("aoi");
+    // The bottle's neck: a 4 cm sphere around (0, 0, 0.17).
+    let records = synth(
+        &[
+            "--grasps",
+            "4",
+            "--budget",
+            "400",
+            "--aoi",
+            "0,0,0.17,0.04",
+            "--backend",
+            "cpu",
+        ],
+        &dir,
+    );
+    assert!(!records.is_empty());
+    let out = bin()
+        .args(["eval", "--json", "--backend", "cpu", "--grasps"])
+        .arg(dir.join("grasps.jsonl"))
+        .output()
+        .unwrap();
+    let centre = Vec3::new(0.0, 0.0, 0.17);
+    let mut contacts = 0;
+    for line in String::from_utf8(out.stdout).unwrap().lines() {
+        let v: Value = serde_json::from_str(line).unwrap();
+        for s in v["sensors"].as_array().unwrap() {
+            if s["gap"].as_f64().unwrap() <= 0.002 {
+                let p = &s["closest_point"];
+                let p = Vec3::new(
+                    p[0].as_f64().unwrap() as f32,
+                    p[1].as_f64().unwrap() as f32,
+                    p[2].as_f64().unwrap() as f32,
+                );
+                assert!(p.distance(centre) <= 0.04 + 1e-5, "a contact at {p:?}");
+                contacts += 1;
+            }
+        }
+    }
+    assert!(contacts > 0);
+}
+
+#[test]
+fn a_type_model_yields_postures_of_that_type() {
+    let hand = Hand::embedded_default();
+    let flex = |r: &Value, j: usize| {
+        let p = &r["posture"];
+        let v = Vec3::new(
+            p[3 * j].as_f64().unwrap() as f32,
+            p[3 * j + 1].as_f64().unwrap() as f32,
+            p[3 * j + 2].as_f64().unwrap() as f32,
+        );
+        v.dot(hand.joints[j].axes.flexion).to_degrees()
+    };
+    // Hook grasps bend the PIP far more than the MCP; spherical ones bend both alike.
+    let hooked = |t: &str| {
+        let records = synth(
+            &[
+                "--grasps",
+                "5",
+                "--budget",
+                "300",
+                "--grasp-type",
+                t,
+                "--backend",
+                "cpu",
+            ],
+            &tempdir(t),
+        );
+        assert!(records.iter().all(|r| r["grasp_type"] == t));
+        records
+            .iter()
+            .map(|r| (0..4).map(|f| flex(r, 3 * f + 1) - flex(r, 3 * f)).sum::<f32>() / 4.0)
+            .sum::<f32>()
+            / records.len() as f32
+    };
+    let (hook, spherical) = (hooked("hook"), hooked("spherical"));
+    assert!(
+        hook > spherical + 20.0,
+        "PIP minus MCP flexion: hook {hook}, spherical {spherical}"
+    );
+}
+
+#[test]
+fn synth_on_the_big_bunny_with_a_proxy() {
+    let dir = tempdir("bunny");
+    let mesh = shared("meshes/stanford/bunny_146148.ply");
+    let records = synth(
+        &[mesh.to_str().unwrap(), "--grasps", "10", "--proxy-triangles", "5000"],
+        &dir,
+    );
+    // Records carry the full mesh and its evaluation.
+    for r in &records {
+        assert_eq!(r["object"]["triangles"], 146_147);
+        assert_eq!(r["metric"]["penetrating"], 0);
+    }
+}
+
+#[test]
+fn nonsense_arguments_are_refused_clearly() {
+    let dir = tempdir("bad");
+    let cases: &[(&[&str], &str)] = &[
+        (&["--budget", "0"], "--budget"),
+        (&["--grasps", "0"], "--grasps"),
+        (&["--aoi", "5,5,5,0.01"], "touches no triangle"),
+        (&["--aoi", "1,2"], "x,y,z,r"),
+        (&["--grasp-type", "power"], "no grasp type \"power\""),
+        (&["--proxy-triangles", "0"], "--proxy-triangles"),
+        (&["--standoff", "3"], "--standoff"),
+    ];
+    for (args, needle) in cases {
+        let o = bin().arg("synth").args(*args).arg("-o").arg(&dir).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: expected {needle:?} in {err}");
+    }
+}
