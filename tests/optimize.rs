@@ -59,7 +59,7 @@ fn runs_are_deterministic_and_lockstep_respects_every_budget() {
     let (a, evals, batches) = run(4);
     assert_eq!(evals, (0..7).map(|r| 100 + 10 * r).collect::<Vec<_>>());
     assert_eq!(batches.iter().sum::<usize>(), evals.iter().sum::<usize>());
-    assert!(batches[1] > 7, "one round carries every run's moves: {batches:?}");
+    assert_eq!(batches[0], 7, "one round carries every run's move: {batches:?}");
     assert_eq!(run(4).0, a);
     assert_ne!(run(5).0, a);
 }

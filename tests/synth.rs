@@ -213,3 +213,61 @@ fn nonsense_arguments_are_refused_clearly() {
         assert!(err.contains(needle), "{args:?}: expected {needle:?} in {err}");
     }
 }
+
+#[test]
+fn both_experiments_write_their_tables_and_charts() {
+    let dir = tempdir("experiments");
+    let o = bin()
+        .args([
+            "experiment",
+            "optimizers",
+            "--trials",
+            "6",
+            "--budget",
+            "120",
+            "--backend",
+            "cpu",
+            "-o",
+        ])
+        .arg(&dir)
+        .arg(shared("meshes/stanford/bunny_453.ply"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("optimizers.md")).unwrap();
+    for row in ["| dhc |", "| sa |", "| ga |"] {
+        assert!(md.contains(row), "{md}");
+    }
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("optimizers.json")).unwrap()).unwrap();
+    assert_eq!(v["parameters"], 5);
+    for r in v["rows"].as_array().unwrap() {
+        assert_eq!(r["trials"], 6);
+        assert!(r["mean_m"].as_f64().unwrap() > 0.0 && r["std_m"].as_f64().unwrap() >= 0.0);
+    }
+    assert!(image::open(dir.join("optimizers.png")).is_ok());
+    let o = bin()
+        .args([
+            "experiment",
+            "scaling",
+            "--grasps",
+            "4",
+            "--budget",
+            "100",
+            "--backend",
+            "cpu",
+            "-o",
+        ])
+        .arg(&dir)
+        .arg(shared("meshes/stanford/bunny_453.ply"))
+        .arg(shared("meshes/stanford/bunny_3851.ply"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("scaling.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["paper_s"], 1.0);
+    assert_eq!(rows[1]["paper_s"], 2.0);
+    assert!(rows.iter().all(|r| r["one_grasp_s"].as_f64().unwrap() > 0.0));
+    assert!(image::open(dir.join("scaling.png")).is_ok());
+}

@@ -2,6 +2,7 @@
 
 mod bench;
 mod eval;
+mod experiment;
 mod hand;
 mod info;
 mod inspect;
@@ -45,6 +46,8 @@ enum Command {
     Space(space::SpaceArgs),
     /// Measure candidate evaluations per second on the GPU and the CPU, side by side.
     Bench(bench::BenchArgs),
+    /// Reproduce the paper's experiments (optimizers, scaling): tables and charts.
+    Experiment(experiment::ExperimentArgs),
 }
 
 /// How to read a mesh file: shared by every command that reads one.
@@ -129,5 +132,6 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Train(args) => train::run(args),
         Command::Space(args) => space::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Experiment(args) => experiment::run(args),
     }
 }

@@ -1,11 +1,12 @@
 //! Dynamic hill climbing after Yuret & de la Maza (1993), "Dynamic hill climbing:
-//! overcoming the limitations of optimization techniques". Each dimension has its own
-//! step, which doubles when a move along it succeeds and halves for every dimension
-//! when none does; the sum of the last two successful moves is tried as a combined
-//! move (and doubled when it wins); when every step is tiny the run records its local
-//! optimum and restarts at the point, among several random ones, farthest from the
-//! optima found so far. One ask evaluates every move of an iteration (2n + 1
-//! candidates), so many runs fill large batches.
+//! overcoming the limitations of optimization techniques". Every direction (+ and -
+//! along each dimension) has its own step; the directions are tried in turn, one
+//! move per evaluation, a success doubling that direction's step and a failure
+//! halving it. After a success the sum of the last two successful moves is tried as a
+//! combined move, doubled while it keeps succeeding. When every step is tiny the run
+//! records its local optimum and restarts at the point, among several random ones,
+//! farthest from the optima found so far. Runs advance in lockstep
+//! ([`super::population`]), so their moves share evaluator batches.
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -19,16 +20,24 @@ pub const MIN_STEP: f64 = 2e-3;
 /// Random points considered for a restart.
 pub const RESTART_CANDIDATES: usize = 16;
 
+enum Pending {
+    Start,
+    Direction(usize),
+    Combined,
+}
+
 pub struct Dhc {
     rng: Pcg64,
     budget: usize,
     used: usize,
     x: Vec<f64>,
     fx: f64,
+    /// Step of direction k: dimension k / 2, sign + for even k.
     steps: Vec<f64>,
-    combined: Vec<f64>,
-    last_move: Vec<f64>,
-    pending: Vec<Vec<f64>>,
+    next: usize,
+    last_move: Option<Vec<f64>>,
+    combined: Option<Vec<f64>>,
+    pending: Option<(Pending, Vec<f64>)>,
     optima: Vec<(Vec<f64>, f64)>,
 }
 
@@ -42,18 +51,17 @@ impl Dhc {
             used: 0,
             x,
             fx: f64::INFINITY,
-            steps: vec![INITIAL_STEP; dims],
-            combined: vec![0.0; dims],
-            last_move: vec![0.0; dims],
-            pending: Vec::new(),
+            steps: vec![INITIAL_STEP; 2 * dims],
+            next: 0,
+            last_move: None,
+            combined: None,
+            pending: None,
             optima: Vec::new(),
         }
     }
 
     fn restart(&mut self) {
-        if self.fx.is_finite() {
-            self.optima.push((self.x.clone(), self.fx));
-        }
+        self.optima.push((self.x.clone(), self.fx));
         let n = self.x.len();
         let mut best: Option<(Vec<f64>, f64)> = None;
         for _ in 0..RESTART_CANDIDATES {
@@ -69,72 +77,85 @@ impl Dhc {
         }
         self.x = best.expect("at least one candidate").0;
         self.fx = f64::INFINITY;
-        self.steps = vec![INITIAL_STEP; n];
-        self.combined = vec![0.0; n];
-        self.last_move = vec![0.0; n];
+        self.steps = vec![INITIAL_STEP; 2 * n];
+        self.last_move = None;
+        self.combined = None;
+    }
+
+    fn propose(&mut self) -> (Pending, Vec<f64>) {
+        if !self.fx.is_finite() {
+            return (Pending::Start, self.x.clone());
+        }
+        if let Some(c) = &self.combined {
+            return (
+                Pending::Combined,
+                clip(self.x.iter().zip(c).map(|(a, b)| a + b).collect()),
+            );
+        }
+        // The next direction whose move stays inside the box and moves at all.
+        for _ in 0..self.steps.len() {
+            let k = self.next;
+            self.next = (self.next + 1) % self.steps.len();
+            let (dim, sign) = (k / 2, if k % 2 == 0 { 1.0 } else { -1.0 });
+            let mut p = self.x.clone();
+            p[dim] = (p[dim] + sign * self.steps[k]).clamp(0.0, 1.0);
+            if p[dim] != self.x[dim] {
+                return (Pending::Direction(k), p);
+            }
+            self.steps[k] *= 0.5;
+        }
+        // Every direction is blocked by the box: restart.
+        self.restart();
+        (Pending::Start, self.x.clone())
     }
 }
 
 impl Optimizer for Dhc {
     fn ask(&mut self) -> Vec<Vec<f64>> {
-        let left = self.budget - self.used;
-        if left == 0 {
+        if self.used >= self.budget {
             return Vec::new();
         }
-        let mut c = Vec::new();
-        if !self.fx.is_finite() {
-            c.push(self.x.clone());
-        } else {
-            if self.combined.iter().any(|v| *v != 0.0) {
-                c.push(clip(self.x.iter().zip(&self.combined).map(|(a, b)| a + b).collect()));
-            }
-            for i in 0..self.x.len() {
-                for s in [1.0, -1.0] {
-                    let mut p = self.x.clone();
-                    p[i] = (p[i] + s * self.steps[i]).clamp(0.0, 1.0);
-                    if p[i] != self.x[i] {
-                        c.push(p);
-                    }
-                }
-            }
-        }
-        c.truncate(left);
-        self.used += c.len();
-        self.pending = c.clone();
-        c
+        let (kind, p) = self.propose();
+        self.used += 1;
+        self.pending = Some((kind, p.clone()));
+        vec![p]
     }
 
     fn tell(&mut self, values: &[f64]) {
-        let pending = std::mem::take(&mut self.pending);
-        if !self.fx.is_finite() {
-            self.fx = values.first().copied().unwrap_or(f64::INFINITY);
+        let (Some((kind, p)), Some(&f)) = (self.pending.take(), values.first()) else {
+            return;
+        };
+        if let Pending::Start = kind {
+            self.x = p;
+            self.fx = f;
             return;
         }
-        let best = (0..values.len()).min_by(|&a, &b| values[a].total_cmp(&values[b]));
-        match best {
-            Some(b) if values[b] < self.fx => {
-                let mv: Vec<f64> = pending[b].iter().zip(&self.x).map(|(a, c)| a - c).collect();
-                let was_combined = self.combined.iter().any(|v| *v != 0.0) && b == 0;
-                if was_combined {
-                    self.combined.iter_mut().for_each(|v| *v *= 2.0);
-                } else {
-                    for (i, m) in mv.iter().enumerate() {
-                        if *m != 0.0 {
-                            self.steps[i] = (self.steps[i] * 2.0).min(0.5);
-                        }
-                    }
-                    self.combined = mv.iter().zip(&self.last_move).map(|(a, b)| a + b).collect();
+        if f < self.fx {
+            let mv: Vec<f64> = p.iter().zip(&self.x).map(|(a, b)| a - b).collect();
+            match kind {
+                Pending::Direction(k) => {
+                    self.steps[k] = (self.steps[k] * 2.0).min(0.5);
+                    self.combined = self
+                        .last_move
+                        .as_ref()
+                        .map(|l| l.iter().zip(&mv).map(|(a, b)| a + b).collect());
+                    self.next = k;
                 }
-                self.last_move = mv;
-                self.x = pending[b].clone();
-                self.fx = values[b];
+                Pending::Combined => {
+                    self.combined = Some(mv.iter().map(|v| 2.0 * v).collect());
+                }
+                Pending::Start => unreachable!("handled above"),
             }
-            _ => {
-                self.steps.iter_mut().for_each(|s| *s *= 0.5);
-                self.combined.iter_mut().for_each(|v| *v = 0.0);
-                if self.steps.iter().copied().fold(0.0, f64::max) < MIN_STEP {
-                    self.restart();
-                }
+            self.last_move = Some(mv);
+            self.x = p;
+            self.fx = f;
+        } else {
+            match kind {
+                Pending::Direction(k) => self.steps[k] *= 0.5,
+                _ => self.combined = None,
+            }
+            if self.steps.iter().copied().fold(0.0, f64::max) < MIN_STEP {
+                self.restart();
             }
         }
     }

@@ -7,6 +7,7 @@
 pub mod anneal;
 pub mod dhc;
 pub mod distinct;
+pub mod experiment;
 pub mod genetic;
 pub mod params;
 pub mod population;

@@ -182,3 +182,118 @@ pub fn posture_grid(space: &GraspSpace, hand: &Hand, n: u32, cell: u32) -> RgbIm
     }
     img
 }
+
+/// Colours of chart series, in order.
+pub const SERIES_COLOURS: [Rgb<u8>; 4] = [
+    Rgb([31, 119, 180]),
+    Rgb([255, 127, 14]),
+    Rgb([44, 160, 44]),
+    Rgb([214, 39, 40]),
+];
+
+fn axes(img: &mut RgbImage, margin: i32) {
+    let (w, h) = (img.width() as i32, img.height() as i32);
+    let grey = Rgb([60, 60, 60]);
+    imageproc::drawing::draw_line_segment_mut(
+        img,
+        (margin as f32, (h - margin) as f32),
+        ((w - margin / 2) as f32, (h - margin) as f32),
+        grey,
+    );
+    imageproc::drawing::draw_line_segment_mut(
+        img,
+        (margin as f32, (h - margin) as f32),
+        (margin as f32, (margin / 2) as f32),
+        grey,
+    );
+}
+
+/// Bars of `(mean, standard deviation)` from zero, left to right in
+/// [`SERIES_COLOURS`] order, with error bars (paper Fig. 5). Ticks every `tick`.
+pub fn bar_chart(bars: &[(f64, f64)], tick: f64) -> RgbImage {
+    let (w, h, margin) = (480u32, 360u32, 40i32);
+    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    let top = bars.iter().map(|(m, s)| m + s).fold(1e-9, f64::max) * 1.1;
+    let y = |v: f64| (h as i32 - margin) as f32 - (v / top) as f32 * (h as i32 - margin * 3 / 2) as f32;
+    let mut t = 0.0;
+    while t <= top && tick > 0.0 {
+        imageproc::drawing::draw_line_segment_mut(
+            &mut img,
+            (margin as f32 - 5.0, y(t)),
+            ((w - 20) as f32, y(t)),
+            Rgb([225, 225, 225]),
+        );
+        t += tick;
+    }
+    axes(&mut img, margin);
+    let slot = (w as i32 - margin * 2) / bars.len().max(1) as i32;
+    for (i, &(mean, sd)) in bars.iter().enumerate() {
+        let x0 = margin + i as i32 * slot + slot / 5;
+        let x1 = x0 + slot * 3 / 5;
+        let (ytop, ybase) = (y(mean), y(0.0));
+        imageproc::drawing::draw_filled_rect_mut(
+            &mut img,
+            Rect::at(x0, ytop as i32).of_size((x1 - x0) as u32, (ybase - ytop).max(1.0) as u32),
+            SERIES_COLOURS[i % SERIES_COLOURS.len()],
+        );
+        let xm = ((x0 + x1) / 2) as f32;
+        let black = Rgb([0, 0, 0]);
+        imageproc::drawing::draw_line_segment_mut(&mut img, (xm, y(mean - sd)), (xm, y(mean + sd)), black);
+        for v in [mean - sd, mean + sd] {
+            imageproc::drawing::draw_line_segment_mut(&mut img, (xm - 8.0, y(v)), (xm + 8.0, y(v)), black);
+        }
+    }
+    img
+}
+
+/// Series of `(x, y)` points on log-log axes, in [`SERIES_COLOURS`] order, with a grid
+/// line at every power of ten (paper Table 1 as a chart).
+pub fn loglog_chart(series: &[Vec<(f64, f64)>]) -> RgbImage {
+    let (w, h, margin) = (480u32, 360u32, 40i32);
+    let mut img = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    let pts: Vec<(f64, f64)> = series
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+        .collect();
+    let lx = |v: f64| v.log10();
+    let (x0, x1) = (
+        pts.iter().map(|p| lx(p.0)).fold(f64::INFINITY, f64::min).floor(),
+        pts.iter().map(|p| lx(p.0)).fold(f64::NEG_INFINITY, f64::max).ceil(),
+    );
+    let (y0, y1) = (
+        pts.iter().map(|p| lx(p.1)).fold(f64::INFINITY, f64::min).floor(),
+        pts.iter().map(|p| lx(p.1)).fold(f64::NEG_INFINITY, f64::max).ceil(),
+    );
+    let px = |v: f64| margin as f32 + ((lx(v) - x0) / (x1 - x0).max(1e-9)) as f32 * (w as i32 - margin * 3 / 2) as f32;
+    let py = |v: f64| {
+        (h as i32 - margin) as f32 - ((lx(v) - y0) / (y1 - y0).max(1e-9)) as f32 * (h as i32 - margin * 3 / 2) as f32
+    };
+    let grid = Rgb([225, 225, 225]);
+    for e in x0 as i32..=x1 as i32 {
+        let x = px(10f64.powi(e));
+        imageproc::drawing::draw_line_segment_mut(
+            &mut img,
+            (x, (margin / 2) as f32),
+            (x, (h as i32 - margin) as f32),
+            grid,
+        );
+    }
+    for e in y0 as i32..=y1 as i32 {
+        let y = py(10f64.powi(e));
+        imageproc::drawing::draw_line_segment_mut(&mut img, (margin as f32, y), ((w - 20) as f32, y), grid);
+    }
+    axes(&mut img, margin);
+    for (i, s) in series.iter().enumerate() {
+        let c = SERIES_COLOURS[i % SERIES_COLOURS.len()];
+        let s: Vec<&(f64, f64)> = s.iter().filter(|p| p.0 > 0.0 && p.1 > 0.0).collect();
+        for w2 in s.windows(2) {
+            thick_line(&mut img, (px(w2[0].0), py(w2[0].1)), (px(w2[1].0), py(w2[1].1)), 1, c);
+        }
+        for p in s {
+            draw_filled_circle_mut(&mut img, (px(p.0) as i32, py(p.1) as i32), 4, c);
+        }
+    }
+    img
+}
