@@ -194,6 +194,14 @@ pub struct Metric {
     pub log_density: Option<f32>,
 }
 
+impl Metric {
+    /// A grasp that holds: no penetrating sensor, contacts from at least two
+    /// opposition groups, and (with a grasp space) a natural posture.
+    pub fn is_sound(&self) -> bool {
+        self.penetrating == 0 && self.contact_groups >= 2 && self.feasibility == 0.0
+    }
+}
+
 /// M from the sensor readings: the part of the metric the GPU's score shader twins.
 /// `groups[i]` is sensor `i`'s opposition group.
 pub fn score(

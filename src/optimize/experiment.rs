@@ -8,9 +8,9 @@ use glam::Vec3;
 
 use super::params::{Fixed, SearchSpace};
 use super::population::run_lockstep;
-use super::synth::{SynthConfig, SynthInput, run_seed, synthesize};
+use super::synth::{SynthConfig, SynthInput, evaluate_points, run_seed, synthesize};
 use super::{Optimizer, OptimizerKind};
-use crate::eval::{self, Backend, Batch, EvalError, Intrinsics, Scene};
+use crate::eval::{self, Backend, EvalError, Scene};
 use crate::hand::Hand;
 use crate::mesh::Surface;
 use crate::metric::MetricConfig;
@@ -93,21 +93,11 @@ pub fn optimizers(
         run_lockstep(
             &mut runs,
             |xs| {
-                let decoded: Vec<_> = xs.iter().map(|x| search.decode(x)).collect();
-                let coords: Vec<f32> = decoded.iter().flat_map(|d| d.0.iter().copied()).collect();
-                let wrists: Vec<_> = decoded.iter().map(|d| d.1).collect();
-                let out = evaluator.evaluate(
-                    &Batch {
-                        intrinsics: Intrinsics::Coords(&coords),
-                        wrists: &wrists,
-                    },
-                    false,
-                )?;
-                for (x, m) in xs.iter().zip(&out.metrics) {
-                    let key = x.iter().map(|v| v.to_bits()).collect();
-                    sound_of.insert(key, m.penetrating == 0 && m.contact_groups >= 2 && m.feasibility == 0.0);
+                let metrics = evaluate_points(&search, evaluator.as_mut(), xs)?;
+                for (x, m) in xs.iter().zip(&metrics) {
+                    sound_of.insert(x.iter().map(|v| v.to_bits()).collect(), m.is_sound());
                 }
-                Ok::<_, EvalError>(out.metrics.iter().map(|m| m.total as f64).collect())
+                Ok::<_, EvalError>(metrics.iter().map(|m| m.total as f64).collect())
             },
             |_| {},
         )?;

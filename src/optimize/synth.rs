@@ -11,7 +11,7 @@ use super::distinct::best_distinct;
 use super::params::{Fixed, SearchSpace};
 use super::population::run_lockstep;
 use super::{Optimizer, OptimizerKind};
-use crate::eval::{self, Backend, Batch, EvalError, Intrinsics, Scene};
+use crate::eval::{self, Backend, Batch, EvalError, Evaluator, Intrinsics, Scene};
 use crate::hand::{Hand, Posture, WristPose};
 use crate::mesh::{AreaOfInterest, Surface};
 use crate::metric::{Metric, MetricConfig, SensorReading};
@@ -90,6 +90,23 @@ fn batch_of(decoded: &[(Vec<f32>, WristPose)]) -> (Vec<f32>, Vec<WristPose>) {
     )
 }
 
+/// Decodes normalised points and evaluates them: the optimizers' objective.
+pub fn evaluate_points(
+    search: &SearchSpace,
+    evaluator: &mut dyn Evaluator,
+    xs: &[Vec<f64>],
+) -> Result<Vec<Metric>, EvalError> {
+    let (coords, wrists) = batch_of(&decode_all(search, xs));
+    let out = evaluator.evaluate(
+        &Batch {
+            intrinsics: Intrinsics::Coords(&coords),
+            wrists: &wrists,
+        },
+        false,
+    )?;
+    Ok(out.metrics)
+}
+
 pub fn synthesize(
     input: &SynthInput,
     cfg: &SynthConfig,
@@ -121,16 +138,12 @@ pub fn synthesize(
     run_lockstep(
         &mut runs,
         |xs| {
-            let decoded = decode_all(&search, xs);
-            let (coords, wrists) = batch_of(&decoded);
-            let out = evaluator.evaluate(
-                &Batch {
-                    intrinsics: Intrinsics::Coords(&coords),
-                    wrists: &wrists,
-                },
-                false,
-            )?;
-            Ok::<_, EvalError>(out.metrics.iter().map(|m| m.total as f64).collect())
+            Ok::<_, EvalError>(
+                evaluate_points(&search, evaluator.as_mut(), xs)?
+                    .iter()
+                    .map(|m| m.total as f64)
+                    .collect(),
+            )
         },
         |done| progress(done, total),
     )?;
@@ -183,7 +196,7 @@ pub fn synthesize(
     // Grasps that hold come first: no penetrating sensor, contacts from at least two
     // opposition groups, a natural posture (density above tau); then by M.
     for (v, m) in values.iter_mut().zip(&out.metrics) {
-        if !(m.penetrating == 0 && m.contact_groups >= 2 && m.feasibility == 0.0) {
+        if !m.is_sound() {
             *v += UNSOUND;
         }
     }
