@@ -1,20 +1,16 @@
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use clap::Args;
 use glam::Vec3;
-use sha2::{Digest, Sha256};
 
 use super::{MeshArgs, MetricArgs};
 use crate::eval::Backend;
-use crate::hand::Hand;
-use crate::library::GraspRecord;
-use crate::library::record::SCHEMA_VERSION;
-use crate::mesh::{AreaOfInterest, Surface, proxy};
+use crate::library::object::{ObjectJob, Settings, synthesize_object, write_records_atomically};
+use crate::mesh::AreaOfInterest;
 use crate::optimize::OptimizerKind;
 use crate::optimize::params::Fixed;
-use crate::optimize::synth::{SynthConfig, SynthInput, synthesize};
+use crate::optimize::synth::SynthConfig;
 use crate::space::ModelSet;
 
 #[derive(Args)]
@@ -119,61 +115,38 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--roll must be a finite number of radians");
     }
     let metric = args.metric.config()?;
-    let (set, model_name) = match &args.model {
+    let (models, model_name) = match &args.model {
         Some(p) => (ModelSet::load(p)?, p.display().to_string()),
         None => (ModelSet::embedded_default(), "default".to_string()),
     };
-    let space = set.get(args.grasp_type.as_deref(), Path::new(&model_name))?;
-    let hand = Hand::resolve(
-        args.hand.as_deref().unwrap_or(&space.hand),
-        args.model.as_deref().and_then(Path::parent),
-    )?;
-    let (mesh, report) = args.mesh.load()?;
-    let bytes = match &args.mesh.mesh {
-        Some(p) => std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?,
-        None => crate::mesh::DEMO_OBJECT.1.to_vec(),
-    };
-    let hash = format!("{:x}", Sha256::digest(&bytes));
-    let triangles = mesh.triangles.len();
-    let approach_mesh = match &args.aoi {
-        Some(a) => Some(a.crop(&mesh)?.0),
-        None => None,
-    };
-    let proxy_mesh = match args.proxy_triangles {
-        Some(0) => anyhow::bail!("--proxy-triangles must be at least 1"),
-        Some(n) if n < triangles => {
-            let (m, r) = proxy::simplify(&mesh, n);
-            // meshoptimizer's deviation estimate, doubled: its error is an estimate.
-            Some((m, 2.0 * r.error_m))
-        }
-        _ => None,
-    };
-    let surface = Surface::new(mesh);
-    let approach = approach_mesh.map(Surface::new);
-    let proxy = proxy_mesh.map(|(m, e)| (Surface::new(m), e));
-    let input = SynthInput {
-        surface: &surface,
-        proxy: proxy.as_ref().map(|(s, e)| (s, *e)),
-        approach_surface: approach.as_ref().unwrap_or(&surface),
+    let job = ObjectJob {
+        path: args.mesh.mesh.clone(),
+        units: args.mesh.units,
+        scale: args.mesh.scale,
+        grasp_type: args.grasp_type.clone(),
         aoi: args.aoi,
-        hand: &hand,
-        space,
-        metric,
     };
-    let cfg = SynthConfig {
-        grasps: args.grasps,
-        budget: args.budget,
-        optimizer: args.optimizer,
-        seed: args.seed,
-        backend: args.backend,
-        fixed: Fixed {
-            approach: args.approach,
-            standoff: args.standoff,
-            roll: args.roll,
-            no_tilt: args.no_tilt,
+    let settings = Settings {
+        models: &models,
+        model_name: model_name.clone(),
+        hand: args.hand.clone(),
+        synth: SynthConfig {
+            grasps: args.grasps,
+            budget: args.budget,
+            optimizer: args.optimizer,
+            seed: args.seed,
+            backend: args.backend,
+            fixed: Fixed {
+                approach: args.approach,
+                standoff: args.standoff,
+                roll: args.roll,
+                no_tilt: args.no_tilt,
+            },
         },
+        metric,
+        proxy_triangles: args.proxy_triangles,
     };
-    let bar = indicatif::ProgressBar::new((cfg.grasps * cfg.budget) as u64);
+    let bar = indicatif::ProgressBar::new((args.grasps * args.budget) as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{spinner} synthesizing [{bar:30}] {pos}/{len} evaluations, {per_sec}, ETA {eta}",
@@ -181,50 +154,11 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         .expect("a valid template")
         .progress_chars("=> "),
     );
-    let result = synthesize(&input, &cfg, |done, _| bar.set_position(done as u64))?;
+    let outcome = synthesize_object(&job, &settings, |done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
-
-    let label = space.label.clone();
-    let mut lines = String::new();
-    for (rank, g) in result.grasps.iter().enumerate() {
-        let mut r = GraspRecord::new(&hand.id, &g.posture, g.wrist);
-        let e = &mut r.extra;
-        e.insert("schema_version".into(), SCHEMA_VERSION.into());
-        e.insert("rank".into(), (rank + 1).into());
-        e.insert("metric".into(), serde_json::to_value(g.metric)?);
-        e.insert("intrinsic".into(), serde_json::to_value(&g.coords)?);
-        e.insert("grasp_type".into(), label.clone().into());
-        e.insert("model".into(), model_name.clone().into());
-        e.insert("optimizer".into(), args.optimizer.name().into());
-        e.insert("seed".into(), args.seed.into());
-        e.insert("run".into(), g.run.into());
-        e.insert("evaluations".into(), g.evaluations.into());
-        e.insert(
-            "object".into(),
-            serde_json::json!({
-                "path": args.mesh.name(),
-                "sha256": hash,
-                "units": args.mesh.units,
-                "scale": args.mesh.scale,
-                "triangles": triangles,
-                "format": report.format,
-            }),
-        );
-        if let Some(a) = &args.aoi {
-            e.insert(
-                "aoi".into(),
-                serde_json::json!({"center": a.center.to_array(), "radius": a.radius}),
-            );
-        }
-        e.insert("program_version".into(), crate::PROGRAM_VERSION.into());
-        lines.push_str(&serde_json::to_string(&r)?);
-        lines.push('\n');
-    }
-    std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
+    let (result, hand, label) = (&outcome.result, &outcome.hand, outcome.grasp_type.clone());
     let out = args.output.join("grasps.jsonl");
-    let tmp = args.output.join("grasps.jsonl.tmp");
-    std::fs::write(&tmp, &lines).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, &out).with_context(|| format!("cannot write {}", out.display()))?;
+    write_records_atomically(&out, &outcome.records)?;
 
     let summary = Summary {
         output: out.display().to_string(),
@@ -240,8 +174,8 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         grasps_per_second: result.grasps.len() as f64 / result.total_s,
         model: model_name.clone(),
         grasp_type: &label,
-        triangles,
-        proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),
+        triangles: outcome.triangles,
+        proxy_triangles: outcome.proxy_triangles,
     };
     if result.grasps.len() < args.grasps {
         eprintln!(

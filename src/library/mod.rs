@@ -1,5 +1,6 @@
 //! What graspforge writes and reads: grasp records, one JSON object per line.
 
+pub mod object;
 pub mod record;
 
 pub use record::{GraspRecord, RecordError, read_records};

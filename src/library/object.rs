@@ -1,0 +1,176 @@
+//! One object's grasps: load the mesh, crop the area of interest, simplify a proxy,
+//! synthesize, and turn the grasps into records. `synth` runs it once; `library` once
+//! per object.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use sha2::{Digest, Sha256};
+
+use super::GraspRecord;
+use super::record::SCHEMA_VERSION;
+use crate::hand::Hand;
+use crate::mesh::{self, AreaOfInterest, LoadOptions, Surface, Units, proxy};
+use crate::metric::MetricConfig;
+use crate::optimize::synth::{SynthConfig, SynthInput, SynthResult, synthesize};
+use crate::space::ModelSet;
+
+/// What to grasp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectJob {
+    /// The mesh; `None`: the embedded demo object.
+    pub path: Option<PathBuf>,
+    pub units: Units,
+    pub scale: f64,
+    pub grasp_type: Option<String>,
+    pub aoi: Option<AreaOfInterest>,
+}
+
+impl ObjectJob {
+    pub fn name(&self) -> String {
+        self.path
+            .as_ref()
+            .map_or_else(|| mesh::DEMO_OBJECT.0.to_string(), |p| p.display().to_string())
+    }
+}
+
+/// How to grasp it.
+pub struct Settings<'a> {
+    pub models: &'a ModelSet,
+    pub model_name: String,
+    /// Overrides the model's hand.
+    pub hand: Option<String>,
+    pub synth: SynthConfig,
+    pub metric: MetricConfig,
+    pub proxy_triangles: Option<usize>,
+}
+
+pub struct ObjectOutcome {
+    pub records: Vec<GraspRecord>,
+    pub result: SynthResult,
+    pub hand: Hand,
+    pub grasp_type: String,
+    pub triangles: usize,
+    pub proxy_triangles: Option<usize>,
+}
+
+pub fn synthesize_object(
+    job: &ObjectJob,
+    settings: &Settings,
+    progress: impl FnMut(usize, usize),
+) -> anyhow::Result<ObjectOutcome> {
+    let space = settings
+        .models
+        .get(job.grasp_type.as_deref(), Path::new(&settings.model_name))?;
+    let hand = Hand::resolve(settings.hand.as_deref().unwrap_or(&space.hand), None)?;
+    let options = LoadOptions {
+        units: job.units,
+        scale: job.scale,
+    };
+    let (mesh, report) = match &job.path {
+        Some(p) => mesh::load(p, &options)?,
+        None => mesh::load_demo(&options)?,
+    };
+    let bytes = match &job.path {
+        Some(p) => std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?,
+        None => mesh::DEMO_OBJECT.1.to_vec(),
+    };
+    let hash = format!("{:x}", Sha256::digest(&bytes));
+    let triangles = mesh.triangles.len();
+    let approach_mesh = match &job.aoi {
+        Some(a) => Some(a.crop(&mesh)?.0),
+        None => None,
+    };
+    let proxy_mesh = match settings.proxy_triangles {
+        Some(0) => anyhow::bail!("--proxy-triangles must be at least 1"),
+        // meshoptimizer's deviation estimate, doubled: its error is an estimate.
+        Some(n) if n < triangles => Some(proxy::simplify(&mesh, n)).map(|(m, r)| (m, 2.0 * r.error_m)),
+        _ => None,
+    };
+    let surface = Surface::new(mesh);
+    let approach = approach_mesh.map(Surface::new);
+    let proxy = proxy_mesh.map(|(m, e)| (Surface::new(m), e));
+    let input = SynthInput {
+        surface: &surface,
+        proxy: proxy.as_ref().map(|(s, e)| (s, *e)),
+        approach_surface: approach.as_ref().unwrap_or(&surface),
+        aoi: job.aoi,
+        hand: &hand,
+        space,
+        metric: settings.metric,
+    };
+    let result = synthesize(&input, &settings.synth, progress)?;
+    let object = serde_json::json!({
+        "path": job.name(),
+        "sha256": hash,
+        "units": job.units,
+        "scale": job.scale,
+        "triangles": triangles,
+        "format": report.format,
+    });
+    let mut records = Vec::with_capacity(result.grasps.len());
+    for (rank, g) in result.grasps.iter().enumerate() {
+        let mut r = GraspRecord::new(&hand.id, &g.posture, g.wrist);
+        let e = &mut r.extra;
+        e.insert("schema_version".into(), SCHEMA_VERSION.into());
+        e.insert("rank".into(), (rank + 1).into());
+        e.insert("metric".into(), serde_json::to_value(g.metric)?);
+        e.insert("intrinsic".into(), serde_json::to_value(&g.coords)?);
+        e.insert("grasp_type".into(), space.label.clone().into());
+        e.insert("model".into(), settings.model_name.clone().into());
+        e.insert("optimizer".into(), settings.synth.optimizer.name().into());
+        e.insert("seed".into(), settings.synth.seed.into());
+        e.insert("run".into(), g.run.into());
+        e.insert("evaluations".into(), g.evaluations.into());
+        e.insert("object".into(), object.clone());
+        if let Some(a) = &job.aoi {
+            e.insert(
+                "aoi".into(),
+                serde_json::json!({"center": a.center.to_array(), "radius": a.radius}),
+            );
+        }
+        e.insert("program_version".into(), crate::PROGRAM_VERSION.into());
+        records.push(r);
+    }
+    Ok(ObjectOutcome {
+        records,
+        result,
+        hand,
+        grasp_type: space.label.clone(),
+        triangles,
+        proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),
+    })
+}
+
+/// Writes records as JSON Lines: to a temporary file, synced, then renamed into
+/// place, so that the file is either whole or absent.
+pub fn write_records_atomically(path: &Path, records: &[GraspRecord]) -> anyhow::Result<()> {
+    let mut text = String::new();
+    for r in records {
+        text.push_str(&serde_json::to_string(r)?);
+        text.push('\n');
+    }
+    write_atomically(path, text.as_bytes())
+}
+
+/// Writes bytes to a temporary file beside `path`, syncs it, renames it into place
+/// and syncs the folder.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    use std::io::Write;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("out")
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
