@@ -6,6 +6,7 @@ mod experiment;
 mod hand;
 mod info;
 mod inspect;
+mod library;
 mod space;
 mod synth;
 mod train;
@@ -32,6 +33,10 @@ struct Cli {
 enum Command {
     /// Synthesize grasps for an object: the main job.
     Synth(synth::SynthArgs),
+    /// Grasp libraries in bulk: many objects, crash-safe, resumable, shardable.
+    Library(library::LibraryArgs),
+    /// Join library folders (shards) into one.
+    Merge(library::MergeArgs),
     /// Show the GPU adapter that would be used, or that the CPU fallback will be.
     Info(info::InfoArgs),
     /// Load a mesh and report its size, bounds, area and topology.
@@ -120,11 +125,80 @@ impl MetricArgs {
     }
 }
 
+/// How to synthesize: shared by `synth` and `library`.
+#[derive(Args, Clone, Debug)]
+pub struct SynthesisArgs {
+    /// A grasp-space model file (default: the embedded default models).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// The hand (default-right, default-left, or a hand file); default: the model's.
+    #[arg(long)]
+    pub hand: Option<String>,
+    /// Evaluations per grasp.
+    #[arg(long, default_value_t = 600)]
+    pub budget: usize,
+    #[arg(long, value_enum, default_value_t = crate::optimize::OptimizerKind::Dhc)]
+    pub optimizer: crate::optimize::OptimizerKind,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, value_enum, default_value_t = crate::eval::Backend::Auto)]
+    pub backend: crate::eval::Backend,
+    /// Search on a simplified copy of the mesh with about this many triangles; the
+    /// results are re-evaluated on the full mesh.
+    #[arg(long)]
+    pub proxy_triangles: Option<usize>,
+    #[command(flatten)]
+    pub metric: MetricArgs,
+}
+
+impl SynthesisArgs {
+    /// The model set and its name for records.
+    pub fn models(&self) -> anyhow::Result<(crate::space::ModelSet, String)> {
+        Ok(match &self.model {
+            Some(p) => (crate::space::ModelSet::load(p)?, p.display().to_string()),
+            None => (crate::space::ModelSet::embedded_default(), "default".to_string()),
+        })
+    }
+
+    /// The settings for `grasps` grasps per object.
+    pub fn settings<'a>(
+        &self,
+        models: &'a crate::space::ModelSet,
+        model_name: String,
+        grasps: usize,
+        fixed: crate::optimize::params::Fixed,
+    ) -> anyhow::Result<crate::library::object::Settings<'a>> {
+        if grasps == 0 {
+            anyhow::bail!("the number of grasps must be at least 1");
+        }
+        if self.budget == 0 {
+            anyhow::bail!("--budget must be at least 1 evaluation per grasp");
+        }
+        Ok(crate::library::object::Settings {
+            models,
+            model_name,
+            hand: self.hand.clone(),
+            synth: crate::optimize::synth::SynthConfig {
+                grasps,
+                budget: self.budget,
+                optimizer: self.optimizer,
+                seed: self.seed,
+                backend: self.backend,
+                fixed,
+            },
+            metric: self.metric.config()?,
+            proxy_triangles: self.proxy_triangles,
+        })
+    }
+}
+
 /// Parses the command line and runs the command. Errors come back with their chain.
 pub fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::try_parse().unwrap_or_else(|e| e.exit());
     match cli.command {
         Command::Synth(args) => synth::run(args),
+        Command::Library(args) => library::run(args),
+        Command::Merge(args) => library::merge(args),
         Command::Info(args) => info::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Hand(args) => hand::run(args),

@@ -4,22 +4,17 @@ use std::process::ExitCode;
 use clap::Args;
 use glam::Vec3;
 
-use super::{MeshArgs, MetricArgs};
-use crate::eval::Backend;
-use crate::library::object::{ObjectJob, Settings, synthesize_object, write_records_atomically};
+use super::{MeshArgs, SynthesisArgs};
+use crate::library::object::{ObjectJob, synthesize_object, write_records_atomically};
 use crate::mesh::AreaOfInterest;
-use crate::optimize::OptimizerKind;
 use crate::optimize::params::Fixed;
-use crate::optimize::synth::SynthConfig;
-use crate::space::ModelSet;
 
 #[derive(Args)]
 pub struct SynthArgs {
     #[command(flatten)]
     mesh: MeshArgs,
-    /// A grasp-space model file (default: the embedded default models).
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    synthesis: SynthesisArgs,
     /// Search this grasp type's model (cylindrical, tip, hook, palmar, spherical,
     /// lateral, or a label of --model); default: the general model.
     #[arg(long)]
@@ -30,22 +25,6 @@ pub struct SynthArgs {
     /// How many distinct grasps.
     #[arg(long, default_value_t = 10)]
     grasps: usize,
-    /// Evaluations per grasp.
-    #[arg(long, default_value_t = 600)]
-    budget: usize,
-    #[arg(long, value_enum, default_value_t = OptimizerKind::Dhc)]
-    optimizer: OptimizerKind,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
-    /// Search on a simplified copy of the mesh with about this many triangles; the
-    /// results are re-evaluated on the full mesh.
-    #[arg(long)]
-    proxy_triangles: Option<usize>,
-    /// The hand (default-right, default-left, or a hand file); default: the model's.
-    #[arg(long)]
-    hand: Option<String>,
     /// Fix the approach: the hand approaches the surface point closest to x,y,z.
     #[arg(long, value_parser = parse_vec3)]
     approach: Option<Vec3>,
@@ -58,8 +37,6 @@ pub struct SynthArgs {
     /// Approach along the surface normal, without tilt.
     #[arg(long)]
     no_tilt: bool,
-    #[command(flatten)]
-    metric: MetricArgs,
     /// The output folder (grasps.jsonl goes there).
     #[arg(short, long, default_value = "out")]
     output: PathBuf,
@@ -100,9 +77,6 @@ struct Summary<'a> {
 }
 
 pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
-    if args.budget == 0 {
-        anyhow::bail!("--budget must be at least 1 evaluation per grasp");
-    }
     if args.grasps == 0 {
         anyhow::bail!("--grasps must be at least 1");
     }
@@ -114,11 +88,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     if args.roll.is_some_and(|r| !r.is_finite()) {
         anyhow::bail!("--roll must be a finite number of radians");
     }
-    let metric = args.metric.config()?;
-    let (models, model_name) = match &args.model {
-        Some(p) => (ModelSet::load(p)?, p.display().to_string()),
-        None => (ModelSet::embedded_default(), "default".to_string()),
-    };
+    let (models, model_name) = args.synthesis.models()?;
     let job = ObjectJob {
         path: args.mesh.mesh.clone(),
         units: args.mesh.units,
@@ -126,27 +96,16 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         grasp_type: args.grasp_type.clone(),
         aoi: args.aoi,
     };
-    let settings = Settings {
-        models: &models,
-        model_name: model_name.clone(),
-        hand: args.hand.clone(),
-        synth: SynthConfig {
-            grasps: args.grasps,
-            budget: args.budget,
-            optimizer: args.optimizer,
-            seed: args.seed,
-            backend: args.backend,
-            fixed: Fixed {
-                approach: args.approach,
-                standoff: args.standoff,
-                roll: args.roll,
-                no_tilt: args.no_tilt,
-            },
-        },
-        metric,
-        proxy_triangles: args.proxy_triangles,
+    let fixed = Fixed {
+        approach: args.approach,
+        standoff: args.standoff,
+        roll: args.roll,
+        no_tilt: args.no_tilt,
     };
-    let bar = indicatif::ProgressBar::new((args.grasps * args.budget) as u64);
+    let settings = args
+        .synthesis
+        .settings(&models, model_name.clone(), args.grasps, fixed)?;
+    let bar = indicatif::ProgressBar::new((args.grasps * args.synthesis.budget) as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{spinner} synthesizing [{bar:30}] {pos}/{len} evaluations, {per_sec}, ETA {eta}",

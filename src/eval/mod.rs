@@ -136,11 +136,12 @@ pub fn open<'a>(backend: Backend, scene: Scene<'a>) -> Result<Box<dyn Evaluator 
         Backend::Gpu => Ok(Box::new(gpu::GpuEvaluator::new(scene)?)),
         Backend::Auto => match gpu::GpuEvaluator::new(scene) {
             Ok(g) if g.is_software() => {
-                eprintln!(
+                static SAID: std::sync::Once = std::sync::Once::new();
+                SAID.call_once(|| eprintln!(
                     "note: evaluating on the CPU: the only GPU is the software rasterizer {}, slower than the CPU path \
                      (--backend gpu uses it anyway)",
                     g.adapter()
-                );
+                ));
                 Ok(Box::new(cpu::CpuEvaluator::new(scene)))
             }
             Ok(g) => Ok(Box::new(Fallback {

@@ -1,0 +1,93 @@
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+
+use super::SynthesisArgs;
+use crate::library::bulk::{self, Summary};
+use crate::mesh::Units;
+use crate::optimize::params::Fixed;
+
+#[derive(Args)]
+pub struct LibraryArgs {
+    /// A folder of meshes (searched recursively) or a manifest file (one object per
+    /// line: path [units=mm] [scale=F] [type=T] [aoi=x,y,z,r]).
+    input: PathBuf,
+    /// The library folder.
+    #[arg(short, long)]
+    output: PathBuf,
+    #[arg(long, default_value_t = 10)]
+    grasps_per_object: usize,
+    /// Only the objects of shard i of n (i from 0): for cluster job arrays.
+    #[arg(long, value_parser = bulk::parse_shard)]
+    shard: Option<(usize, usize)>,
+    /// Continue a library in OUT: objects already done are kept, the rest are made.
+    #[arg(long)]
+    resume: bool,
+    /// Units of the folder's meshes (a manifest line may say otherwise).
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    units: Units,
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+    #[command(flatten)]
+    synthesis: SynthesisArgs,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Library folders (shards) to join.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    #[arg(short, long)]
+    output: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+fn print(s: &Summary, json: bool, out: &std::path::Path) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string(s)?);
+        return Ok(());
+    }
+    println!(
+        "{}: {} objects ({} made now, {} already done, {} failed), {} grasps ({} sound), {:.1} s",
+        out.display(),
+        s.objects,
+        s.synthesized,
+        s.already_done,
+        s.failed,
+        s.grasps,
+        s.sound_grasps,
+        s.seconds
+    );
+    if let [lo, q1, q2, q3, hi] = s.m_quartiles[..] {
+        println!("  M: min {lo:.1}, quartiles {q1:.1} / {q2:.1} / {q3:.1}, max {hi:.1}");
+    }
+    for (id, why) in &s.failures {
+        println!("  failed: {id}: {why}");
+    }
+    Ok(())
+}
+
+pub fn run(args: LibraryArgs) -> anyhow::Result<ExitCode> {
+    if !(args.scale.is_finite() && args.scale > 0.0) {
+        anyhow::bail!("--scale must be a positive number");
+    }
+    let (models, model_name) = args.synthesis.models()?;
+    let settings = args
+        .synthesis
+        .settings(&models, model_name, args.grasps_per_object, Fixed::default())?;
+    let entries = bulk::shard(bulk::entries(&args.input, args.units, args.scale)?, args.shard);
+    let summary = bulk::run(&entries, &args.output, &settings, args.resume)?;
+    print(&summary, args.json, &args.output)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+pub fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
+    let summary = bulk::merge(&args.inputs, &args.output)?;
+    print(&summary, args.json, &args.output)?;
+    Ok(ExitCode::SUCCESS)
+}

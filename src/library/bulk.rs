@@ -1,0 +1,397 @@
+//! Bulk grasp libraries: many objects, one after another, crash-safe and shardable.
+//!
+//! Layout of an output folder:
+//! - `objects/<slug>/grasps.jsonl`: one object's records, written to a temporary file,
+//!   synced and renamed into place;
+//! - `objects/<slug>/done.json`: the completion manifest, written the same way after
+//!   the records (object id, grasp count, the records' SHA-256). An object counts as
+//!   done only when both exist and agree, so `kill -9` at any moment loses at most
+//!   the object in flight and `--resume` never duplicates one;
+//! - `failures.jsonl`: objects that failed in the last run, with their reason;
+//! - `library.jsonl` and `postures.npy`, `wrists.npy`, `metrics.npy`: every done
+//!   object's records, in object order, rewritten at the end of a run;
+//! - `summary.json`.
+//!
+//! Shards: `--shard i/n` takes the objects whose index in the sorted object list is
+//! i modulo n (i from 0), so n jobs with i = 0..n-1 cover every object exactly once;
+//! `graspforge merge` joins their folders.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use sha2::{Digest, Sha256};
+
+use super::GraspRecord;
+use super::object::{ObjectJob, Settings, synthesize_object, write_atomically, write_records_atomically};
+use super::record::read_records;
+use crate::mesh::{AreaOfInterest, Units};
+
+pub const MESH_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
+
+/// An object of a library: its id (the path as given, relative to the input) and job.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Entry {
+    pub id: String,
+    pub job: ObjectJob,
+}
+
+/// A folder name for an object id: readable, and unique through a hash of the id.
+pub fn slug(id: &str) -> String {
+    let readable: String = id
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let hash = format!("{:x}", Sha256::digest(id.as_bytes()));
+    format!("{}-{}", readable.trim_matches('_'), &hash[..8])
+}
+
+/// The objects of an input: every mesh file under a folder (recursively, sorted by
+/// path), or the lines of a manifest file: `path [units=mm|cm|m|in] [scale=F]
+/// [type=T] [aoi=x,y,z,r]`, `#` starting a comment, paths relative to the manifest.
+pub fn entries(input: &Path, units: Units, scale: f64) -> anyhow::Result<Vec<Entry>> {
+    let meta = std::fs::metadata(input).with_context(|| format!("cannot read {}", input.display()))?;
+    let mut out = Vec::new();
+    if meta.is_dir() {
+        let mut stack = vec![input.to_path_buf()];
+        let mut files = Vec::new();
+        while let Some(dir) = stack.pop() {
+            for e in std::fs::read_dir(&dir).with_context(|| format!("cannot list {}", dir.display()))? {
+                let p = e?.path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p
+                    .extension()
+                    .and_then(|x| x.to_str())
+                    .is_some_and(|x| MESH_EXTENSIONS.contains(&x.to_ascii_lowercase().as_str()))
+                {
+                    files.push(p);
+                }
+            }
+        }
+        files.sort();
+        for p in files {
+            let id = p.strip_prefix(input).unwrap_or(&p).display().to_string();
+            out.push(Entry {
+                id,
+                job: ObjectJob {
+                    path: Some(p),
+                    units,
+                    scale,
+                    grasp_type: None,
+                    aoi: None,
+                },
+            });
+        }
+        if out.is_empty() {
+            anyhow::bail!("{} holds no meshes ({})", input.display(), MESH_EXTENSIONS.join(", "));
+        }
+        return Ok(out);
+    }
+    let text = std::fs::read_to_string(input).with_context(|| format!("cannot read manifest {}", input.display()))?;
+    let base = input.parent().unwrap_or(Path::new("."));
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let bad = |m: String| anyhow::anyhow!("{} line {}: {m}", input.display(), i + 1);
+        let mut words = line.split_whitespace();
+        let path = words.next().expect("a non-empty line has a word");
+        let mut job = ObjectJob {
+            path: Some(base.join(path)),
+            units,
+            scale,
+            grasp_type: None,
+            aoi: None,
+        };
+        for w in words {
+            let (k, v) = w
+                .split_once('=')
+                .ok_or_else(|| bad(format!("'{w}' is not key=value")))?;
+            match k {
+                "units" => {
+                    job.units = <Units as clap::ValueEnum>::from_str(v, true)
+                        .map_err(|_| bad(format!("unknown units '{v}' (mm, cm, m, in)")))?
+                }
+                "scale" => {
+                    job.scale = v
+                        .parse()
+                        .ok()
+                        .filter(|s: &f64| s.is_finite() && *s > 0.0)
+                        .ok_or_else(|| bad(format!("scale '{v}' is not a positive number")))?
+                }
+                "type" => job.grasp_type = Some(v.to_string()),
+                "aoi" => job.aoi = Some(v.parse::<AreaOfInterest>().map_err(|e| bad(e.to_string()))?),
+                _ => return Err(bad(format!("unknown key '{k}' (units, scale, type, aoi)"))),
+            }
+        }
+        out.push(Entry {
+            id: path.to_string(),
+            job,
+        });
+    }
+    if out.is_empty() {
+        anyhow::bail!("manifest {} lists no objects", input.display());
+    }
+    Ok(out)
+}
+
+/// Parses `i/n` (0 <= i < n).
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s.split_once('/').ok_or_else(|| format!("a shard is i/n, not '{s}'"))?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| format!("'{i}' is not a number"))?,
+        n.trim().parse().map_err(|_| format!("'{n}' is not a number"))?,
+    );
+    if n == 0 || i >= n {
+        return Err(format!("shard {i}/{n}: i runs from 0 to n-1"));
+    }
+    Ok((i, n))
+}
+
+/// The shard's objects.
+pub fn shard(entries: Vec<Entry>, shard: Option<(usize, usize)>) -> Vec<Entry> {
+    match shard {
+        None => entries,
+        Some((i, n)) => entries
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| k % n == i)
+            .map(|(_, e)| e)
+            .collect(),
+    }
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Done {
+    id: String,
+    grasps: usize,
+    sha256: String,
+}
+
+fn done(dir: &Path, id: &str) -> bool {
+    let d = dir.join("objects").join(slug(id));
+    let (Ok(text), Ok(records)) = (
+        std::fs::read_to_string(d.join("done.json")),
+        std::fs::read(d.join("grasps.jsonl")),
+    ) else {
+        return false;
+    };
+    serde_json::from_str::<Done>(&text)
+        .is_ok_and(|m| m.id == id && m.sha256 == format!("{:x}", Sha256::digest(&records)))
+}
+
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Summary {
+    pub objects: usize,
+    pub synthesized: usize,
+    pub already_done: usize,
+    pub failed: usize,
+    pub grasps: usize,
+    pub sound_grasps: usize,
+    /// Quartiles of M over the library's grasps: min, 25%, median, 75%, max.
+    pub m_quartiles: Vec<f64>,
+    pub seconds: f64,
+    pub grasps_per_second: f64,
+    pub failures: Vec<(String, String)>,
+}
+
+/// Runs a library over `entries` into `out`.
+pub fn run(entries: &[Entry], out: &Path, settings: &Settings, resume: bool) -> anyhow::Result<Summary> {
+    let any_done = entries
+        .iter()
+        .any(|e| out.join("objects").join(slug(&e.id)).join("done.json").exists());
+    if any_done && !resume {
+        anyhow::bail!(
+            "{} already holds a library: add --resume to continue it, or choose another folder",
+            out.display()
+        );
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let start = Instant::now();
+    let mut summary = Summary {
+        objects: entries.len(),
+        ..Default::default()
+    };
+    let bar = indicatif::ProgressBar::new(entries.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} library [{bar:30}] {pos}/{len} objects, {msg}, ETA {eta}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    let mut made = 0usize;
+    for e in entries {
+        if done(out, &e.id) {
+            summary.already_done += 1;
+            bar.inc(1);
+            continue;
+        }
+        // Each object's seed follows from its id, not from its place in a shard.
+        let id_hash = Sha256::digest(e.id.as_bytes());
+        let mut synth = settings.synth;
+        synth.seed = settings.synth.seed ^ u64::from_le_bytes(id_hash[..8].try_into().expect("8 bytes"));
+        let s = Settings {
+            models: settings.models,
+            model_name: settings.model_name.clone(),
+            hand: settings.hand.clone(),
+            synth,
+            metric: settings.metric,
+            proxy_triangles: settings.proxy_triangles,
+        };
+        match synthesize_object(&e.job, &s, |_, _| {}) {
+            Ok(o) => {
+                let dir = out.join("objects").join(slug(&e.id));
+                let mut records = o.records;
+                for r in &mut records {
+                    r.extra.insert("object_id".into(), e.id.clone().into());
+                    r.extra.insert("seed".into(), s.synth.seed.into());
+                }
+                write_records_atomically(&dir.join("grasps.jsonl"), &records)?;
+                let bytes = std::fs::read(dir.join("grasps.jsonl"))?;
+                let marker = Done {
+                    id: e.id.clone(),
+                    grasps: records.len(),
+                    sha256: format!("{:x}", Sha256::digest(&bytes)),
+                };
+                write_atomically(
+                    &dir.join("done.json"),
+                    serde_json::to_string_pretty(&marker)?.as_bytes(),
+                )?;
+                summary.synthesized += 1;
+                made += records.len();
+            }
+            Err(err) => {
+                bar.suspend(|| eprintln!("warning: {}: skipped: {err:#}", e.id));
+                summary.failed += 1;
+                summary.failures.push((e.id.clone(), format!("{err:#}")));
+            }
+        }
+        bar.inc(1);
+        bar.set_message(format!("{:.1} grasps/s", made as f64 / start.elapsed().as_secs_f64()));
+    }
+    bar.finish_and_clear();
+    let failures: String = summary
+        .failures
+        .iter()
+        .map(|(id, why)| serde_json::json!({"object": id, "error": why}).to_string() + "\n")
+        .collect();
+    write_atomically(&out.join("failures.jsonl"), failures.as_bytes())?;
+    let records = collect(out, entries.iter().map(|e| e.id.as_str()))?;
+    finish(out, &records, &mut summary)?;
+    summary.seconds = start.elapsed().as_secs_f64();
+    summary.grasps_per_second = made as f64 / summary.seconds;
+    write_atomically(
+        &out.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    Ok(summary)
+}
+
+/// The records of the done objects among `ids`, in that order.
+fn collect<'a>(dir: &Path, ids: impl Iterator<Item = &'a str>) -> anyhow::Result<Vec<GraspRecord>> {
+    let mut records = Vec::new();
+    for id in ids {
+        if done(dir, id) {
+            let path = dir.join("objects").join(slug(id)).join("grasps.jsonl");
+            if std::fs::metadata(&path)?.len() > 0 {
+                records.extend(read_records(&path)?.into_iter().map(|(_, r)| r));
+            }
+        }
+    }
+    Ok(records)
+}
+
+/// Writes library.jsonl and the .npy arrays, and fills the quality figures.
+fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow::Result<()> {
+    write_records_atomically(&out.join("library.jsonl"), records)?;
+    super::npy::export(out, records)?;
+    let mut m: Vec<f64> = records
+        .iter()
+        .filter_map(|r| {
+            r.extra
+                .get("metric")
+                .and_then(|m| m.get("total"))
+                .and_then(|v| v.as_f64())
+        })
+        .collect();
+    m.sort_by(f64::total_cmp);
+    summary.grasps = records.len();
+    summary.sound_grasps = records
+        .iter()
+        .filter(|r| {
+            r.extra.get("metric").is_some_and(|m| {
+                m["penetrating"] == 0
+                    && m["contact_groups"].as_u64().unwrap_or(0) >= 2
+                    && m["feasibility"].as_f64() == Some(0.0)
+            })
+        })
+        .count();
+    summary.m_quartiles = if m.is_empty() {
+        Vec::new()
+    } else {
+        (0..5).map(|q| m[(q * (m.len() - 1)) / 4]).collect()
+    };
+    Ok(())
+}
+
+/// Joins shard folders into one library in `out`: every done object once (the same
+/// object done in two shards must be byte-identical), in id order.
+pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
+    let mut objects: std::collections::BTreeMap<String, (PathBuf, Vec<u8>)> = Default::default();
+    for input in inputs {
+        let dir = input.join("objects");
+        let list = std::fs::read_dir(&dir)
+            .with_context(|| format!("{} is not a library folder (no objects/)", input.display()))?;
+        for e in list {
+            let d = e?.path();
+            let Ok(text) = std::fs::read_to_string(d.join("done.json")) else {
+                continue;
+            };
+            let marker: Done = serde_json::from_str(&text)
+                .with_context(|| format!("{}: a broken completion manifest", d.display()))?;
+            if !done(input, &marker.id) {
+                continue;
+            }
+            let bytes = std::fs::read(d.join("grasps.jsonl"))?;
+            if let Some((other, old)) = objects.get(&marker.id)
+                && *old != bytes
+            {
+                anyhow::bail!(
+                    "object {} is in {} and {} with different records",
+                    marker.id,
+                    other.display(),
+                    input.display()
+                );
+            }
+            objects.insert(marker.id, (input.clone(), bytes));
+        }
+    }
+    for (id, (_, bytes)) in &objects {
+        let d = out.join("objects").join(slug(id));
+        write_atomically(&d.join("grasps.jsonl"), bytes)?;
+        let marker = Done {
+            id: id.clone(),
+            grasps: bytes.iter().filter(|&&b| b == b'\n').count(),
+            sha256: format!("{:x}", Sha256::digest(bytes)),
+        };
+        write_atomically(&d.join("done.json"), serde_json::to_string_pretty(&marker)?.as_bytes())?;
+    }
+    let records = collect(out, objects.keys().map(String::as_str))?;
+    let mut summary = Summary {
+        objects: objects.len(),
+        ..Default::default()
+    };
+    finish(out, &records, &mut summary)?;
+    write_atomically(
+        &out.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    Ok(summary)
+}

@@ -1,0 +1,220 @@
+//! `graspforge library` and `merge`, the real binary: a folder with a bad mesh, shards,
+//! kill -9 and resume, NumPy export.
+
+mod common;
+use common::shared;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
+    c.env("WGPU_BACKEND", "vulkan");
+    c
+}
+
+fn tempdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("graspforge-library-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A folder with three shared meshes and one that cannot be read.
+fn input(name: &str) -> PathBuf {
+    let d = tempdir(&format!("input-{name}"));
+    for m in ["ycb/banana.obj", "ycb/tomato_soup_can.obj", "stanford/bunny_1000.ply"] {
+        std::fs::copy(
+            shared(&format!("meshes/{m}")),
+            d.join(Path::new(m).file_name().unwrap()),
+        )
+        .unwrap();
+    }
+    std::fs::create_dir_all(d.join("more")).unwrap();
+    std::fs::copy(shared("meshes/ycb/cracker_box.stl"), d.join("more/cracker_box.stl")).unwrap();
+    std::fs::write(
+        d.join("broken.ply"),
+        "ply\nformat ascii 1.0\nelement vertex 3\nend_header\n0 0\n",
+    )
+    .unwrap();
+    d
+}
+
+fn library(input: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    bin()
+        .arg("library")
+        .arg(input)
+        .arg("-o")
+        .arg(out)
+        .args([
+            "--grasps-per-object",
+            "3",
+            "--budget",
+            "200",
+            "--backend",
+            "cpu",
+            "--json",
+        ])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
+    let (inp, out) = (input("whole"), tempdir("whole"));
+    let o = library(&inp, &out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (s["objects"].as_u64(), s["synthesized"].as_u64(), s["failed"].as_u64()),
+        (Some(5), Some(4), Some(1))
+    );
+    assert_eq!(s["grasps"], 12);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("broken.ply: skipped"));
+    let failures = std::fs::read_to_string(out.join("failures.jsonl")).unwrap();
+    assert!(
+        failures.contains("broken.ply") && failures.contains("PLY"),
+        "{failures}"
+    );
+    // library.jsonl holds every record; the .npy arrays have matching shapes.
+    assert_eq!(
+        std::fs::read_to_string(out.join("library.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        12
+    );
+    for (name, shape) in [
+        ("postures.npy", "(12, 45)"),
+        ("wrists.npy", "(12, 6)"),
+        ("metrics.npy", "(12, 11)"),
+    ] {
+        let bytes = std::fs::read(out.join(name)).unwrap();
+        assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
+        let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        assert_eq!((10 + header_len) % 64, 0);
+        let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+        assert!(header.contains(shape) && header.contains("'<f4'"), "{header}");
+        let cols: usize = shape
+            .trim_matches(|c| c == '(' || c == ')')
+            .split(", ")
+            .map(|v| v.parse::<usize>().unwrap())
+            .product();
+        assert_eq!(bytes.len(), 10 + header_len + 4 * cols);
+    }
+    // Running again without --resume is refused; with it nothing is redone.
+    let again = library(&inp, &out, &[]);
+    assert_eq!(again.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    let resumed = library(&inp, &out, &["--resume"]);
+    let s: serde_json::Value = serde_json::from_slice(&resumed.stdout).unwrap();
+    assert_eq!(
+        (s["already_done"].as_u64(), s["synthesized"].as_u64()),
+        (Some(4), Some(0))
+    );
+}
+
+#[test]
+fn shards_cover_every_object_once_and_merge_into_the_same_library() {
+    let inp = input("shards");
+    let whole = tempdir("reference");
+    assert!(library(&inp, &whole, &[]).status.success());
+    let shards: Vec<PathBuf> = (0..3).map(|i| tempdir(&format!("shard{i}"))).collect();
+    let mut objects = 0;
+    for (i, s) in shards.iter().enumerate() {
+        let o = library(&inp, s, &["--shard", &format!("{i}/3")]);
+        assert!(o.status.success());
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        objects += v["objects"].as_u64().unwrap();
+    }
+    assert_eq!(objects, 5, "every object in exactly one shard");
+    let merged = tempdir("merged");
+    let o = bin()
+        .arg("merge")
+        .args(&shards)
+        .arg("-o")
+        .arg(&merged)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let count = |p: &Path| {
+        std::fs::read_to_string(p.join("library.jsonl"))
+            .unwrap()
+            .lines()
+            .count()
+    };
+    assert_eq!(count(&merged), count(&whole));
+    // The same objects' records, byte for byte: seeds follow the object, not the shard.
+    let sorted = |p: &Path| {
+        let mut l: Vec<String> = std::fs::read_to_string(p.join("library.jsonl"))
+            .unwrap()
+            .lines()
+            .map(String::from)
+            .collect();
+        l.sort();
+        l
+    };
+    assert_eq!(sorted(&merged), sorted(&whole));
+    assert!(
+        bin()
+            .args(["library", "x", "-o", "y", "--shard", "3/3"])
+            .output()
+            .unwrap()
+            .status
+            .code()
+            == Some(2)
+    );
+}
+
+#[test]
+fn kill_nine_then_resume_loses_and_duplicates_nothing() {
+    let inp = input("kill");
+    let reference = tempdir("uninterrupted");
+    assert!(library(&inp, &reference, &[]).status.success());
+    let out = tempdir("killed");
+    let mut child = bin()
+        .arg("library")
+        .arg(&inp)
+        .arg("-o")
+        .arg(&out)
+        .args(["--grasps-per-object", "3", "--budget", "200", "--backend", "cpu"])
+        .spawn()
+        .unwrap();
+    // Kill it as soon as the first object is committed.
+    let start = Instant::now();
+    loop {
+        let done = std::fs::read_dir(out.join("objects"))
+            .map(|d| {
+                d.filter_map(|e| e.ok())
+                    .filter(|e| e.path().join("done.json").exists())
+                    .count()
+            })
+            .unwrap_or(0);
+        if done >= 1 || start.elapsed() > Duration::from_secs(60) {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // SIGKILL on Unix: no chance to clean up.
+    child.kill().unwrap();
+    let _ = child.wait();
+    let done_at_kill = std::fs::read_dir(out.join("objects"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().join("done.json").exists())
+        .count();
+    assert!(
+        (1..4).contains(&done_at_kill),
+        "the kill should land mid-run: {done_at_kill} of 4 objects done"
+    );
+    let o = library(&inp, &out, &["--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::read(out.join("library.jsonl")).unwrap(),
+        std::fs::read(reference.join("library.jsonl")).unwrap(),
+        "the resumed library differs from the uninterrupted one"
+    );
+}
