@@ -31,6 +31,9 @@ pub struct LibraryArgs {
     scale: f64,
     #[command(flatten)]
     synthesis: SynthesisArgs,
+    /// Do not write a glTF scene per grasp.
+    #[arg(long)]
+    no_scenes: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -81,7 +84,7 @@ pub fn run(args: LibraryArgs) -> anyhow::Result<ExitCode> {
         .synthesis
         .settings(&models, model_name, args.grasps_per_object, Fixed::default())?;
     let entries = bulk::shard(bulk::entries(&args.input, args.units, args.scale)?, args.shard);
-    let summary = bulk::run(&entries, &args.output, &settings, args.resume)?;
+    let summary = bulk::run(&entries, &args.output, &settings, args.resume, !args.no_scenes)?;
     print(&summary, args.json, &args.output)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -3,6 +3,7 @@
 mod bench;
 mod eval;
 mod experiment;
+mod export;
 mod hand;
 mod info;
 mod inspect;
@@ -37,6 +38,8 @@ enum Command {
     Library(library::LibraryArgs),
     /// Join library folders (shards) into one.
     Merge(library::MergeArgs),
+    /// Write glTF scenes (.glb: the object and the posed hand) of grasp records.
+    Export(export::ExportArgs),
     /// Show the GPU adapter that would be used, or that the CPU fallback will be.
     Info(info::InfoArgs),
     /// Load a mesh and report its size, bounds, area and topology.
@@ -199,6 +202,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Synth(args) => synth::run(args),
         Command::Library(args) => library::run(args),
         Command::Merge(args) => library::merge(args),
+        Command::Export(args) => export::run(args),
         Command::Info(args) => info::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Hand(args) => hand::run(args),

@@ -5,7 +5,7 @@ use clap::Args;
 use glam::Vec3;
 
 use super::{MeshArgs, SynthesisArgs};
-use crate::library::object::{ObjectJob, synthesize_object, write_records_atomically};
+use crate::library::object::{ObjectJob, synthesize_object, write_records_atomically, write_scenes};
 use crate::mesh::AreaOfInterest;
 use crate::optimize::params::Fixed;
 
@@ -40,6 +40,9 @@ pub struct SynthArgs {
     /// The output folder (grasps.jsonl goes there).
     #[arg(short, long, default_value = "out")]
     output: PathBuf,
+    /// Do not write the glTF scenes (DIR/scenes/grasp-NN.glb).
+    #[arg(long)]
+    no_scenes: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -118,6 +121,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     let (result, hand, label) = (&outcome.result, &outcome.hand, outcome.grasp_type.clone());
     let out = args.output.join("grasps.jsonl");
     write_records_atomically(&out, &outcome.records)?;
+    if !args.no_scenes {
+        write_scenes(&args.output.join("scenes"), &outcome)?;
+    }
 
     let summary = Summary {
         output: out.display().to_string(),

@@ -21,6 +21,7 @@ pub mod file;
 pub mod gltf_hand;
 pub mod kinematics;
 pub mod posture;
+pub mod surface;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,7 @@
 //! What graspforge writes and reads: grasp records, one JSON object per line.
 
 pub mod bulk;
+pub mod gltf_export;
 pub mod npy;
 pub mod object;
 pub mod record;

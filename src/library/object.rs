@@ -47,6 +47,8 @@ pub struct Settings<'a> {
 
 pub struct ObjectOutcome {
     pub records: Vec<GraspRecord>,
+    /// The object as loaded (metres), for scenes.
+    pub mesh: crate::mesh::Mesh,
     pub result: SynthResult,
     pub hand: Hand,
     pub grasp_type: String,
@@ -134,6 +136,7 @@ pub fn synthesize_object(
     }
     Ok(ObjectOutcome {
         records,
+        mesh: surface.mesh.clone(),
         result,
         hand,
         grasp_type: space.label.clone(),
@@ -171,6 +174,20 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
     if let Ok(d) = std::fs::File::open(dir) {
         let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// Writes a .glb scene per grasp (`grasp-<rank>.glb`: the object and the posed hand).
+pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
+    for (rank, g) in outcome.result.grasps.iter().enumerate() {
+        let hand = crate::hand::surface::posed_hand(&outcome.hand, &g.posture, &g.wrist);
+        super::gltf_export::write_glb(
+            &dir.join(format!("grasp-{:02}.glb", rank + 1)),
+            &outcome.mesh,
+            &[hand],
+            false,
+        )?;
     }
     Ok(())
 }

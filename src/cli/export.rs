@@ -1,0 +1,45 @@
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Args;
+
+use super::MeshArgs;
+use crate::hand::Hand;
+use crate::hand::surface::posed_hand;
+use crate::library::gltf_export::write_glb;
+use crate::library::read_records;
+
+#[derive(Args)]
+pub struct ExportArgs {
+    /// The grasp records (JSON Lines).
+    grasps: PathBuf,
+    #[command(flatten)]
+    mesh: MeshArgs,
+    /// The folder for the .glb scenes (one per grasp: grasp-<line>.glb).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// The object's file is Z-up: turn the scene so that it stands up in glTF (Y-up).
+    #[arg(long)]
+    up_z: bool,
+}
+
+pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
+    let records = read_records(&args.grasps)?;
+    let (mesh, _) = args.mesh.load()?;
+    let base = args.grasps.parent().map(|p| p.to_path_buf());
+    let mut hands: std::collections::HashMap<String, Hand> = Default::default();
+    std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
+    for (line, r) in &records {
+        if !hands.contains_key(&r.hand) {
+            let h = Hand::resolve(&r.hand, base.as_deref())
+                .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
+            hands.insert(r.hand.clone(), h);
+        }
+        let hand = posed_hand(&hands[&r.hand], &r.posture(), &r.wrist);
+        let path = args.output.join(format!("grasp-{line:04}.glb"));
+        write_glb(&path, &mesh, &[hand], args.up_z)?;
+    }
+    println!("wrote {} scenes to {}", records.len(), args.output.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,142 @@
+//! glTF 2.0 binary (.glb) scenes: the object and a posed hand per grasp, in metres,
+//! both as triangle meshes with normals. The object keeps its file's frame (glTF's +Y
+//! is up in a viewer; `up_z` turns a Z-up object upright).
+
+use std::path::Path;
+
+use glam::Vec3;
+
+use crate::hand::surface::SurfaceMesh;
+use crate::mesh::Mesh;
+
+/// Vertex normals of a mesh, area-weighted.
+fn normals(mesh: &Mesh) -> Vec<Vec3> {
+    let mut n = vec![Vec3::ZERO; mesh.positions.len()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        let [a, b, c] = mesh.corners(t);
+        let f = (b - a).cross(c - a);
+        for &v in tri {
+            n[v as usize] += f;
+        }
+    }
+    n.into_iter().map(|v| v.normalize_or(Vec3::Z)).collect()
+}
+
+struct Builder {
+    bin: Vec<u8>,
+    views: Vec<serde_json::Value>,
+    accessors: Vec<serde_json::Value>,
+    meshes: Vec<serde_json::Value>,
+}
+
+impl Builder {
+    fn push(&mut self, bytes: &[u8], target: u32) -> usize {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let offset = self.bin.len();
+        self.bin.extend_from_slice(bytes);
+        self.views
+            .push(serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len(), "target": target}));
+        self.views.len() - 1
+    }
+
+    fn vec3s(&mut self, v: &[Vec3], with_bounds: bool) -> usize {
+        let flat: Vec<f32> = v.iter().flat_map(|p| p.to_array()).collect();
+        let view = self.push(bytemuck::cast_slice(&flat), 34962);
+        let mut a = serde_json::json!({"bufferView": view, "componentType": 5126, "count": v.len(), "type": "VEC3"});
+        if with_bounds {
+            let lo = v.iter().fold(Vec3::splat(f32::INFINITY), |m, p| m.min(*p));
+            let hi = v.iter().fold(Vec3::splat(f32::NEG_INFINITY), |m, p| m.max(*p));
+            a["min"] = serde_json::json!(lo.to_array());
+            a["max"] = serde_json::json!(hi.to_array());
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    fn mesh(
+        &mut self,
+        name: &str,
+        positions: &[Vec3],
+        normals: &[Vec3],
+        triangles: &[[u32; 3]],
+        material: usize,
+    ) -> usize {
+        let p = self.vec3s(positions, true);
+        let n = self.vec3s(normals, false);
+        let flat: Vec<u32> = triangles.iter().flatten().copied().collect();
+        let view = self.push(bytemuck::cast_slice(&flat), 34963);
+        self.accessors.push(
+            serde_json::json!({"bufferView": view, "componentType": 5125, "count": flat.len(), "type": "SCALAR"}),
+        );
+        let i = self.accessors.len() - 1;
+        self.meshes.push(serde_json::json!({
+            "name": name,
+            "primitives": [{"attributes": {"POSITION": p, "NORMAL": n}, "indices": i, "material": material}]
+        }));
+        self.meshes.len() - 1
+    }
+}
+
+/// The .glb bytes of one scene: the object and the hands.
+pub fn glb(object: &Mesh, hands: &[SurfaceMesh], up_z: bool) -> Vec<u8> {
+    let mut b = Builder {
+        bin: Vec::new(),
+        views: Vec::new(),
+        accessors: Vec::new(),
+        meshes: Vec::new(),
+    };
+    let object_mesh = b.mesh("object", &object.positions, &normals(object), &object.triangles, 0);
+    let mut children = vec![0usize];
+    let mut nodes = vec![serde_json::json!({"name": "object", "mesh": object_mesh})];
+    for (k, h) in hands.iter().enumerate() {
+        let m = b.mesh(&format!("hand {}", k + 1), &h.positions, &h.normals, &h.triangles, 1);
+        nodes.push(serde_json::json!({"name": format!("hand {}", k + 1), "mesh": m}));
+        children.push(nodes.len() - 1);
+    }
+    let mut root = serde_json::json!({"name": "grasp", "children": children});
+    if up_z {
+        // -90 degrees about x: the file's +Z becomes glTF's +Y.
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        root["rotation"] = serde_json::json!([-h, 0.0, 0.0, h]);
+    }
+    nodes.push(root);
+    while b.bin.len() % 4 != 0 {
+        b.bin.push(0);
+    }
+    let json = serde_json::json!({
+        "asset": {"version": "2.0", "generator": format!("graspforge {}", crate::PROGRAM_VERSION)},
+        "scene": 0,
+        "scenes": [{"nodes": [nodes.len() - 1]}],
+        "nodes": nodes,
+        "meshes": b.meshes,
+        "materials": [
+            {"name": "object", "pbrMetallicRoughness": {"baseColorFactor": [0.72, 0.72, 0.75, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.7}},
+            {"name": "skin", "pbrMetallicRoughness": {"baseColorFactor": [0.87, 0.66, 0.53, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6}}
+        ],
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
+    });
+    let mut text = serde_json::to_vec(&json).expect("JSON serializes");
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let mut out = Vec::with_capacity(28 + text.len() + b.bin.len());
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&((12 + 8 + text.len() + 8 + b.bin.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(&(b.bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&b.bin);
+    out
+}
+
+/// Writes a .glb atomically.
+pub fn write_glb(path: &Path, object: &Mesh, hands: &[SurfaceMesh], up_z: bool) -> anyhow::Result<()> {
+    super::object::write_atomically(path, &glb(object, hands, up_z))
+}
