@@ -34,6 +34,9 @@ pub struct LibraryArgs {
     /// Do not write a glTF scene per grasp.
     #[arg(long)]
     no_scenes: bool,
+    /// Do not render thumbnails and contact sheets.
+    #[arg(long)]
+    no_thumbnails: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -84,7 +87,14 @@ pub fn run(args: LibraryArgs) -> anyhow::Result<ExitCode> {
         .synthesis
         .settings(&models, model_name, args.grasps_per_object, Fixed::default())?;
     let entries = bulk::shard(bulk::entries(&args.input, args.units, args.scale)?, args.shard);
-    let summary = bulk::run(&entries, &args.output, &settings, args.resume, !args.no_scenes)?;
+    let summary = bulk::run(
+        &entries,
+        &args.output,
+        &settings,
+        args.resume,
+        !args.no_scenes,
+        !args.no_thumbnails,
+    )?;
     print(&summary, args.json, &args.output)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -8,6 +8,7 @@ mod hand;
 mod info;
 mod inspect;
 mod library;
+mod render;
 mod space;
 mod synth;
 mod train;
@@ -40,6 +41,8 @@ enum Command {
     Merge(library::MergeArgs),
     /// Write glTF scenes (.glb: the object and the posed hand) of grasp records.
     Export(export::ExportArgs),
+    /// Render thumbnails of grasp records and a contact sheet (on the GPU).
+    Render(render::RenderArgs),
     /// Show the GPU adapter that would be used, or that the CPU fallback will be.
     Info(info::InfoArgs),
     /// Load a mesh and report its size, bounds, area and topology.
@@ -203,6 +206,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Library(args) => library::run(args),
         Command::Merge(args) => library::merge(args),
         Command::Export(args) => export::run(args),
+        Command::Render(args) => render::run(args),
         Command::Info(args) => info::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Hand(args) => hand::run(args),

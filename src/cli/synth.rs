@@ -5,7 +5,7 @@ use clap::Args;
 use glam::Vec3;
 
 use super::{MeshArgs, SynthesisArgs};
-use crate::library::object::{ObjectJob, synthesize_object, write_records_atomically, write_scenes};
+use crate::library::object::{ObjectJob, synthesize_object, write_records_atomically, write_scenes, write_thumbnails};
 use crate::mesh::AreaOfInterest;
 use crate::optimize::params::Fixed;
 
@@ -43,6 +43,9 @@ pub struct SynthArgs {
     /// Do not write the glTF scenes (DIR/scenes/grasp-NN.glb).
     #[arg(long)]
     no_scenes: bool,
+    /// Do not render thumbnails (DIR/thumbnails/grasp-NN.png, contact-sheet.png).
+    #[arg(long)]
+    no_thumbnails: bool,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -123,6 +126,13 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     write_records_atomically(&out, &outcome.records)?;
     if !args.no_scenes {
         write_scenes(&args.output.join("scenes"), &outcome)?;
+    }
+    if !args.no_thumbnails {
+        write_thumbnails(
+            &args.output.join("thumbnails"),
+            &outcome,
+            crate::render::thumbnail::DEFAULT_SIZE,
+        )?;
     }
 
     let summary = Summary {

@@ -6,6 +6,7 @@ pub const SHARED: &[(&str, &str)] = &[
     ("bvh", include_str!("../../shaders/shared/bvh.wgsl")),
     ("evaluator", include_str!("../../shaders/shared/evaluator.wgsl")),
     ("geometry", include_str!("../../shaders/shared/geometry.wgsl")),
+    ("thumbnail", include_str!("../../shaders/shared/thumbnail.wgsl")),
 ];
 
 /// Entry-point shaders, by file stem.
@@ -17,6 +18,11 @@ pub const SHADERS: &[(&str, &str)] = &[
     ),
     ("score", include_str!("../../shaders/score.wgsl")),
     ("sensors", include_str!("../../shaders/sensors.wgsl")),
+    (
+        "thumbnail_fragment",
+        include_str!("../../shaders/thumbnail_fragment.wgsl"),
+    ),
+    ("thumbnail_vertex", include_str!("../../shaders/thumbnail_vertex.wgsl")),
 ];
 
 #[derive(Debug, thiserror::Error, PartialEq)]

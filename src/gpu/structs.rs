@@ -120,6 +120,15 @@ pub struct GpuWindingNode {
     pub quadrupole: [[f32; 4]; 3],
 }
 
+/// `Camera` in shaders/shared/thumbnail.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ThumbnailCamera {
+    pub view_proj: [[f32; 4]; 4],
+    pub light: [f32; 4],
+    pub eye: [f32; 4],
+}
+
 /// Every twin with the WGSL struct name it mirrors, its size and field offsets.
 pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
     use std::mem::{offset_of, size_of};
@@ -234,6 +243,16 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(GpuWindingNode, center_radius),
                 offset_of!(GpuWindingNode, dipole),
                 offset_of!(GpuWindingNode, quadrupole),
+            ],
+        ),
+        (
+            "thumbnail",
+            "Camera",
+            size_of::<ThumbnailCamera>(),
+            vec![
+                offset_of!(ThumbnailCamera, view_proj),
+                offset_of!(ThumbnailCamera, light),
+                offset_of!(ThumbnailCamera, eye),
             ],
         ),
         (

@@ -3,7 +3,8 @@
 //! Layout of an output folder:
 //! - `objects/<slug>/grasps.jsonl`: one object's records, written to a temporary file,
 //!   synced and renamed into place;
-//! - `objects/<slug>/scenes/grasp-NN.glb`: a glTF scene per grasp (unless turned off);
+//! - `objects/<slug>/scenes/grasp-NN.glb`: a glTF scene per grasp, and
+//!   `objects/<slug>/thumbnails/grasp-NN.png` with `contact-sheet.png` (unless turned off);
 //! - `objects/<slug>/done.json`: the completion manifest, written the same way after
 //!   the records (object id, grasp count, the records' SHA-256). An object counts as
 //!   done only when both exist and agree, so `kill -9` at any moment loses at most
@@ -205,7 +206,14 @@ pub struct Summary {
 }
 
 /// Runs a library over `entries` into `out`.
-pub fn run(entries: &[Entry], out: &Path, settings: &Settings, resume: bool, scenes: bool) -> anyhow::Result<Summary> {
+pub fn run(
+    entries: &[Entry],
+    out: &Path,
+    settings: &Settings,
+    resume: bool,
+    scenes: bool,
+    thumbnails: bool,
+) -> anyhow::Result<Summary> {
     let any_done = entries
         .iter()
         .any(|e| out.join("objects").join(slug(&e.id)).join("done.json").exists());
@@ -251,6 +259,13 @@ pub fn run(entries: &[Entry], out: &Path, settings: &Settings, resume: bool, sce
                 let dir = out.join("objects").join(slug(&e.id));
                 if scenes {
                     super::object::write_scenes(&dir.join("scenes"), &o)?;
+                }
+                if thumbnails {
+                    super::object::write_thumbnails(
+                        &dir.join("thumbnails"),
+                        &o,
+                        crate::render::thumbnail::DEFAULT_SIZE,
+                    )?;
                 }
                 let mut records = o.records;
                 for r in &mut records {

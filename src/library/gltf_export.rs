@@ -10,7 +10,7 @@ use crate::hand::surface::SurfaceMesh;
 use crate::mesh::Mesh;
 
 /// Vertex normals of a mesh, area-weighted.
-fn normals(mesh: &Mesh) -> Vec<Vec3> {
+pub fn vertex_normals(mesh: &Mesh) -> Vec<Vec3> {
     let mut n = vec![Vec3::ZERO; mesh.positions.len()];
     for (t, tri) in mesh.triangles.iter().enumerate() {
         let [a, b, c] = mesh.corners(t);
@@ -87,7 +87,13 @@ pub fn glb(object: &Mesh, hands: &[SurfaceMesh], up_z: bool) -> Vec<u8> {
         accessors: Vec::new(),
         meshes: Vec::new(),
     };
-    let object_mesh = b.mesh("object", &object.positions, &normals(object), &object.triangles, 0);
+    let object_mesh = b.mesh(
+        "object",
+        &object.positions,
+        &vertex_normals(object),
+        &object.triangles,
+        0,
+    );
     let mut children = vec![0usize];
     let mut nodes = vec![serde_json::json!({"name": "object", "mesh": object_mesh})];
     for (k, h) in hands.iter().enumerate() {

@@ -191,3 +191,30 @@ pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// Renders a thumbnail per grasp (`grasp-<rank>.png`) and `contact-sheet.png` into
+/// `dir`. Without a GPU adapter it says so and writes nothing: pictures are optional.
+pub fn write_thumbnails(dir: &Path, outcome: &ObjectOutcome, size: u32) -> anyhow::Result<()> {
+    let mut t = match crate::render::thumbnail::Thumbnailer::new(&outcome.mesh, size) {
+        Ok(t) => t,
+        Err(e) => {
+            static SAID: std::sync::Once = std::sync::Once::new();
+            SAID.call_once(|| {
+                eprintln!("warning: no thumbnails: they are rendered on a GPU adapter, and none opened ({e})")
+            });
+            return Ok(());
+        }
+    };
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut images = Vec::new();
+    for (rank, g) in outcome.result.grasps.iter().enumerate() {
+        let img = t.render(
+            &crate::hand::surface::posed_hand(&outcome.hand, &g.posture, &g.wrist),
+            &g.wrist,
+        )?;
+        img.save(dir.join(format!("grasp-{:02}.png", rank + 1)))?;
+        images.push(img);
+    }
+    crate::render::thumbnail::contact_sheet(&images, 5).save(dir.join("contact-sheet.png"))?;
+    Ok(())
+}

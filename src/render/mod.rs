@@ -1,4 +1,5 @@
-//! Pictures. For now the CPU-drawn plots of the grasp space; the GPU thumbnail
-//! renderer joins it.
+//! Pictures: thumbnails of grasps rendered on the GPU ([`thumbnail`]) and the
+//! CPU-drawn plots of grasp spaces and experiments ([`plots`]).
 
 pub mod plots;
+pub mod thumbnail;

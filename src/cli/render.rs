@@ -1,0 +1,60 @@
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+
+use super::MeshArgs;
+use crate::hand::Hand;
+use crate::hand::surface::posed_hand;
+use crate::library::read_records;
+use crate::render::thumbnail::{DEFAULT_SIZE, Thumbnailer, contact_sheet};
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// The grasp records (JSON Lines).
+    grasps: PathBuf,
+    #[command(flatten)]
+    mesh: MeshArgs,
+    /// The folder for the thumbnails (grasp-<line>.png) and contact-sheet.png.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Thumbnail size in pixels.
+    #[arg(long, default_value_t = DEFAULT_SIZE)]
+    size: u32,
+}
+
+pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    if !(16..=4096).contains(&args.size) {
+        anyhow::bail!("--size must be 16 to 4096 pixels, not {}", args.size);
+    }
+    let records = read_records(&args.grasps)?;
+    let (mesh, _) = args.mesh.load()?;
+    let base = args.grasps.parent().map(|p| p.to_path_buf());
+    let mut thumbnailer =
+        Thumbnailer::new(&mesh, args.size).context("thumbnails are rendered on a GPU adapter (lavapipe counts)")?;
+    std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
+    let mut hands: std::collections::HashMap<String, Hand> = Default::default();
+    let mut images = Vec::new();
+    let start = Instant::now();
+    for (line, r) in &records {
+        if !hands.contains_key(&r.hand) {
+            let h = Hand::resolve(&r.hand, base.as_deref())
+                .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
+            hands.insert(r.hand.clone(), h);
+        }
+        let img = thumbnailer.render(&posed_hand(&hands[&r.hand], &r.posture(), &r.wrist), &r.wrist)?;
+        img.save(args.output.join(format!("grasp-{line:04}.png")))?;
+        images.push(img);
+    }
+    contact_sheet(&images, 5).save(args.output.join("contact-sheet.png"))?;
+    println!(
+        "wrote {} thumbnails and contact-sheet.png to {} in {:.2} s on {}",
+        images.len(),
+        args.output.display(),
+        start.elapsed().as_secs_f64(),
+        thumbnailer.adapter()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,362 @@
+//! Thumbnails on the GPU (wgpu render pipelines, headless; lavapipe included): the
+//! object and the posed hand, lit, seen from a camera that frames the hand and the
+//! part of the object it holds. The object is uploaded once; each thumbnail uploads
+//! only the hand. Contact sheets lay thumbnails out in a grid.
+
+use glam::Vec3;
+use image::{Rgb, RgbImage};
+use wgpu::util::DeviceExt;
+
+use crate::gpu::structs::ThumbnailCamera;
+use crate::gpu::{GpuContext, GpuError};
+use crate::hand::WristPose;
+use crate::hand::surface::SurfaceMesh;
+use crate::mesh::Mesh;
+
+/// Default thumbnail size in pixels.
+pub const DEFAULT_SIZE: u32 = 256;
+pub const OBJECT_COLOUR: [f32; 3] = [0.70, 0.72, 0.76];
+pub const HAND_COLOUR: [f32; 3] = [0.90, 0.62, 0.48];
+pub const BACKGROUND: [f64; 3] = [1.0, 1.0, 1.0];
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Vertex {
+    position: [f32; 3],
+    normal: [f32; 3],
+    colour: [f32; 3],
+}
+
+fn vertices(positions: &[Vec3], normals: &[Vec3], colour: [f32; 3]) -> Vec<Vertex> {
+    positions
+        .iter()
+        .zip(normals)
+        .map(|(p, n)| Vertex {
+            position: p.to_array(),
+            normal: n.to_array(),
+            colour,
+        })
+        .collect()
+}
+
+pub struct Thumbnailer {
+    ctx: GpuContext,
+    size: u32,
+    pipeline: wgpu::RenderPipeline,
+    camera: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+    colour: wgpu::Texture,
+    depth: wgpu::Texture,
+    readback: wgpu::Buffer,
+    object_vertices: wgpu::Buffer,
+    object_indices: wgpu::Buffer,
+    object_count: u32,
+    object_bounds: (Vec3, Vec3),
+}
+
+impl Thumbnailer {
+    /// Opens a GPU ([`GpuContext::new`]) and uploads the object.
+    pub fn new(object: &Mesh, size: u32) -> Result<Thumbnailer, GpuError> {
+        Thumbnailer::with_context(GpuContext::new()?, object, size)
+    }
+
+    pub fn with_context(ctx: GpuContext, object: &Mesh, size: u32) -> Result<Thumbnailer, GpuError> {
+        let device = &ctx.device;
+        let shader =
+            |name: &str| crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()));
+        let (vs, fs) = (shader("thumbnail_vertex")?, shader("thumbnail_fragment")?);
+        let format = wgpu::TextureFormat::Rgba8Unorm;
+        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
+        let pipeline = ctx.checked(|| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("thumbnail"),
+                layout: None,
+                vertex: wgpu::VertexState {
+                    module: &vs,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &fs,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(format.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })?;
+        let camera = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("camera"),
+            size: std::mem::size_of::<ThumbnailCamera>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("thumbnail"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: camera.as_entire_binding(),
+            }],
+        });
+        let extent = wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label: &str, format: wgpu::TextureFormat, usage: wgpu::TextureUsages| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let colour = texture(
+            "colour",
+            format,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = texture(
+            "depth",
+            wgpu::TextureFormat::Depth32Float,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("thumbnail readback"),
+            size: (row_bytes(size) * size) as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let normals = crate::library::gltf_export::vertex_normals(object);
+        let object_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("object vertices"),
+            contents: bytemuck::cast_slice(&vertices(&object.positions, &normals, OBJECT_COLOUR)),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices: Vec<u32> = object.triangles.iter().flatten().copied().collect();
+        let object_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("object indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let object_bounds = object.bounds().unwrap_or((Vec3::ZERO, Vec3::ONE));
+        Ok(Thumbnailer {
+            ctx,
+            size,
+            pipeline,
+            camera,
+            bind,
+            colour,
+            depth,
+            readback,
+            object_vertices,
+            object_indices,
+            object_count: indices.len() as u32,
+            object_bounds,
+        })
+    }
+
+    pub fn adapter(&self) -> String {
+        format!("{} ({:?})", self.ctx.info.name, self.ctx.info.backend)
+    }
+
+    /// The camera for a hand: it frames the hand and the object's part near it, seen
+    /// from the back of the hand, the thumb side and a little from the wrist.
+    fn camera(&self, hand: &SurfaceMesh, wrist: &WristPose) -> ThumbnailCamera {
+        let (mut lo, mut hi) = hand.positions.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(a, b), p| (a.min(*p), b.max(*p)),
+        );
+        // Add the object, clipped to a margin around the hand.
+        let margin = Vec3::splat(0.05);
+        let (olo, ohi) = self.object_bounds;
+        let (clo, chi) = (olo.max(lo - margin), ohi.min(hi + margin));
+        if clo.cmple(chi).all() {
+            lo = lo.min(clo);
+            hi = hi.max(chi);
+        }
+        let centre = 0.5 * (lo + hi);
+        let radius = (0.5 * (hi - lo).length()).max(0.02);
+        let r = wrist.matrix();
+        let (dorsal, radial, distal) = (
+            r.transform_vector3(Vec3::Z),
+            r.transform_vector3(Vec3::Y),
+            r.transform_vector3(Vec3::X),
+        );
+        let dir = (dorsal + 0.8 * radial - 0.3 * distal).normalize_or(Vec3::Z);
+        let fov = 35f32.to_radians();
+        let distance = radius / (0.5 * fov).sin() * 1.05;
+        let eye = centre + dir * distance;
+        let up = if dir.cross(distal).length_squared() > 1e-4 {
+            distal
+        } else {
+            Vec3::Y
+        };
+        let view = glam::camera::rh::view::look_at_mat4(eye, centre, up);
+        // wgpu clip space: z in [0, 1], y up (the DirectX convention).
+        let proj = glam::camera::rh::proj::directx::perspective(
+            fov,
+            1.0,
+            (distance - 2.0 * radius).max(1e-3),
+            distance + 2.0 * radius,
+        );
+        let light = (dir + 0.5 * up).normalize_or(dir);
+        ThumbnailCamera {
+            view_proj: (proj * view).to_cols_array_2d(),
+            light: light.extend(0.35).to_array(),
+            eye: eye.extend(1.0).to_array(),
+        }
+    }
+
+    /// One thumbnail: the object and the posed hand.
+    pub fn render(&mut self, hand: &SurfaceMesh, wrist: &WristPose) -> Result<RgbImage, GpuError> {
+        let device = &self.ctx.device;
+        let camera = self.camera(hand, wrist);
+        self.ctx
+            .queue
+            .write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
+        let hand_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("hand vertices"),
+            contents: bytemuck::cast_slice(&vertices(&hand.positions, &hand.normals, HAND_COLOUR)),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices: Vec<u32> = hand.triangles.iter().flatten().copied().collect();
+        let hand_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("hand indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let colour_view = self.colour.create_view(&Default::default());
+        let depth_view = self.depth.create_view(&Default::default());
+        let size = self.size;
+        self.ctx.checked(|| {
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let [r, g, b] = BACKGROUND;
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("thumbnail"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &colour_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &depth_view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &self.bind, &[]);
+                pass.set_vertex_buffer(0, self.object_vertices.slice(..));
+                pass.set_index_buffer(self.object_indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..self.object_count, 0, 0..1);
+                pass.set_vertex_buffer(0, hand_vertices.slice(..));
+                pass.set_index_buffer(hand_indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..indices.len() as u32, 0, 0..1);
+            }
+            encoder.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.colour,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &self.readback,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(row_bytes(size)),
+                        rows_per_image: Some(size),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: size,
+                    height: size,
+                    depth_or_array_layers: 1,
+                },
+            );
+            self.ctx.queue.submit([encoder.finish()]);
+        })?;
+        let slice = self.readback.slice(..);
+        let status = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let s = status.clone();
+        slice.map_async(wgpu::MapMode::Read, move |r| *s.lock().expect("not poisoned") = Some(r));
+        self.ctx.wait()?;
+        match status.lock().expect("not poisoned").take() {
+            Some(Ok(())) => {}
+            Some(Err(e)) => return Err(GpuError::Readback(e.to_string())),
+            None => return Err(GpuError::Readback("the map callback never ran".into())),
+        }
+        let img = {
+            let data = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Readback(e.to_string()))?;
+            let stride = row_bytes(size) as usize;
+            RgbImage::from_fn(size, size, |x, y| {
+                let o = y as usize * stride + 4 * x as usize;
+                Rgb([data[o], data[o + 1], data[o + 2]])
+            })
+        };
+        self.readback.unmap();
+        Ok(img)
+    }
+}
+
+/// Bytes per row of a copy, padded to wgpu's 256-byte alignment.
+fn row_bytes(size: u32) -> u32 {
+    (4 * size).div_ceil(256) * 256
+}
+
+/// Thumbnails in a grid, `columns` wide.
+pub fn contact_sheet(thumbnails: &[RgbImage], columns: u32) -> RgbImage {
+    let size = thumbnails.first().map_or(DEFAULT_SIZE, |t| t.width());
+    let columns = columns.max(1).min(thumbnails.len().max(1) as u32);
+    let rows = (thumbnails.len() as u32).div_ceil(columns).max(1);
+    let gap = 4;
+    let mut sheet = RgbImage::from_pixel(
+        columns * (size + gap) + gap,
+        rows * (size + gap) + gap,
+        Rgb([235, 235, 235]),
+    );
+    for (i, t) in thumbnails.iter().enumerate() {
+        let (c, r) = (i as u32 % columns, i as u32 / columns);
+        image::imageops::overlay(
+            &mut sheet,
+            t,
+            (gap + c * (size + gap)) as i64,
+            (gap + r * (size + gap)) as i64,
+        );
+    }
+    sheet
+}
