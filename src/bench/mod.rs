@@ -2,6 +2,7 @@
 pub mod evaluator;
 pub mod geometry;
 pub mod metric;
+pub mod render;
 pub mod train;
 
 use std::path::PathBuf;

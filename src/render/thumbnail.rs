@@ -15,6 +15,9 @@ use crate::mesh::Mesh;
 
 /// Default thumbnail size in pixels.
 pub const DEFAULT_SIZE: u32 = 256;
+/// Objects with more triangles are drawn from a simplified copy of this many: at
+/// thumbnail size their extra triangles are smaller than a pixel.
+pub const DISPLAY_TRIANGLES: usize = 20_000;
 pub const OBJECT_COLOUR: [f32; 3] = [0.70, 0.72, 0.76];
 pub const HAND_COLOUR: [f32; 3] = [0.90, 0.62, 0.48];
 pub const BACKGROUND: [f64; 3] = [1.0, 1.0, 1.0];
@@ -61,6 +64,13 @@ impl Thumbnailer {
     }
 
     pub fn with_context(ctx: GpuContext, object: &Mesh, size: u32) -> Result<Thumbnailer, GpuError> {
+        let simplified;
+        let object = if object.triangles.len() > DISPLAY_TRIANGLES {
+            simplified = crate::mesh::proxy::simplify(object, DISPLAY_TRIANGLES).0;
+            &simplified
+        } else {
+            object
+        };
         let device = &ctx.device;
         let shader =
             |name: &str| crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()));

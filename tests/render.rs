@@ -1,0 +1,70 @@
+//! Thumbnails on the adapter (lavapipe in CI): deterministic, not blank, showing the
+//! hand and the object. Fails, not skips, without an adapter (set
+//! GRASPFORGE_SKIP_GPU_TESTS=1 to skip explicitly).
+
+use glam::Vec3;
+use graspforge::gpu::GpuContext;
+use graspforge::hand::surface::posed_hand;
+use graspforge::hand::{Hand, WristPose};
+use graspforge::mesh::{self, LoadOptions};
+use graspforge::metric::candidates::random_posture;
+use graspforge::render::thumbnail::{Thumbnailer, contact_sheet};
+use rand::SeedableRng;
+
+#[test]
+fn thumbnails_are_deterministic_and_show_hand_and_object() {
+    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_some() {
+        eprintln!("GRASPFORGE_SKIP_GPU_TESTS is set: skipping the thumbnail test");
+        return;
+    }
+    unsafe {
+        std::env::set_var(
+            "WGPU_BACKEND",
+            std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()),
+        )
+    };
+    let ctx = || GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
+    let (bottle, _) = mesh::load_demo(&LoadOptions::default()).unwrap();
+    let hand = Hand::default_right();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(2);
+    let posture = random_posture(&hand, &mut rng);
+    let wrist = WristPose::facing(hand.palm().0, Vec3::NEG_Z, Vec3::new(0.05, 0.0, 0.1), Vec3::NEG_X, 0.4);
+    let surface = posed_hand(&hand, &posture, &wrist);
+    let mut a = Thumbnailer::with_context(ctx(), &bottle, 256).unwrap();
+    let first = a.render(&surface, &wrist).unwrap();
+    let again = a.render(&surface, &wrist).unwrap();
+    let fresh = Thumbnailer::with_context(ctx(), &bottle, 256)
+        .unwrap()
+        .render(&surface, &wrist)
+        .unwrap();
+    assert_eq!(first.dimensions(), (256, 256));
+    assert_eq!(first.as_raw(), again.as_raw(), "the same input renders the same pixels");
+    assert_eq!(first.as_raw(), fresh.as_raw(), "and on a new device too");
+    let png = |img: &image::RgbImage| {
+        let mut bytes = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+            .unwrap();
+        bytes
+    };
+    assert_eq!(png(&first), png(&fresh), "same PNG bytes");
+    // Not blank: hand-coloured and object-coloured pixels, by hue (shading scales both).
+    let (mut skin, mut object, mut background) = (0, 0, 0);
+    for p in first.pixels() {
+        let [r, g, b] = p.0.map(|c| c as f32);
+        if p.0 == [255, 255, 255] {
+            background += 1;
+        } else if r > g * 1.15 && g > b * 1.1 {
+            skin += 1;
+        } else if (b - r).abs() < 0.15 * b + 8.0 && b >= r {
+            object += 1;
+        }
+    }
+    assert!(skin > 2_000, "{skin} hand pixels");
+    assert!(object > 500, "{object} object pixels");
+    assert!(
+        background > 10_000 && background < 60_000,
+        "{background} background pixels"
+    );
+    let sheet = contact_sheet(&[first.clone(), first.clone(), first], 2);
+    assert_eq!(sheet.dimensions(), (2 * 260 + 4, 2 * 260 + 4));
+}
