@@ -39,6 +39,14 @@ pub fn run(args: SpaceArgs) -> anyhow::Result<ExitCode> {
         None => set.models.iter().collect(),
     };
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
+    // Postures are drawn as rendered hands on a GPU adapter, as skeletons without one.
+    let mut renderer = match crate::render::thumbnail::Thumbnailer::new(&crate::mesh::Mesh::default(), 160) {
+        Ok(r) => Some(r),
+        Err(e) => {
+            eprintln!("note: posture grids are drawn as skeletons: no GPU adapter for rendered hands ({e})");
+            None
+        }
+    };
     for m in models {
         let hand = Hand::resolve(&m.hand, name.parent())
             .with_context(|| format!("model \"{}\" is for hand \"{}\"", m.label, m.hand))?;
@@ -47,7 +55,7 @@ pub fn run(args: SpaceArgs) -> anyhow::Result<ExitCode> {
             .save(&density)
             .with_context(|| format!("cannot write {}", density.display()))?;
         let grid = args.output.join(format!("postures-{}.png", m.label));
-        plots::posture_grid(m, &hand, 5, 160)
+        plots::posture_grid(m, &hand, 5, 160, renderer.as_mut())
             .save(&grid)
             .with_context(|| format!("cannot write {}", grid.display()))?;
         println!("{}: {} and {}", m.label, density.display(), grid.display());

@@ -152,8 +152,15 @@ pub fn draw_skeleton(img: &mut RgbImage, hand: &Hand, posture: &crate::hand::Pos
 
 /// A `n x n` grid of postures re-projected from the first two grasp-space axes over
 /// the plane's extent (other coordinates 0), the feasible ones on white, those below
-/// tau on pink.
-pub fn posture_grid(space: &GraspSpace, hand: &Hand, n: u32, cell: u32) -> RgbImage {
+/// tau on pink: rendered hands when a thumbnail renderer is given (paper Fig. 2),
+/// skeleton drawings otherwise.
+pub fn posture_grid(
+    space: &GraspSpace,
+    hand: &Hand,
+    n: u32,
+    cell: u32,
+    mut renderer: Option<&mut crate::render::thumbnail::Thumbnailer>,
+) -> RgbImage {
     let [lo, hi] = plane_extent(space);
     let mut img = RgbImage::from_pixel(n * cell, n * cell, Rgb([255, 255, 255]));
     for row in 0..n {
@@ -172,12 +179,28 @@ pub fn posture_grid(space: &GraspSpace, hand: &Hand, n: u32, cell: u32) -> RgbIm
                     }
                 }
             }
+            let posture = space.pca.reproject(&x);
+            let rendered = renderer.as_deref_mut().and_then(|r| {
+                let wrist = crate::hand::WristPose::default();
+                r.render(&crate::hand::surface::posed_hand(hand, &posture, &wrist), &wrist)
+                    .ok()
+            });
+            match rendered {
+                Some(t) => {
+                    // Background pixels keep the cell's tint.
+                    for (x, y, p) in t.enumerate_pixels() {
+                        if p.0 != [255, 255, 255] && x < cell && y < cell {
+                            img.put_pixel(ox + x, oy + y, *p);
+                        }
+                    }
+                }
+                None => draw_skeleton(&mut img, hand, &posture, ox, oy, cell),
+            }
             draw_hollow_rect_mut(
                 &mut img,
                 Rect::at(ox as i32, oy as i32).of_size(cell, cell),
                 Rgb([200, 200, 200]),
             );
-            draw_skeleton(&mut img, hand, &space.pca.reproject(&x), ox, oy, cell);
         }
     }
     img

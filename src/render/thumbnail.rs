@@ -158,18 +158,26 @@ impl Thumbnailer {
             mapped_at_creation: false,
         });
         let normals = crate::library::gltf_export::vertex_normals(object);
+        // An empty object (a hand alone) still gets buffers; it is not drawn.
+        let mut vertex_bytes = bytemuck::cast_slice(&vertices(&object.positions, &normals, OBJECT_COLOUR)).to_vec();
+        vertex_bytes.resize(vertex_bytes.len().max(std::mem::size_of::<Vertex>()), 0);
         let object_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("object vertices"),
-            contents: bytemuck::cast_slice(&vertices(&object.positions, &normals, OBJECT_COLOUR)),
+            contents: &vertex_bytes,
             usage: wgpu::BufferUsages::VERTEX,
         });
         let indices: Vec<u32> = object.triangles.iter().flatten().copied().collect();
+        let mut index_bytes = bytemuck::cast_slice(&indices).to_vec();
+        index_bytes.resize(index_bytes.len().max(12), 0);
         let object_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("object indices"),
-            contents: bytemuck::cast_slice(&indices),
+            contents: &index_bytes,
             usage: wgpu::BufferUsages::INDEX,
         });
-        let object_bounds = object.bounds().unwrap_or((Vec3::ZERO, Vec3::ONE));
+        // No object: bounds that never meet the hand's.
+        let object_bounds = object
+            .bounds()
+            .unwrap_or((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)));
         Ok(Thumbnailer {
             ctx,
             size,
@@ -288,9 +296,11 @@ impl Thumbnailer {
                 });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &self.bind, &[]);
-                pass.set_vertex_buffer(0, self.object_vertices.slice(..));
-                pass.set_index_buffer(self.object_indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..self.object_count, 0, 0..1);
+                if self.object_count > 0 {
+                    pass.set_vertex_buffer(0, self.object_vertices.slice(..));
+                    pass.set_index_buffer(self.object_indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..self.object_count, 0, 0..1);
+                }
                 pass.set_vertex_buffer(0, hand_vertices.slice(..));
                 pass.set_index_buffer(hand_indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..indices.len() as u32, 0, 0..1);
