@@ -68,3 +68,55 @@ fn thumbnails_are_deterministic_and_show_hand_and_object() {
     let sheet = contact_sheet(&[first.clone(), first.clone(), first], 2);
     assert_eq!(sheet.dimensions(), (2 * 260 + 4, 2 * 260 + 4));
 }
+
+#[test]
+fn a_gltf_hand_is_skinned_on_the_gpu() {
+    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_some() {
+        return;
+    }
+    unsafe {
+        std::env::set_var(
+            "WGPU_BACKEND",
+            std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()),
+        )
+    };
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hands/webxr-generic-hand/right.glb");
+    let g = graspforge::hand::gltf_hand::GltfHand::load(&path, None).unwrap();
+    let ctx = GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
+    let mut t = Thumbnailer::with_context(ctx, &graspforge::mesh::Mesh::default(), 128).unwrap();
+    let wrist = WristPose::default();
+    let shot = |t: &mut Thumbnailer, p: &graspforge::hand::Posture| {
+        let pose = g.hand.forward(p);
+        let bounds: Vec<Vec3> = pose
+            .positions
+            .iter()
+            .chain(&pose.tips)
+            .copied()
+            .chain([Vec3::ZERO])
+            .collect();
+        t.render_skinned(&g.skin, &g.skin.joint_matrices(&g.hand, p, &wrist), &bounds, &wrist)
+            .unwrap()
+    };
+    let rest = shot(&mut t, &[0.0; graspforge::hand::POSTURE_LEN]);
+    assert_eq!(
+        rest.as_raw(),
+        shot(&mut t, &[0.0; graspforge::hand::POSTURE_LEN]).as_raw()
+    );
+    let skin = |img: &image::RgbImage| img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+    assert!(skin(&rest) > 1_500, "{} hand pixels", skin(&rest));
+    // Curling the fingers changes the picture.
+    let mut fist = [0.0f32; graspforge::hand::POSTURE_LEN];
+    for j in 0..12 {
+        fist[3 * j..3 * j + 3].copy_from_slice(&(g.hand.joints[j].axes.flexion * 1.2).to_array());
+    }
+    let curled = shot(&mut t, &fist);
+    let differ = rest.pixels().zip(curled.pixels()).filter(|(a, b)| a != b).count();
+    assert!(differ > 500, "{differ} pixels changed");
+    // At rest the skinning matrices are the wrist pose: identity here.
+    for m in g
+        .skin
+        .joint_matrices(&g.hand, &[0.0; graspforge::hand::POSTURE_LEN], &wrist)
+    {
+        assert!(m.abs_diff_eq(glam::Mat4::IDENTITY, 1e-5));
+    }
+}

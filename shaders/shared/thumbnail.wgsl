@@ -13,3 +13,9 @@ struct VertexOut {
     @location(1) normal: vec3<f32>,
     @location(2) colour: vec3<f32>,
 }
+
+// Skinning matrices of a glTF hand: bind pose (hand frame) to posed (object frame),
+// one per skin joint. Twin: ThumbnailJoints.
+struct Joints {
+    matrices: array<mat4x4<f32>, 32>,
+}

@@ -7,7 +7,7 @@ use clap::Args;
 
 use super::MeshArgs;
 use crate::hand::Hand;
-use crate::hand::surface::posed_hand;
+use crate::library::object::{gltf_skin, thumbnail};
 use crate::library::read_records;
 use crate::render::thumbnail::{DEFAULT_SIZE, Thumbnailer, contact_sheet};
 
@@ -36,6 +36,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         Thumbnailer::new(&mesh, args.size).context("thumbnails are rendered on a GPU adapter (lavapipe counts)")?;
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     let mut hands: std::collections::HashMap<String, Hand> = Default::default();
+    let mut skins: std::collections::HashMap<String, Option<crate::hand::gltf_hand::SkinnedMesh>> = Default::default();
     let mut images = Vec::new();
     let start = Instant::now();
     for (line, r) in &records {
@@ -44,7 +45,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
                 .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
             hands.insert(r.hand.clone(), h);
         }
-        let img = thumbnailer.render(&posed_hand(&hands[&r.hand], &r.posture(), &r.wrist), &r.wrist)?;
+        let skin = skins.entry(r.hand.clone()).or_insert_with(|| gltf_skin(&r.hand));
+        let img = thumbnail(&mut thumbnailer, &hands[&r.hand], skin.as_ref(), &r.posture(), &r.wrist)?;
         img.save(args.output.join(format!("grasp-{line:04}.png")))?;
         images.push(img);
     }

@@ -22,6 +22,10 @@ pub const SHADERS: &[(&str, &str)] = &[
         "thumbnail_fragment",
         include_str!("../../shaders/thumbnail_fragment.wgsl"),
     ),
+    (
+        "thumbnail_skinned_vertex",
+        include_str!("../../shaders/thumbnail_skinned_vertex.wgsl"),
+    ),
     ("thumbnail_vertex", include_str!("../../shaders/thumbnail_vertex.wgsl")),
 ];
 

@@ -129,6 +129,13 @@ pub struct ThumbnailCamera {
     pub eye: [f32; 4],
 }
 
+/// `Joints` in shaders/shared/thumbnail.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct ThumbnailJoints {
+    pub matrices: [[[f32; 4]; 4]; 32],
+}
+
 /// Every twin with the WGSL struct name it mirrors, its size and field offsets.
 pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
     use std::mem::{offset_of, size_of};
@@ -254,6 +261,12 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(ThumbnailCamera, light),
                 offset_of!(ThumbnailCamera, eye),
             ],
+        ),
+        (
+            "thumbnail",
+            "Joints",
+            size_of::<ThumbnailJoints>(),
+            vec![offset_of!(ThumbnailJoints, matrices)],
         ),
         (
             "bvh",

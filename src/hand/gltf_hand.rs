@@ -343,3 +343,31 @@ fn build(
         to_hand_frame,
     })
 }
+
+impl SkinnedMesh {
+    /// Each skin joint's matrix from the bind pose (hand frame) to the posed hand in
+    /// the object's frame: a joint that follows posture joint `j` moves as the segment
+    /// after `j` does (`p_j + R_j (x - rest_j)`); the wrist and the finger metacarpals
+    /// move with the palm.
+    pub fn joint_matrices(
+        &self,
+        hand: &Hand,
+        posture: &crate::hand::Posture,
+        wrist: &crate::hand::WristPose,
+    ) -> Vec<Mat4> {
+        let pose = hand.forward(posture);
+        let w = Mat4::from(wrist.matrix());
+        self.follows
+            .iter()
+            .map(|f| match f {
+                Some(j) => {
+                    let m = Mat4::from_translation(pose.positions[*j])
+                        * Mat4::from_mat3(pose.rotations[*j])
+                        * Mat4::from_translation(-hand.joints[*j].rest);
+                    w * m
+                }
+                None => w,
+            })
+            .collect()
+    }
+}

@@ -47,6 +47,8 @@ pub struct Settings<'a> {
 
 pub struct ObjectOutcome {
     pub records: Vec<GraspRecord>,
+    /// The skin of a glTF hand, for thumbnails skinned on the GPU.
+    pub skin: Option<crate::hand::gltf_hand::SkinnedMesh>,
     /// The object as loaded (metres), for scenes.
     pub mesh: crate::mesh::Mesh,
     pub result: SynthResult,
@@ -64,7 +66,9 @@ pub fn synthesize_object(
     let space = settings
         .models
         .get(job.grasp_type.as_deref(), Path::new(&settings.model_name))?;
-    let hand = Hand::resolve(settings.hand.as_deref().unwrap_or(&space.hand), None)?;
+    let hand_spec = settings.hand.as_deref().unwrap_or(&space.hand);
+    let hand = Hand::resolve(hand_spec, None)?;
+    let skin = gltf_skin(hand_spec);
     let options = LoadOptions {
         units: job.units,
         scale: job.scale,
@@ -136,6 +140,7 @@ pub fn synthesize_object(
     }
     Ok(ObjectOutcome {
         records,
+        skin,
         mesh: surface.mesh.clone(),
         result,
         hand,
@@ -192,6 +197,44 @@ pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The skin of a hand given as a glTF file, if it is one.
+pub fn gltf_skin(spec: &str) -> Option<crate::hand::gltf_hand::SkinnedMesh> {
+    let ext = Path::new(spec).extension()?.to_str()?.to_ascii_lowercase();
+    (ext == "glb" || ext == "gltf")
+        .then(|| {
+            crate::hand::gltf_hand::GltfHand::load(Path::new(spec), None)
+                .ok()
+                .map(|g| g.skin)
+        })
+        .flatten()
+}
+
+/// One thumbnail of a grasp: the glTF hand skinned on the GPU when there is a skin,
+/// else the hand's capsules.
+pub fn thumbnail(
+    t: &mut crate::render::thumbnail::Thumbnailer,
+    hand: &Hand,
+    skin: Option<&crate::hand::gltf_hand::SkinnedMesh>,
+    posture: &crate::hand::Posture,
+    wrist: &crate::hand::WristPose,
+) -> anyhow::Result<image::RgbImage> {
+    Ok(match skin {
+        Some(s) => {
+            let pose = hand.forward(posture);
+            let m = wrist.matrix();
+            let bounds: Vec<glam::Vec3> = pose
+                .positions
+                .iter()
+                .chain(&pose.tips)
+                .chain(std::iter::once(&glam::Vec3::ZERO))
+                .map(|p| m.transform_point3(*p))
+                .collect();
+            t.render_skinned(s, &s.joint_matrices(hand, posture, wrist), &bounds, wrist)?
+        }
+        None => t.render(&crate::hand::surface::posed_hand(hand, posture, wrist), wrist)?,
+    })
+}
+
 /// Renders a thumbnail per grasp (`grasp-<rank>.png`) and `contact-sheet.png` into
 /// `dir`. Without a GPU adapter it says so and writes nothing: pictures are optional.
 pub fn write_thumbnails(dir: &Path, outcome: &ObjectOutcome, size: u32) -> anyhow::Result<()> {
@@ -208,10 +251,7 @@ pub fn write_thumbnails(dir: &Path, outcome: &ObjectOutcome, size: u32) -> anyho
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut images = Vec::new();
     for (rank, g) in outcome.result.grasps.iter().enumerate() {
-        let img = t.render(
-            &crate::hand::surface::posed_hand(&outcome.hand, &g.posture, &g.wrist),
-            &g.wrist,
-        )?;
+        let img = thumbnail(&mut t, &outcome.hand, outcome.skin.as_ref(), &g.posture, &g.wrist)?;
         img.save(dir.join(format!("grasp-{:02}.png", rank + 1)))?;
         images.push(img);
     }

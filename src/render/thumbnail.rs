@@ -7,7 +7,7 @@ use glam::Vec3;
 use image::{Rgb, RgbImage};
 use wgpu::util::DeviceExt;
 
-use crate::gpu::structs::ThumbnailCamera;
+use crate::gpu::structs::{ThumbnailCamera, ThumbnailJoints};
 use crate::gpu::{GpuContext, GpuError};
 use crate::hand::WristPose;
 use crate::hand::surface::SurfaceMesh;
@@ -42,7 +42,24 @@ fn vertices(positions: &[Vec3], normals: &[Vec3], colour: [f32; 3]) -> Vec<Verte
         .collect()
 }
 
+/// The skinned-hand pipeline, made on first use.
+struct Skinned {
+    pipeline: wgpu::RenderPipeline,
+    joints: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct SkinVertex {
+    position: [f32; 3],
+    normal: [f32; 3],
+    joints: [u32; 4],
+    weights: [f32; 4],
+}
+
 pub struct Thumbnailer {
+    skinned: Option<Skinned>,
     ctx: GpuContext,
     size: u32,
     pipeline: wgpu::RenderPipeline,
@@ -179,6 +196,7 @@ impl Thumbnailer {
             .bounds()
             .unwrap_or((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)));
         Ok(Thumbnailer {
+            skinned: None,
             ctx,
             size,
             pipeline,
@@ -246,6 +264,140 @@ impl Thumbnailer {
         }
     }
 
+    /// One thumbnail of a skinned glTF hand (skinned on the GPU) and the object:
+    /// `matrices` from [`crate::hand::gltf_hand::SkinnedMesh::joint_matrices`],
+    /// `bounds` the posed hand's points (joints and tips) for framing.
+    pub fn render_skinned(
+        &mut self,
+        skin: &crate::hand::gltf_hand::SkinnedMesh,
+        matrices: &[glam::Mat4],
+        bounds: &[Vec3],
+        wrist: &WristPose,
+    ) -> Result<RgbImage, GpuError> {
+        if matrices.len() > 32 {
+            return Err(GpuError::Validation(format!(
+                "{} skin joints: the thumbnail renderer takes 32",
+                matrices.len()
+            )));
+        }
+        if self.skinned.is_none() {
+            self.skinned = Some(self.skinned_pipeline()?);
+        }
+        let device = &self.ctx.device;
+        let frame = SurfaceMesh {
+            positions: bounds.to_vec(),
+            ..Default::default()
+        };
+        let camera = self.camera(&frame, wrist);
+        self.ctx
+            .queue
+            .write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
+        let mut joints = ThumbnailJoints {
+            matrices: [glam::Mat4::IDENTITY.to_cols_array_2d(); 32],
+        };
+        for (k, m) in matrices.iter().enumerate() {
+            joints.matrices[k] = m.to_cols_array_2d();
+        }
+        let sk = self.skinned.as_ref().expect("made above");
+        self.ctx.queue.write_buffer(&sk.joints, 0, bytemuck::bytes_of(&joints));
+        let flat = vec![Vec3::Z; skin.positions.len()];
+        let normals = if skin.normals.len() == skin.positions.len() {
+            &skin.normals
+        } else {
+            &flat
+        };
+        let verts: Vec<SkinVertex> = (0..skin.positions.len())
+            .map(|i| SkinVertex {
+                position: skin.positions[i].to_array(),
+                normal: normals[i].to_array(),
+                joints: skin.joints[i].map(u32::from),
+                weights: skin.weights[i],
+            })
+            .collect();
+        let vb = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("skin vertices"),
+            contents: bytemuck::cast_slice(&verts),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices: Vec<u32> = skin.triangles.iter().flatten().copied().collect();
+        let ib = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("skin indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let n = indices.len() as u32;
+        self.draw(|pass, me| {
+            let sk = me.skinned.as_ref().expect("made above");
+            pass.set_pipeline(&sk.pipeline);
+            pass.set_bind_group(0, &sk.bind, &[]);
+            pass.set_vertex_buffer(0, vb.slice(..));
+            pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..n, 0, 0..1);
+        })
+    }
+
+    fn skinned_pipeline(&self) -> Result<Skinned, GpuError> {
+        let device = &self.ctx.device;
+        let shader =
+            |name: &str| crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()));
+        let (vs, fs) = (shader("thumbnail_skinned_vertex")?, shader("thumbnail_fragment")?);
+        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32x4, 3 => Float32x4];
+        let pipeline = self.ctx.checked(|| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("thumbnail skinned"),
+                layout: None,
+                vertex: wgpu::VertexState {
+                    module: &vs,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<SkinVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &fs,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })?;
+        let joints = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("skin joints"),
+            size: std::mem::size_of::<ThumbnailJoints>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("thumbnail skinned"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.camera.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: joints.as_entire_binding(),
+                },
+            ],
+        });
+        Ok(Skinned { pipeline, joints, bind })
+    }
+
     /// One thumbnail: the object and the posed hand.
     pub fn render(&mut self, hand: &SurfaceMesh, wrist: &WristPose) -> Result<RgbImage, GpuError> {
         let device = &self.ctx.device;
@@ -264,6 +416,19 @@ impl Thumbnailer {
             contents: bytemuck::cast_slice(&indices),
             usage: wgpu::BufferUsages::INDEX,
         });
+        let n = indices.len() as u32;
+        self.draw(|pass, me| {
+            pass.set_pipeline(&me.pipeline);
+            pass.set_bind_group(0, &me.bind, &[]);
+            pass.set_vertex_buffer(0, hand_vertices.slice(..));
+            pass.set_index_buffer(hand_indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..n, 0, 0..1);
+        })
+    }
+
+    /// Clears, draws the object, then whatever `hand` draws, and reads the image back.
+    fn draw(&self, hand: impl FnOnce(&mut wgpu::RenderPass, &Thumbnailer)) -> Result<RgbImage, GpuError> {
+        let device = &self.ctx.device;
         let colour_view = self.colour.create_view(&Default::default());
         let depth_view = self.depth.create_view(&Default::default());
         let size = self.size;
@@ -301,9 +466,7 @@ impl Thumbnailer {
                     pass.set_index_buffer(self.object_indices.slice(..), wgpu::IndexFormat::Uint32);
                     pass.draw_indexed(0..self.object_count, 0, 0..1);
                 }
-                pass.set_vertex_buffer(0, hand_vertices.slice(..));
-                pass.set_index_buffer(hand_indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..indices.len() as u32, 0, 0..1);
+                hand(&mut pass, self);
             }
             encoder.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {
