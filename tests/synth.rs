@@ -271,3 +271,34 @@ fn both_experiments_write_their_tables_and_charts() {
     assert!(rows.iter().all(|r| r["one_grasp_s"].as_f64().unwrap() > 0.0));
     assert!(image::open(dir.join("scaling.png")).is_ok());
 }
+
+#[test]
+fn records_of_a_gltf_hand_name_it_so_that_eval_finds_it() {
+    let dir = tempdir("gltf-hand");
+    let glb = shared("hands/webxr-generic-hand/right.glb");
+    let records = synth(
+        &[
+            "--grasps",
+            "2",
+            "--budget",
+            "100",
+            "--backend",
+            "cpu",
+            "--no-thumbnails",
+            "--hand",
+            glb.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert!(
+        records
+            .iter()
+            .all(|r| r["hand"] == glb.to_str().unwrap() && r["hand_id"] == "webxr-generic-hand-right")
+    );
+    let out = bin()
+        .args(["eval", "--backend", "cpu", "--grasps"])
+        .arg(dir.join("grasps.jsonl"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}

@@ -116,8 +116,10 @@ pub fn synthesize_object(
     });
     let mut records = Vec::with_capacity(result.grasps.len());
     for (rank, g) in result.grasps.iter().enumerate() {
-        let mut r = GraspRecord::new(&hand.id, &g.posture, g.wrist);
+        // The hand as given (an id or a file), so that eval, render and export find it.
+        let mut r = GraspRecord::new(hand_spec, &g.posture, g.wrist);
         let e = &mut r.extra;
+        e.insert("hand_id".into(), hand.id.clone().into());
         e.insert("schema_version".into(), SCHEMA_VERSION.into());
         e.insert("rank".into(), (rank + 1).into());
         e.insert("metric".into(), serde_json::to_value(g.metric)?);
