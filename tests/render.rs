@@ -2,6 +2,9 @@
 //! hand and the object. Fails, not skips, without an adapter (set
 //! GRASPFORGE_SKIP_GPU_TESTS=1 to skip explicitly).
 
+mod common;
+use common::shared;
+
 use glam::Vec3;
 use graspforge::gpu::GpuContext;
 use graspforge::hand::surface::posed_hand;
@@ -80,7 +83,7 @@ fn a_gltf_hand_is_skinned_on_the_gpu() {
             std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()),
         )
     };
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hands/webxr-generic-hand/right.glb");
+    let path = shared("hands/webxr-generic-hand/right.glb");
     let g = graspforge::hand::gltf_hand::GltfHand::load(&path, None).unwrap();
     let ctx = GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
     let mut t = Thumbnailer::with_context(ctx, &graspforge::mesh::Mesh::default(), 128).unwrap();
