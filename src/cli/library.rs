@@ -3,7 +3,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::SynthesisArgs;
+use super::{OutputArgs, SynthesisArgs};
 use crate::library::bulk::{self, Summary};
 use crate::mesh::Units;
 use crate::optimize::params::Fixed;
@@ -31,15 +31,8 @@ pub struct LibraryArgs {
     scale: f64,
     #[command(flatten)]
     synthesis: SynthesisArgs,
-    /// Do not write a glTF scene per grasp.
-    #[arg(long)]
-    no_scenes: bool,
-    /// Do not render thumbnails and contact sheets.
-    #[arg(long)]
-    no_thumbnails: bool,
-    /// Print the summary as JSON.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    outputs: OutputArgs,
 }
 
 #[derive(Args)]
@@ -92,10 +85,10 @@ pub fn run(args: LibraryArgs) -> anyhow::Result<ExitCode> {
         &args.output,
         &settings,
         args.resume,
-        !args.no_scenes,
-        !args.no_thumbnails,
+        !args.outputs.no_scenes,
+        !args.outputs.no_thumbnails,
     )?;
-    print(&summary, args.json, &args.output)?;
+    print(&summary, args.outputs.json, &args.output)?;
     Ok(ExitCode::SUCCESS)
 }
 

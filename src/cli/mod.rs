@@ -131,6 +131,20 @@ impl MetricArgs {
     }
 }
 
+/// What `synth` and `library` write besides records, and how they report.
+#[derive(Args, Clone, Debug)]
+pub struct OutputArgs {
+    /// Do not write a glTF scene per grasp (scenes/grasp-NN.glb).
+    #[arg(long)]
+    pub no_scenes: bool,
+    /// Do not render thumbnails (thumbnails/grasp-NN.png, contact-sheet.png).
+    #[arg(long)]
+    pub no_thumbnails: bool,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// How to synthesize: shared by `synth` and `library`.
 #[derive(Args, Clone, Debug)]
 pub struct SynthesisArgs {

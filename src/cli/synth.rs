@@ -4,7 +4,7 @@ use std::process::ExitCode;
 use clap::Args;
 use glam::Vec3;
 
-use super::{MeshArgs, SynthesisArgs};
+use super::{MeshArgs, OutputArgs, SynthesisArgs};
 use crate::library::object::{ObjectJob, synthesize_object, write_records_atomically, write_scenes, write_thumbnails};
 use crate::mesh::AreaOfInterest;
 use crate::optimize::params::Fixed;
@@ -40,15 +40,8 @@ pub struct SynthArgs {
     /// The output folder (grasps.jsonl goes there).
     #[arg(short, long, default_value = "out")]
     output: PathBuf,
-    /// Do not write the glTF scenes (DIR/scenes/grasp-NN.glb).
-    #[arg(long)]
-    no_scenes: bool,
-    /// Do not render thumbnails (DIR/thumbnails/grasp-NN.png, contact-sheet.png).
-    #[arg(long)]
-    no_thumbnails: bool,
-    /// Print the summary as JSON.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    outputs: OutputArgs,
 }
 
 fn parse_vec3(s: &str) -> Result<Vec3, String> {
@@ -124,10 +117,10 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     let (result, hand, label) = (&outcome.result, &outcome.hand, outcome.grasp_type.clone());
     let out = args.output.join("grasps.jsonl");
     write_records_atomically(&out, &outcome.records)?;
-    if !args.no_scenes {
+    if !args.outputs.no_scenes {
         write_scenes(&args.output.join("scenes"), &outcome)?;
     }
-    if !args.no_thumbnails {
+    if !args.outputs.no_thumbnails {
         write_thumbnails(
             &args.output.join("thumbnails"),
             &outcome,
@@ -164,7 +157,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             }
         );
     }
-    if args.json {
+    if args.outputs.json {
         println!("{}", serde_json::to_string(&summary)?);
         return Ok(ExitCode::SUCCESS);
     }

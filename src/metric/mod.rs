@@ -284,24 +284,21 @@ pub fn evaluate(
     config: &MetricConfig,
     density: Option<(f32, f32)>,
 ) -> Evaluation {
-    let centers = hand.sensor_centers(posture, wrist);
-    let sensors: Vec<SensorReading> = centers
-        .iter()
-        .zip(&hand.sensors)
-        .map(|(&c, s)| read_sensor(surface, c, s.radius))
-        .collect();
-    let groups: Vec<Group> = hand.sensors.iter().map(|s| s.group).collect();
-    let pairs: Vec<[usize; 2]> = hand.pairs.iter().map(|p| p.sensors).collect();
-    let (range_excess, joints_out_of_range) = hand.range_excess(posture);
-    let terms = PostureTerms {
-        range_excess,
-        joints_out_of_range,
-        density,
+    // The CPU twins of the evaluator's kernels: the one way a grasp is scored.
+    let scene = crate::eval::Scene {
+        surface,
+        hand,
+        space: None,
+        config: *config,
     };
-    let metric = score(&sensors, &groups, &pairs, config, &terms);
-    let angles = pairs
+    let (centres, mut terms) = crate::eval::cpu::kinematics(&scene, posture, None, wrist);
+    terms.density = density;
+    let sensors = crate::eval::cpu::sensors(&scene, &centres);
+    let metric = crate::eval::cpu::score(&scene, &sensors, &terms);
+    let angles = hand
+        .pairs
         .iter()
-        .map(|&[i, j]| pair_angles(&sensors[i], &sensors[j]))
+        .map(|p| pair_angles(&sensors[p.sensors[0]], &sensors[p.sensors[1]]))
         .collect();
     Evaluation {
         sensors,

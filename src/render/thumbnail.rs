@@ -89,44 +89,9 @@ impl Thumbnailer {
             object
         };
         let device = &ctx.device;
-        let shader =
-            |name: &str| crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()));
-        let (vs, fs) = (shader("thumbnail_vertex")?, shader("thumbnail_fragment")?);
         let format = wgpu::TextureFormat::Rgba8Unorm;
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3];
-        let pipeline = ctx.checked(|| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("thumbnail"),
-                layout: None,
-                vertex: wgpu::VertexState {
-                    module: &vs,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Vertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &attributes,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &fs,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(format.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        })?;
+        let pipeline = render_pipeline(&ctx, "thumbnail_vertex", std::mem::size_of::<Vertex>(), &attributes)?;
         let camera = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
             size: std::mem::size_of::<ThumbnailCamera>() as u64,
@@ -338,43 +303,13 @@ impl Thumbnailer {
 
     fn skinned_pipeline(&self) -> Result<Skinned, GpuError> {
         let device = &self.ctx.device;
-        let shader =
-            |name: &str| crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()));
-        let (vs, fs) = (shader("thumbnail_skinned_vertex")?, shader("thumbnail_fragment")?);
         let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32x4, 3 => Float32x4];
-        let pipeline = self.ctx.checked(|| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("thumbnail skinned"),
-                layout: None,
-                vertex: wgpu::VertexState {
-                    module: &vs,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<SkinVertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &attributes,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &fs,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        })?;
+        let pipeline = render_pipeline(
+            &self.ctx,
+            "thumbnail_skinned_vertex",
+            std::mem::size_of::<SkinVertex>(),
+            &attributes,
+        )?;
         let joints = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("skin joints"),
             size: std::mem::size_of::<ThumbnailJoints>() as u64,
@@ -514,6 +449,53 @@ impl Thumbnailer {
         self.readback.unmap();
         Ok(img)
     }
+}
+
+/// A thumbnail pipeline: the vertex stage `vertex` over one buffer of `stride`-byte
+/// vertices, the shared fragment stage, depth-tested into RGBA8.
+fn render_pipeline(
+    ctx: &GpuContext,
+    vertex: &str,
+    stride: usize,
+    attributes: &[wgpu::VertexAttribute],
+) -> Result<wgpu::RenderPipeline, GpuError> {
+    let device = &ctx.device;
+    let shader =
+        |name: &str| crate::gpu::shaders::module(device, name).map_err(|e| GpuError::Validation(e.to_string()));
+    let (vs, fs) = (shader(vertex)?, shader("thumbnail_fragment")?);
+    ctx.checked(|| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(vertex),
+            layout: None,
+            vertex: wgpu::VertexState {
+                module: &vs,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: stride as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes,
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: wgpu::TextureFormat::Depth32Float,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &fs,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::TextureFormat::Rgba8Unorm.into())],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    })
 }
 
 /// Bytes per row of a copy, padded to wgpu's 256-byte alignment.
