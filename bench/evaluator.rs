@@ -4,11 +4,24 @@
 //! bunny_16301, bunny_146148 and dragon_150000 at batch sizes 1,024 to 65,536; prints
 //! a table and writes JSON (default `target/bench/evaluator.json`).
 
-use graspforge::bench::{BenchArgs, evaluator};
+mod common;
+
+use graspforge::eval::throughput::{DEFAULT_BATCHES, run_mesh, table};
+
+const MESHES: &[&str] = &[
+    "meshes/stanford/bunny_453.ply",
+    "meshes/stanford/bunny_16301.ply",
+    "meshes/stanford/bunny_146148.ply",
+    "meshes/stanford/dragon_150000.ply",
+];
 
 fn main() -> anyhow::Result<()> {
-    let args = BenchArgs::parse("runs", 1, "target/bench/evaluator.json")?;
-    let reports = evaluator::run(&args.meshes(evaluator::DEFAULT_MESHES), evaluator::DEFAULT_BATCHES)?;
-    evaluator::print(&reports);
+    let args = common::BenchArgs::parse("runs", 1, "target/bench/evaluator.json")?;
+    let reports = args
+        .meshes(MESHES)
+        .iter()
+        .map(|m| run_mesh(m, DEFAULT_BATCHES))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    print!("{}", table(&reports));
     args.write(&reports)
 }

@@ -17,7 +17,8 @@
 // Per candidate: (range excess in radians, joints out of range, log-density, -).
 @group(0) @binding(5) var<storage, read_write> posture_terms: array<vec4<f32>>;
 
-const COMPONENT_STRIDE: u32 = 111u; // MAX_DIMS + MAX_DIMS * MAX_DIMS + 1
+// Twin: space::gmm::PACKED_STRIDE.
+const COMPONENT_STRIDE: u32 = MAX_DIMS + MAX_DIMS * MAX_DIMS + 1u;
 
 fn log_density(x: array<f32, 10>) -> f32 {
     let base = POSTURE + params.dims * POSTURE;

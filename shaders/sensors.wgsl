@@ -76,8 +76,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var best_slot = 0u;
     var best_point = vec3<f32>(0.0);
     var best_feature = 0u;
-    var stack: array<u32, 64>;
-    var dist: array<f32, 64>;
+    var stack: array<u32, STACK>;
+    var dist: array<f32, STACK>;
     var top = 1u;
     stack[0] = 0u;
     dist[0] = node_d2(q, 0u);

@@ -8,11 +8,10 @@
 //! [`gpu`] (device context and kernels), [`bench`] (throughput measurements) and
 //! [`cli`] (the `graspforge` commands).
 
-pub mod bench;
-pub mod cli;
 pub mod eval;
 pub mod gpu;
 pub mod hand;
+pub mod io;
 pub mod library;
 pub mod mesh;
 pub mod metric;

@@ -1,3 +1,8 @@
+//! The `graspforge` command: parses the command line ([`cli`]) and turns an error into
+//! one line on stderr and exit code 2.
+
+mod cli;
+
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -7,7 +12,7 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    match graspforge::cli::run() {
+    match cli::run() {
         Ok(code) => code,
         Err(err) => {
             eprintln!("error: {err:#}");

@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use glam::Vec3;
+use graspforge::eval::throughput::random_candidates;
 use graspforge::hand::Hand;
-use graspforge::library::GraspRecord;
+use graspforge::io::GraspRecord;
 use graspforge::mesh::{self, LoadOptions, Surface};
-use graspforge::metric::candidates::random_candidates;
 use rand::SeedableRng;
 use serde_json::Value;
 

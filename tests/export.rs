@@ -4,13 +4,14 @@
 use std::process::Command;
 
 use glam::Vec3;
-use graspforge::hand::surface::{SurfaceMesh, capsule, posed_hand};
+use graspforge::hand::shape::{capsule, posed_hand};
 use graspforge::hand::{Hand, POSTURE_LEN, WristPose};
-use graspforge::library::gltf_export::glb;
+use graspforge::io::gltf::glb;
+use graspforge::mesh::DisplayMesh;
 use graspforge::mesh::{self, LoadOptions};
 
 /// The signed volume enclosed (positive when the faces point outward).
-fn volume(m: &SurfaceMesh) -> f32 {
+fn volume(m: &DisplayMesh) -> f32 {
     m.triangles
         .iter()
         .map(|t| {

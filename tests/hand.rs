@@ -7,10 +7,10 @@ use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
 
 use glam::Vec3;
+use graspforge::eval::throughput::random_posture;
 use graspforge::hand::gltf_hand::GltfHand;
 use graspforge::hand::posture::{self, exp_map, log_map};
 use graspforge::hand::{Group, Hand, POSTURE_LEN, Posture, SENSOR_COUNT, Side, WristPose};
-use graspforge::metric::candidates::random_posture;
 use rand::{Rng, SeedableRng};
 
 fn close(a: Vec3, b: Vec3, tol: f32) -> bool {

@@ -4,11 +4,12 @@ use std::collections::HashMap;
 use std::f32::consts::{FRAC_PI_2, FRAC_PI_4};
 
 use glam::{Mat3, Vec3};
+use graspforge::eval::cpu::{evaluate, read_sensor};
+use graspforge::eval::throughput::random_candidates;
 use graspforge::hand::posture::{exp_map, log_map};
 use graspforge::hand::{Group, Hand, WristPose};
 use graspforge::mesh::{self, Mesh, Surface};
-use graspforge::metric::candidates::random_candidates;
-use graspforge::metric::{MetricConfig, PostureTerms, SensorReading, evaluate, pair_angles, read_sensor, score};
+use graspforge::metric::{MetricConfig, PostureTerms, SensorReading, pair_angles, score};
 use rand::SeedableRng;
 
 /// A sphere of radius `r` from an octahedron subdivided `levels` times. Its vertices

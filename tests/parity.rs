@@ -6,11 +6,11 @@ mod common;
 use common::shared;
 
 use graspforge::eval::cpu::{CpuEvaluator, kinematics, score, sensors};
+use graspforge::eval::throughput::random_candidates;
 use graspforge::eval::{Batch, Evaluated, Evaluator, Intrinsics, Scene, gpu::GpuEvaluator};
 use graspforge::gpu::GpuContext;
 use graspforge::hand::Hand;
 use graspforge::mesh::{self, LoadOptions, Surface};
-use graspforge::metric::candidates::random_candidates;
 use graspforge::metric::{MetricConfig, pair_angles};
 use graspforge::space::ModelSet;
 use rand::{Rng, SeedableRng};

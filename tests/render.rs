@@ -6,11 +6,11 @@ mod common;
 use common::shared;
 
 use glam::Vec3;
+use graspforge::eval::throughput::random_posture;
 use graspforge::gpu::GpuContext;
-use graspforge::hand::surface::posed_hand;
+use graspforge::hand::shape::posed_hand;
 use graspforge::hand::{Hand, WristPose};
 use graspforge::mesh::{self, LoadOptions};
-use graspforge::metric::candidates::random_posture;
 use graspforge::render::thumbnail::{Thumbnailer, contact_sheet};
 use rand::SeedableRng;
 

@@ -60,13 +60,7 @@ fn unknown_imports_are_errors() {
 #[test]
 fn pod_twins_match_naga_layout() {
     for (module_name, struct_name, size, offsets) in layouts() {
-        let src = SHADERS
-            .iter()
-            .chain(SHARED)
-            .find(|(n, _)| *n == module_name)
-            .map(|(n, s)| shaders::resolve(n, s).unwrap())
-            .unwrap_or_else(|| panic!("no WGSL module {module_name}"));
-        let module = validate(module_name, &src);
+        let module = resolved(module_name);
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();
         let (handle, ty) = module
@@ -81,5 +75,93 @@ fn pod_twins_match_naga_layout() {
         assert_eq!(layouter[handle].size as usize, size, "{struct_name}: layouter size");
         let naga_offsets: Vec<usize> = members.iter().map(|m| m.offset as usize).collect();
         assert_eq!(naga_offsets, offsets, "{struct_name}: field offsets");
+    }
+}
+
+/// The value of a WGSL `const` as naga evaluates it.
+fn constant(module: &naga::Module, name: &str) -> Option<f64> {
+    let (_, c) = module.constants.iter().find(|(_, c)| c.name.as_deref() == Some(name))?;
+    match module.global_expressions[c.init] {
+        naga::Expression::Literal(l) => Some(match l {
+            naga::Literal::U32(v) => v as f64,
+            naga::Literal::I32(v) => v as f64,
+            naga::Literal::F32(v) => v as f64,
+            naga::Literal::F64(v) => v,
+            naga::Literal::AbstractInt(v) => v as f64,
+            naga::Literal::AbstractFloat(v) => v,
+            other => panic!("{name}: unexpected literal {other:?}"),
+        }),
+        ref e => panic!("{name}: not evaluated to a literal: {e:?}"),
+    }
+}
+
+fn resolved(module_name: &str) -> naga::Module {
+    let src = SHADERS
+        .iter()
+        .chain(SHARED)
+        .find(|(n, _)| *n == module_name)
+        .map(|(n, s)| shaders::resolve(n, s).unwrap())
+        .unwrap_or_else(|| panic!("no WGSL module {module_name}"));
+    validate(module_name, &src)
+}
+
+/// Every constant WGSL and Rust share has one value: the shader's const, as naga
+/// evaluates it, equals the Rust constant it twins.
+#[test]
+fn shared_constants_match() {
+    let list = graspforge::gpu::structs::constants();
+    assert!(list.len() >= 10);
+    for (module_name, name, value) in list {
+        let module = resolved(module_name);
+        let got = constant(&module, name).unwrap_or_else(|| panic!("{module_name} has no const {name}"));
+        let tol = if value.fract() == 0.0 { 0.0 } else { 1e-6 * value.abs() };
+        assert!(
+            (got - value).abs() <= tol,
+            "{module_name}::{name}: WGSL {got} against Rust {value}"
+        );
+    }
+}
+
+/// Each shader's group-0 bindings are exactly the host's list, in order: name, index
+/// and access. A shader with a binding of its own not in the list fails too.
+#[test]
+fn kernel_bindings_match_the_host() {
+    use graspforge::gpu::bindings::{ALL, Access};
+    let mut covered: Vec<&str> = Vec::new();
+    for layout in ALL {
+        let module = resolved(layout.shader);
+        let mut found: Vec<(u32, String, Access)> = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, v)| {
+                let b = v.binding.as_ref()?;
+                assert_eq!(b.group, 0, "{}: only group 0 is used", layout.shader);
+                let access = match v.space {
+                    naga::AddressSpace::Uniform => Access::Uniform,
+                    naga::AddressSpace::Storage { access } if access.contains(naga::StorageAccess::STORE) => {
+                        Access::ReadWrite
+                    }
+                    naga::AddressSpace::Storage { .. } => Access::Read,
+                    ref other => panic!("{}: binding in {other:?}", layout.shader),
+                };
+                Some((b.binding, v.name.clone().unwrap_or_default(), access))
+            })
+            .collect();
+        found.sort_by_key(|f| f.0);
+        let expected: Vec<(u32, String, Access)> = layout
+            .bindings
+            .iter()
+            .enumerate()
+            .map(|(i, b)| (i as u32, b.name.to_string(), b.access))
+            .collect();
+        assert_eq!(found, expected, "{}: WGSL bindings against the host's", layout.shader);
+        covered.push(layout.shader);
+    }
+    // Every entry-point shader with bindings has a host layout.
+    for (name, _) in SHADERS {
+        let module = resolved(name);
+        if module.global_variables.iter().any(|(_, v)| v.binding.is_some()) {
+            assert!(covered.contains(name), "{name} has bindings but no host layout");
+        }
     }
 }

@@ -1,8 +1,11 @@
+//! `graspforge bench MESH`: GPU and CPU candidate evaluations per second side by side
+//! on one mesh ([`graspforge::eval::throughput`]), as a table or JSON.
+
 use std::process::ExitCode;
 
 use clap::Args;
 
-use crate::bench::evaluator;
+use graspforge::eval::throughput as evaluator;
 
 #[derive(Args)]
 pub struct BenchArgs {
@@ -23,7 +26,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if args.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {
-        evaluator::print(std::slice::from_ref(&r));
+        print!("{}", evaluator::table(std::slice::from_ref(&r)));
     }
     Ok(ExitCode::SUCCESS)
 }

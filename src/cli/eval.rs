@@ -1,15 +1,18 @@
+//! `graspforge eval`: every component of the grasp metric for each grasp record on a
+//! mesh, and each sensor's reading on request, on the chosen backend.
+
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{MeshArgs, MetricArgs};
-use crate::eval::{self, Backend, Batch, Intrinsics, Scene};
-use crate::hand::{Group, Hand};
-use crate::library::read_records;
-use crate::mesh::Surface;
-use crate::metric::{Evaluation, pair_angles};
+use super::args::{MeshArgs, MetricArgs};
+use graspforge::eval::{self, Backend, Batch, Intrinsics, Scene};
+use graspforge::hand::{Group, Hand};
+use graspforge::io::read_records;
+use graspforge::mesh::Surface;
+use graspforge::metric::{Evaluation, pair_angles};
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -21,7 +24,7 @@ pub struct EvalArgs {
     #[command(flatten)]
     metric: MetricArgs,
     /// Where to evaluate: the GPU when one opens (auto), or insist on one.
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    #[arg(long, value_parser = super::args::one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
     backend: Backend,
     /// One JSON object per grasp (the record, its metric, sensors and pairs) instead
     /// of a table.

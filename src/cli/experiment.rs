@@ -1,3 +1,6 @@
+//! `graspforge experiment optimizers|scaling`: the paper's experiments (Fig. 5 and
+//! Table 1) as Markdown and JSON tables and PNG charts.
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -5,12 +8,12 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Subcommand};
 
-use crate::eval::Backend;
-use crate::hand::Hand;
-use crate::mesh::{self, LoadOptions, Surface};
-use crate::optimize::experiment::{self, OptimizersReport, ScalingRow};
-use crate::render::plots;
-use crate::space::ModelSet;
+use graspforge::eval::Backend;
+use graspforge::hand::Hand;
+use graspforge::mesh::{self, LoadOptions, Surface};
+use graspforge::optimize::experiment::{self, OptimizersReport, ScalingRow};
+use graspforge::render::plots;
+use graspforge::space::ModelSet;
 
 #[derive(Args)]
 pub struct ExperimentArgs {
@@ -32,7 +35,7 @@ enum Which {
         budget: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        #[arg(long, value_enum, default_value_t = Backend::Auto)]
+        #[arg(long, value_parser = super::args::one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
         backend: Backend,
         #[arg(short, long, default_value = "out/experiments")]
         output: PathBuf,
@@ -50,7 +53,7 @@ enum Which {
         grasps: usize,
         #[arg(long, default_value_t = 600)]
         budget: usize,
-        #[arg(long, value_enum, default_value_t = Backend::Auto)]
+        #[arg(long, value_parser = super::args::one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
         backend: Backend,
         #[arg(short, long, default_value = "out/experiments")]
         output: PathBuf,

@@ -1,14 +1,17 @@
+//! `graspforge export`: a glTF scene (.glb) per grasp record, the object and the
+//! posed hand.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
 
-use super::MeshArgs;
-use crate::hand::Hand;
-use crate::hand::surface::posed_hand;
-use crate::library::gltf_export::write_glb;
-use crate::library::read_records;
+use super::args::MeshArgs;
+use graspforge::hand::Hand;
+use graspforge::hand::shape::posed_hand;
+use graspforge::io::gltf::write_glb;
+use graspforge::io::read_records;
 
 #[derive(Args)]
 pub struct ExportArgs {

@@ -1,10 +1,13 @@
+//! `graspforge hand`: a hand's joints, ranges, sensors and pairs, or an anthropometric
+//! hand of a given length written as a hand file.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
 
-use crate::hand::{Hand, Side};
+use graspforge::hand::{Hand, Side};
 
 #[derive(Args)]
 pub struct HandArgs {

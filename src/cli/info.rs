@@ -1,8 +1,11 @@
+//! `graspforge info`: the GPU adapter that would be used and the limits that size
+//! batches, or why the CPU will be used instead.
+
 use std::process::ExitCode;
 
 use clap::Args;
 
-use crate::gpu::GpuContext;
+use graspforge::gpu::GpuContext;
 
 #[derive(Args)]
 pub struct InfoArgs {
@@ -16,12 +19,12 @@ pub fn run(args: InfoArgs) -> anyhow::Result<ExitCode> {
     if args.json {
         let value = match &ctx {
             Ok(ctx) => serde_json::json!({
-                "program_version": crate::PROGRAM_VERSION,
+                "program_version": graspforge::PROGRAM_VERSION,
                 "adapter": ctx.report(),
                 "fallback": serde_json::Value::Null,
             }),
             Err(e) => serde_json::json!({
-                "program_version": crate::PROGRAM_VERSION,
+                "program_version": graspforge::PROGRAM_VERSION,
                 "adapter": serde_json::Value::Null,
                 "fallback": "cpu",
                 "reason": e.to_string(),

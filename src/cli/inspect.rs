@@ -1,9 +1,12 @@
+//! `graspforge inspect`: a mesh's size, bounds, area and topology, and what loading
+//! cleaned up.
+
 use std::process::ExitCode;
 
 use clap::Args;
 
-use super::MeshArgs;
-use crate::mesh::{self, validate::topology};
+use super::args::MeshArgs;
+use graspforge::mesh::{self, validate::topology};
 
 #[derive(Args)]
 pub struct InspectArgs {

@@ -1,12 +1,15 @@
+//! `graspforge library` and `graspforge merge`: grasp libraries over folders or
+//! manifests of objects, crash-safe, resumable and shardable, and joining shards.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{OutputArgs, SynthesisArgs};
-use crate::library::bulk::{self, Summary};
-use crate::mesh::Units;
-use crate::optimize::params::Fixed;
+use super::args::{OutputArgs, SynthesisArgs};
+use graspforge::library::bulk::{self, Summary};
+use graspforge::mesh::Units;
+use graspforge::optimize::params::Fixed;
 
 #[derive(Args)]
 pub struct LibraryArgs {
@@ -25,7 +28,7 @@ pub struct LibraryArgs {
     #[arg(long)]
     resume: bool,
     /// Units of the folder's meshes (a manifest line may say otherwise).
-    #[arg(long, value_enum, default_value_t = Units::M)]
+    #[arg(long, value_parser = super::args::one_of(&Units::ALL, Units::name), default_value_t = Units::M)]
     units: Units,
     #[arg(long, default_value_t = 1.0)]
     scale: f64,

@@ -1,3 +1,6 @@
+//! `graspforge render`: a thumbnail per grasp record and a contact sheet, rendered on
+//! the GPU adapter.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -5,11 +8,12 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 
-use super::MeshArgs;
-use crate::hand::Hand;
-use crate::library::object::{gltf_skin, thumbnail};
-use crate::library::read_records;
-use crate::render::thumbnail::{DEFAULT_SIZE, Thumbnailer, contact_sheet};
+use super::args::MeshArgs;
+use graspforge::hand::Hand;
+use graspforge::hand::gltf_hand::skin_of;
+use graspforge::io::read_records;
+use graspforge::render::thumbnail::grasp_thumbnail;
+use graspforge::render::thumbnail::{DEFAULT_SIZE, Thumbnailer, contact_sheet};
 
 #[derive(Args)]
 pub struct RenderArgs {
@@ -36,7 +40,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         Thumbnailer::new(&mesh, args.size).context("thumbnails are rendered on a GPU adapter (lavapipe counts)")?;
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     let mut hands: std::collections::HashMap<String, Hand> = Default::default();
-    let mut skins: std::collections::HashMap<String, Option<crate::hand::gltf_hand::SkinnedMesh>> = Default::default();
+    let mut skins: std::collections::HashMap<String, Option<graspforge::hand::gltf_hand::SkinnedMesh>> =
+        Default::default();
     let mut images = Vec::new();
     let start = Instant::now();
     for (line, r) in &records {
@@ -45,8 +50,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
                 .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
             hands.insert(r.hand.clone(), h);
         }
-        let skin = skins.entry(r.hand.clone()).or_insert_with(|| gltf_skin(&r.hand));
-        let img = thumbnail(&mut thumbnailer, &hands[&r.hand], skin.as_ref(), &r.posture(), &r.wrist)?;
+        let skin = skins.entry(r.hand.clone()).or_insert_with(|| skin_of(&r.hand));
+        let img = grasp_thumbnail(&mut thumbnailer, &hands[&r.hand], skin.as_ref(), &r.posture(), &r.wrist)?;
         img.save(args.output.join(format!("grasp-{line:04}.png")))?;
         images.push(img);
     }

@@ -1,12 +1,15 @@
+//! `graspforge space`: pictures of a grasp-space model: its density over the PCA
+//! plane and a grid of its postures.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use clap::Args;
 
-use crate::hand::Hand;
-use crate::render::plots;
-use crate::space::ModelSet;
+use graspforge::hand::Hand;
+use graspforge::render::plots;
+use graspforge::space::ModelSet;
 
 #[derive(Args)]
 pub struct SpaceArgs {
@@ -40,7 +43,7 @@ pub fn run(args: SpaceArgs) -> anyhow::Result<ExitCode> {
     };
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     // Postures are drawn as rendered hands on a GPU adapter, as skeletons without one.
-    let mut renderer = match crate::render::thumbnail::Thumbnailer::new(&crate::mesh::Mesh::default(), 160) {
+    let mut renderer = match graspforge::render::thumbnail::Thumbnailer::new(&graspforge::mesh::Mesh::default(), 160) {
         Ok(r) => Some(r),
         Err(e) => {
             eprintln!("note: posture grids are drawn as skeletons: no GPU adapter for rendered hands ({e})");

@@ -1,13 +1,17 @@
+//! `graspforge synth`: the main job: the best distinct grasps for one object, with
+//! records, scenes, thumbnails and a summary.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
 use glam::Vec3;
 
-use super::{MeshArgs, OutputArgs, SynthesisArgs};
-use crate::library::object::{ObjectJob, synthesize_object, write_records_atomically, write_scenes, write_thumbnails};
-use crate::mesh::AreaOfInterest;
-use crate::optimize::params::Fixed;
+use super::args::{MeshArgs, OutputArgs, SynthesisArgs};
+use graspforge::io::write_records_atomically;
+use graspforge::library::object::{ObjectJob, synthesize_object, write_scenes, write_thumbnails};
+use graspforge::mesh::AreaOfInterest;
+use graspforge::optimize::params::Fixed;
 
 #[derive(Args)]
 pub struct SynthArgs {
@@ -124,7 +128,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         write_thumbnails(
             &args.output.join("thumbnails"),
             &outcome,
-            crate::render::thumbnail::DEFAULT_SIZE,
+            graspforge::render::thumbnail::DEFAULT_SIZE,
         )?;
     }
 

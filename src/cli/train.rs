@@ -1,3 +1,6 @@
+//! `graspforge train`: grasp-space models (PCA + GMM, K by BIC, tau) from
+//! demonstrations in any of the importers' formats.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -5,9 +8,9 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
-use crate::hand::Hand;
-use crate::space::import::{self, Demonstrations, glove::GloveMapping};
-use crate::space::{self, ModelSet, TauRule, TrainConfig, synthetic};
+use graspforge::hand::Hand;
+use graspforge::space::import::{self, Demonstrations, glove::GloveMapping};
+use graspforge::space::{self, ModelSet, TauRule, TrainConfig, synthetic};
 
 #[derive(Clone, Copy, Debug, PartialEq, ValueEnum)]
 pub enum Format {

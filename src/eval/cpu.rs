@@ -6,9 +6,11 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::{Batch, EvalError, EvalStats, Evaluated, Evaluator, Intrinsics, Scene, check_batch};
+use super::batch::{Batch, EvalError, EvalStats, Evaluated, Evaluator, Intrinsics, Scene, check_batch};
+use crate::hand::Hand;
 use crate::hand::{Group, Posture, WristPose};
-use crate::metric::{self, Metric, PostureTerms, SensorReading};
+use crate::mesh::Surface;
+use crate::metric::{self, Evaluation, Metric, MetricConfig, PostureTerms, SensorReading, pair_angles};
 
 /// Twin of kinematics.wgsl for one candidate: the sensor centres (object frame) and
 /// the posture terms (range excess; log-density and log tau for grasp-space
@@ -38,12 +40,27 @@ pub fn kinematics(
     )
 }
 
+/// A sensor's reading: its signed distance and closest point.
+#[inline]
+pub fn read_sensor(surface: &Surface, center: Vec3, radius: f32) -> SensorReading {
+    let sd = surface.signed_distance(center);
+    SensorReading {
+        center,
+        radius,
+        signed_distance: sd.distance,
+        closest_point: sd.closest.point,
+        normal: sd.closest.normal,
+        gap: (sd.distance - radius).max(0.0),
+        penetrating: sd.distance < 0.0,
+    }
+}
+
 /// Twin of sensors.wgsl: every sensor's reading.
 pub fn sensors(scene: &Scene, centres: &[Vec3]) -> Vec<SensorReading> {
     centres
         .iter()
         .zip(&scene.hand.sensors)
-        .map(|(&c, s)| metric::read_sensor(scene.surface, c, s.radius))
+        .map(|(&c, s)| read_sensor(scene.surface, c, s.radius))
         .collect()
 }
 
@@ -108,5 +125,52 @@ impl Evaluator for CpuEvaluator<'_> {
 
     fn stats(&self) -> EvalStats {
         self.stats
+    }
+}
+
+/// Evaluates one grasp on the CPU, every reading kept: the reference.
+///
+/// ```
+/// use glam::Vec3;
+/// use graspforge::hand::{Hand, WristPose, POSTURE_LEN};
+/// use graspforge::mesh::{self, Surface};
+/// use graspforge::eval::cpu::evaluate;
+/// use graspforge::metric::MetricConfig;
+/// let (bottle, _) = mesh::load_demo(&Default::default()).unwrap();
+/// let surface = Surface::new(bottle);
+/// let hand = Hand::default_right();
+/// let far = WristPose { rotation: Vec3::ZERO, translation: Vec3::new(1.0, 0.0, 0.0) };
+/// let e = evaluate(&surface, &hand, &[0.0; POSTURE_LEN], &far, &MetricConfig::default(), None);
+/// assert_eq!(e.metric.penetrating, 0);
+/// assert!(e.metric.distance > 100.0 * hand.pairs.len() as f32); // a metre away from the bottle
+/// ```
+pub fn evaluate(
+    surface: &Surface,
+    hand: &Hand,
+    posture: &Posture,
+    wrist: &WristPose,
+    config: &MetricConfig,
+    density: Option<(f32, f32)>,
+) -> Evaluation {
+    // The CPU twins of the evaluator's kernels: the one way a grasp is scored.
+    let scene = Scene {
+        surface,
+        hand,
+        space: None,
+        config: *config,
+    };
+    let (centres, mut terms) = kinematics(&scene, posture, None, wrist);
+    terms.density = density;
+    let sensors = sensors(&scene, &centres);
+    let metric = score(&scene, &sensors, &terms);
+    let angles = hand
+        .pairs
+        .iter()
+        .map(|p| pair_angles(&sensors[p.sensors[0]], &sensors[p.sensors[1]]))
+        .collect();
+    Evaluation {
+        sensors,
+        angles,
+        metric,
     }
 }

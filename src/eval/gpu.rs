@@ -11,10 +11,13 @@ use std::time::Instant;
 use glam::Vec3;
 use wgpu::util::DeviceExt;
 
+use super::batch::{Batch, EvalError, EvalStats, Evaluated, Evaluator, Intrinsics, Scene, check_batch};
 use super::cpu::CpuEvaluator;
-use super::{Batch, EvalError, EvalStats, Evaluated, Evaluator, Intrinsics, Scene, check_batch};
-use crate::gpu::structs::{EvalParams, GpuHand, GpuRecord, GpuTriangle, GpuWindingNode, SensorOut, SlotFeatures};
-use crate::gpu::{GpuContext, GpuError};
+use crate::gpu::structs::{
+    EvalParams, FLAG_BUDGET, FLAG_PENETRATING, FLAG_STACK_OVERFLOW, GpuHand, GpuRecord, GpuTriangle, GpuWindingNode,
+    MAX_COMPONENTS, MAX_PAIRS, MAX_SENSORS, SensorOut, SlotFeatures,
+};
+use crate::gpu::{GpuContext, GpuError, bindings};
 use crate::hand::{Group, Hand, POSTURE_LEN};
 use crate::metric::{Metric, SensorReading};
 use crate::space::pca::MAX_DIMS;
@@ -24,11 +27,6 @@ const WORKGROUP: u32 = 64;
 const ROW_GROUPS: u32 = 256;
 /// The most candidates one submission carries.
 pub const MAX_BATCH: usize = 65_536;
-pub const MAX_SENSORS: usize = 32;
-pub const MAX_PAIRS: usize = 64;
-pub const MAX_COMPONENTS: usize = 16;
-const FLAG_STACK_OVERFLOW: u32 = 2;
-const FLAG_BUDGET: u32 = 4;
 
 struct Kernel {
     pipeline: wgpu::ComputePipeline,
@@ -207,7 +205,9 @@ impl<'a> GpuEvaluator<'a> {
         let features_buf = storage(device, "features", bytemuck::cast_slice(&features));
         let winding_buf = storage(device, "winding", bytemuck::cast_slice(&winding));
 
-        let kernel = |name: &str, buffers: &[&wgpu::Buffer]| -> Result<Kernel, EvalError> {
+        let kernel = |layout: &bindings::Layout, buffers: &[(&str, &wgpu::Buffer)]| -> Result<Kernel, EvalError> {
+            let name = layout.shader;
+            let entries = layout.entries(buffers).map_err(GpuError::Validation)?;
             let module =
                 crate::gpu::shaders::trusted_module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
             ctx.checked(|| {
@@ -219,14 +219,6 @@ impl<'a> GpuEvaluator<'a> {
                     compilation_options: Default::default(),
                     cache: None,
                 });
-                let entries: Vec<wgpu::BindGroupEntry> = buffers
-                    .iter()
-                    .enumerate()
-                    .map(|(i, b)| wgpu::BindGroupEntry {
-                        binding: i as u32,
-                        resource: b.as_entire_binding(),
-                    })
-                    .collect();
                 let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some(name),
                     layout: &pipeline.get_bind_group_layout(0),
@@ -238,24 +230,38 @@ impl<'a> GpuEvaluator<'a> {
         };
         let kernels = [
             kernel(
-                "kinematics",
-                &[&params, &hand_buf, &model_buf, &candidates, &centres, &posture_terms],
-            )?,
-            kernel(
-                "sensors",
+                &bindings::KINEMATICS,
                 &[
-                    &params,
-                    &nodes_buf,
-                    &corners_buf,
-                    &features_buf,
-                    &winding_buf,
-                    &centres,
-                    &readings,
+                    ("params", &params),
+                    ("hand", &hand_buf),
+                    ("model", &model_buf),
+                    ("candidates", &candidates),
+                    ("centres", &centres),
+                    ("posture_terms", &posture_terms),
                 ],
             )?,
             kernel(
-                "score",
-                &[&params, &hand_buf, &centres, &readings, &posture_terms, &records],
+                &bindings::SENSORS,
+                &[
+                    ("params", &params),
+                    ("nodes", &nodes_buf),
+                    ("corners", &corners_buf),
+                    ("features", &features_buf),
+                    ("winding", &winding_buf),
+                    ("centres", &centres),
+                    ("readings", &readings),
+                ],
+            )?,
+            kernel(
+                &bindings::SCORE,
+                &[
+                    ("params", &params),
+                    ("hand", &hand_buf),
+                    ("centres", &centres),
+                    ("readings", &readings),
+                    ("posture_terms", &posture_terms),
+                    ("records", &records),
+                ],
             )?,
         ];
         ctx.wait()?;
@@ -432,7 +438,7 @@ fn reading_of(o: &SensorOut, centre: &[f32; 4]) -> SensorReading {
         closest_point: Vec3::new(o.closest[0], o.closest[1], o.closest[2]),
         normal: Vec3::from_array(o.normal),
         gap: (sd - radius).max(0.0),
-        penetrating: o.flags & 1 != 0,
+        penetrating: o.flags & FLAG_PENETRATING != 0,
     }
 }
 

@@ -80,28 +80,19 @@ pub fn point_triangle_distance(
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
+        let entries = super::bindings::POINT_TRIANGLE_DISTANCE
+            .entries(&[
+                ("params", &param_buf),
+                ("queries", &q_buf),
+                ("triangles", &tri_buf),
+                ("distances", &d_buf),
+            ])
+            .map_err(GpuError::Validation)?;
         ctx.checked(|| {
             let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("point_triangle_distance"),
                 layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: param_buf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: q_buf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: tri_buf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: d_buf.as_entire_binding(),
-                    },
-                ],
+                entries: &entries,
             });
             let mut encoder = device.create_command_encoder(&Default::default());
             {

@@ -6,6 +6,59 @@ use glam::Vec3;
 
 pub use crate::mesh::BvhNode;
 
+/// Sensors a hand may have on the GPU (`MAX_SENSORS` in shaders/shared/evaluator.wgsl).
+pub const MAX_SENSORS: usize = 32;
+/// Antagonistic pairs a hand may have on the GPU.
+pub const MAX_PAIRS: usize = 64;
+/// Mixture components a grasp space may have on the GPU.
+pub const MAX_COMPONENTS: usize = 16;
+/// Flags of a sensor reading and of a record: the centre is inside the object.
+pub const FLAG_PENETRATING: u32 = 1;
+/// The traversal stack would have overflowed: the reading is not exact.
+pub const FLAG_STACK_OVERFLOW: u32 = 2;
+/// The traversal hit its iteration budget.
+pub const FLAG_BUDGET: u32 = 4;
+/// Entries of a traversal stack in shaders/sensors.wgsl (the BVH is at most
+/// [`crate::mesh::bvh::MAX_DEPTH`] deep; deeper would be flagged).
+pub const SENSOR_STACK: usize = 64;
+/// Loop iterations one sensor query may take in shaders/sensors.wgsl.
+pub const SENSOR_ITERATION_BUDGET: u32 = 60_000;
+/// Feature codes of shaders/shared/geometry.wgsl (mesh::Feature: face, edge k,
+/// vertex k).
+pub const FEATURE_FACE: u32 = 0;
+pub const FEATURE_EDGE: u32 = 1;
+pub const FEATURE_VERTEX: u32 = 4;
+
+/// Every constant the WGSL shares with Rust: (WGSL module, name, the Rust value).
+/// tests/shaders.rs checks each against naga's evaluation of the shader.
+pub fn constants() -> Vec<(&'static str, &'static str, f64)> {
+    use crate::hand::{JOINT_COUNT, POSTURE_LEN};
+    use crate::space::{gmm::PACKED_STRIDE, pca::MAX_DIMS};
+    vec![
+        ("evaluator", "MAX_SENSORS", MAX_SENSORS as f64),
+        ("evaluator", "MAX_PAIRS", MAX_PAIRS as f64),
+        ("evaluator", "JOINTS", JOINT_COUNT as f64),
+        ("evaluator", "POSTURE", POSTURE_LEN as f64),
+        ("evaluator", "MAX_DIMS", MAX_DIMS as f64),
+        ("evaluator", "MAX_COMPONENTS", MAX_COMPONENTS as f64),
+        ("evaluator", "FLAG_PENETRATING", FLAG_PENETRATING as f64),
+        ("evaluator", "FLAG_STACK_OVERFLOW", FLAG_STACK_OVERFLOW as f64),
+        ("evaluator", "FLAG_BUDGET", FLAG_BUDGET as f64),
+        ("kinematics", "COMPONENT_STRIDE", PACKED_STRIDE as f64),
+        ("sensors", "STACK", SENSOR_STACK as f64),
+        ("sensors", "ITERATION_BUDGET", SENSOR_ITERATION_BUDGET as f64),
+        (
+            "sensors",
+            "FAR_FIELD_BETA",
+            crate::mesh::signed_distance::FAR_FIELD_BETA,
+        ),
+        ("sensors", "PI", std::f64::consts::PI),
+        ("geometry", "FEATURE_FACE", FEATURE_FACE as f64),
+        ("geometry", "FEATURE_EDGE", FEATURE_EDGE as f64),
+        ("geometry", "FEATURE_VERTEX", FEATURE_VERTEX as f64),
+    ]
+}
+
 /// `Triangle` in shaders/shared/geometry.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+use super::error::HandError;
 use super::{Group, Hand, JOINT_COUNT, JOINT_NAMES, Joint, JointAxes, RangeOfMotion, Sensor, SensorPair, Side};
 
 /// The `format` field of a hand file.
@@ -20,18 +21,6 @@ pub const DEFAULT_HAND_JSON: &str = include_str!("../../assets/hands/default-rig
 const FRAME: &str = "metres; origin at the wrist joint centre; +x from the wrist towards the middle finger's \
     MCP joint; +y towards the thumb on a right hand (a left hand is the mirror image, thumb on -y); \
     +z out of the back of the hand (the palm faces -z)";
-
-#[derive(Debug, thiserror::Error)]
-pub enum HandError {
-    #[error("cannot read hand file {path}: {source}")]
-    Read { path: PathBuf, source: std::io::Error },
-    #[error("hand file {path} is not a valid hand: {message}")]
-    Invalid { path: PathBuf, message: String },
-    #[error(
-        "unknown hand \"{0}\": use default-right, default-left, or the path of a hand file (.json) or a glTF hand (.glb, .gltf)"
-    )]
-    Unknown(String),
-}
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -11,7 +11,8 @@ use std::path::Path;
 use glam::{Mat3, Mat4, Vec3};
 
 use super::anthropometry::HandGeometry;
-use super::{Hand, HandError, JOINT_COUNT, Side};
+use super::error::HandError;
+use super::{Hand, JOINT_COUNT, Side};
 
 /// WebXR names of the 15 joints (posture order) and of the 5 tips.
 pub const WEBXR_JOINTS: [&str; JOINT_COUNT] = [
@@ -370,4 +371,12 @@ impl SkinnedMesh {
             })
             .collect()
     }
+}
+
+/// The skin of a hand given as a glTF file, if it is one.
+pub fn skin_of(spec: &str) -> Option<SkinnedMesh> {
+    let ext = Path::new(spec).extension()?.to_str()?.to_ascii_lowercase();
+    (ext == "glb" || ext == "gltf")
+        .then(|| GltfHand::load(Path::new(spec), None).ok().map(|g| g.skin))
+        .flatten()
 }

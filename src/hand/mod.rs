@@ -17,21 +17,20 @@
 //! object's frame: `p_object = R(rotation) p_hand + translation`.
 
 pub mod anthropometry;
+pub mod error;
 pub mod file;
 pub mod gltf_hand;
 pub mod kinematics;
 pub mod posture;
-pub mod surface;
+pub mod shape;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-pub use file::HandError;
+pub use error::HandError;
 pub use kinematics::{Pose, WristPose};
-pub use posture::{POSTURE_LEN, Posture};
+pub use posture::{JOINT_COUNT, POSTURE_LEN, Posture};
 
-/// Joints in a posture.
-pub const JOINT_COUNT: usize = 15;
 /// Sensors on a hand built by graspforge: one per finger segment and three in the palm.
 pub const SENSOR_COUNT: usize = 18;
 

@@ -4,7 +4,8 @@
 
 use glam::{Mat3, Vec3};
 
-use super::JOINT_COUNT;
+/// Joints in a posture.
+pub const JOINT_COUNT: usize = 15;
 
 /// Numbers in a posture: 15 joints x 3.
 pub const POSTURE_LEN: usize = JOINT_COUNT * 3;

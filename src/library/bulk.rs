@@ -24,9 +24,8 @@ use std::time::Instant;
 use anyhow::Context;
 use sha2::{Digest, Sha256};
 
-use super::GraspRecord;
-use super::object::{ObjectJob, Settings, synthesize_object, write_atomically, write_records_atomically};
-use super::record::read_records;
+use super::object::{ObjectJob, Settings, synthesize_object};
+use crate::io::{GraspRecord, read_records, write_atomically, write_records_atomically};
 use crate::mesh::{AreaOfInterest, Units};
 
 pub const MESH_EXTENSIONS: [&str; 5] = ["obj", "ply", "stl", "gltf", "glb"];
@@ -118,10 +117,7 @@ pub fn entries(input: &Path, units: Units, scale: f64) -> anyhow::Result<Vec<Ent
                 .split_once('=')
                 .ok_or_else(|| bad(format!("'{w}' is not key=value")))?;
             match k {
-                "units" => {
-                    job.units = <Units as clap::ValueEnum>::from_str(v, true)
-                        .map_err(|_| bad(format!("unknown units '{v}' (mm, cm, m, in)")))?
-                }
+                "units" => job.units = v.parse::<Units>().map_err(bad)?,
                 "scale" => {
                     job.scale = v
                         .parse()
@@ -330,7 +326,7 @@ fn collect<'a>(dir: &Path, ids: impl Iterator<Item = &'a str>) -> anyhow::Result
 /// Writes library.jsonl and the .npy arrays, and fills the quality figures.
 fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow::Result<()> {
     write_records_atomically(&out.join("library.jsonl"), records)?;
-    super::npy::export(out, records)?;
+    crate::io::npy::export(out, records)?;
     let mut m: Vec<f64> = records
         .iter()
         .filter_map(|r| {

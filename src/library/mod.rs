@@ -1,9 +1,6 @@
-//! What graspforge writes and reads: grasp records, one JSON object per line.
+//! Grasp libraries: one object's grasps ([`object`]: load, crop, simplify, synthesize,
+//! records, scenes and thumbnails) and many objects' ([`bulk`]: folders and manifests,
+//! per-object atomic commits, resume, shards, merge).
 
 pub mod bulk;
-pub mod gltf_export;
-pub mod npy;
 pub mod object;
-pub mod record;
-
-pub use record::{GraspRecord, RecordError, read_records};

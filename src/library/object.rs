@@ -7,9 +7,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use sha2::{Digest, Sha256};
 
-use super::GraspRecord;
-use super::record::SCHEMA_VERSION;
 use crate::hand::Hand;
+use crate::io::records::{GraspRecord, SCHEMA_VERSION};
 use crate::mesh::{self, AreaOfInterest, LoadOptions, Surface, Units, proxy};
 use crate::metric::MetricConfig;
 use crate::optimize::synth::{SynthConfig, SynthInput, SynthResult, synthesize};
@@ -68,7 +67,7 @@ pub fn synthesize_object(
         .get(job.grasp_type.as_deref(), Path::new(&settings.model_name))?;
     let hand_spec = settings.hand.as_deref().unwrap_or(&space.hand);
     let hand = Hand::resolve(hand_spec, None)?;
-    let skin = gltf_skin(hand_spec);
+    let skin = crate::hand::gltf_hand::skin_of(hand_spec);
     let options = LoadOptions {
         units: job.units,
         scale: job.scale,
@@ -152,44 +151,11 @@ pub fn synthesize_object(
     })
 }
 
-/// Writes records as JSON Lines: to a temporary file, synced, then renamed into
-/// place, so that the file is either whole or absent.
-pub fn write_records_atomically(path: &Path, records: &[GraspRecord]) -> anyhow::Result<()> {
-    let mut text = String::new();
-    for r in records {
-        text.push_str(&serde_json::to_string(r)?);
-        text.push('\n');
-    }
-    write_atomically(path, text.as_bytes())
-}
-
-/// Writes bytes to a temporary file beside `path`, syncs it, renames it into place
-/// and syncs the folder.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    use std::io::Write;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp",
-        path.file_name().and_then(|n| n.to_str()).unwrap_or("out")
-    ));
-    {
-        let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
-    if let Ok(d) = std::fs::File::open(dir) {
-        let _ = d.sync_all();
-    }
-    Ok(())
-}
-
 /// Writes a .glb scene per grasp (`grasp-<rank>.glb`: the object and the posed hand).
 pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
     for (rank, g) in outcome.result.grasps.iter().enumerate() {
-        let hand = crate::hand::surface::posed_hand(&outcome.hand, &g.posture, &g.wrist);
-        super::gltf_export::write_glb(
+        let hand = crate::hand::shape::posed_hand(&outcome.hand, &g.posture, &g.wrist);
+        crate::io::gltf::write_glb(
             &dir.join(format!("grasp-{:02}.glb", rank + 1)),
             &outcome.mesh,
             &[hand],
@@ -197,44 +163,6 @@ pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
         )?;
     }
     Ok(())
-}
-
-/// The skin of a hand given as a glTF file, if it is one.
-pub fn gltf_skin(spec: &str) -> Option<crate::hand::gltf_hand::SkinnedMesh> {
-    let ext = Path::new(spec).extension()?.to_str()?.to_ascii_lowercase();
-    (ext == "glb" || ext == "gltf")
-        .then(|| {
-            crate::hand::gltf_hand::GltfHand::load(Path::new(spec), None)
-                .ok()
-                .map(|g| g.skin)
-        })
-        .flatten()
-}
-
-/// One thumbnail of a grasp: the glTF hand skinned on the GPU when there is a skin,
-/// else the hand's capsules.
-pub fn thumbnail(
-    t: &mut crate::render::thumbnail::Thumbnailer,
-    hand: &Hand,
-    skin: Option<&crate::hand::gltf_hand::SkinnedMesh>,
-    posture: &crate::hand::Posture,
-    wrist: &crate::hand::WristPose,
-) -> anyhow::Result<image::RgbImage> {
-    Ok(match skin {
-        Some(s) => {
-            let pose = hand.forward(posture);
-            let m = wrist.matrix();
-            let bounds: Vec<glam::Vec3> = pose
-                .positions
-                .iter()
-                .chain(&pose.tips)
-                .chain(std::iter::once(&glam::Vec3::ZERO))
-                .map(|p| m.transform_point3(*p))
-                .collect();
-            t.render_skinned(s, &s.joint_matrices(hand, posture, wrist), &bounds, wrist)?
-        }
-        None => t.render(&crate::hand::surface::posed_hand(hand, posture, wrist), wrist)?,
-    })
 }
 
 /// Renders a thumbnail per grasp (`grasp-<rank>.png`) and `contact-sheet.png` into
@@ -253,7 +181,13 @@ pub fn write_thumbnails(dir: &Path, outcome: &ObjectOutcome, size: u32) -> anyho
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut images = Vec::new();
     for (rank, g) in outcome.result.grasps.iter().enumerate() {
-        let img = thumbnail(&mut t, &outcome.hand, outcome.skin.as_ref(), &g.posture, &g.wrist)?;
+        let img = crate::render::thumbnail::grasp_thumbnail(
+            &mut t,
+            &outcome.hand,
+            outcome.skin.as_ref(),
+            &g.posture,
+            &g.wrist,
+        )?;
         img.save(dir.join(format!("grasp-{:02}.png", rank + 1)))?;
         images.push(img);
     }

@@ -6,7 +6,7 @@ use std::str::FromStr;
 use glam::{Vec3, Vec3A};
 
 use super::Mesh;
-use super::closest_point::closest_on_triangle;
+use super::triangle::closest_on_triangle;
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AreaOfInterest {

@@ -1,16 +1,10 @@
-//! The closest point on a triangle to a query point, and which feature holds it.
+//! The closest point of a mesh to a query point, through the BVH, and by brute force.
 
 use glam::{Vec3, Vec3A};
 
-/// Where on a triangle the closest point lies. Edge `k` joins corners `k` and `k+1`
-/// (mod 3); vertex `k` is corner `k`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Feature {
-    Face,
-    Edge(u8),
-    Vertex(u8),
-}
+use super::Surface;
+use super::bvh::STACK_SIZE;
+use super::triangle::{Feature, box_distance_squared, closest_on_triangle};
 
 /// The closest point of a mesh to a query point.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -25,77 +19,6 @@ pub struct ClosestPoint {
     pub normal: Vec3,
     pub feature: Feature,
 }
-
-/// The closest point to `p` on triangle `(a, b, c)` and its feature, after Ericson,
-/// *Real-Time Collision Detection* §5.1.5 (Voronoi regions, no square roots).
-///
-/// ```
-/// use glam::Vec3A;
-/// use graspforge::mesh::{closest_point::closest_on_triangle, Feature};
-/// let (a, b, c) = (Vec3A::ZERO, Vec3A::X, Vec3A::Y);
-/// let (q, f) = closest_on_triangle(Vec3A::new(0.25, 0.25, 2.0), a, b, c);
-/// assert_eq!((q, f), (Vec3A::new(0.25, 0.25, 0.0), Feature::Face));
-/// let (q, f) = closest_on_triangle(Vec3A::new(-1.0, -1.0, 0.0), a, b, c);
-/// assert_eq!((q, f), (a, Feature::Vertex(0)));
-/// ```
-#[inline]
-pub fn closest_on_triangle(p: Vec3A, a: Vec3A, b: Vec3A, c: Vec3A) -> (Vec3A, Feature) {
-    let ab = b - a;
-    let ac = c - a;
-    let ap = p - a;
-    let d1 = ab.dot(ap);
-    let d2 = ac.dot(ap);
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return (a, Feature::Vertex(0));
-    }
-    let bp = p - b;
-    let d3 = ab.dot(bp);
-    let d4 = ac.dot(bp);
-    if d3 >= 0.0 && d4 <= d3 {
-        return (b, Feature::Vertex(1));
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        let v = d1 / (d1 - d3);
-        return (a + v * ab, Feature::Edge(0));
-    }
-    let cp = p - c;
-    let d5 = ab.dot(cp);
-    let d6 = ac.dot(cp);
-    if d6 >= 0.0 && d5 <= d6 {
-        return (c, Feature::Vertex(2));
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        let w = d2 / (d2 - d6);
-        return (a + w * ac, Feature::Edge(2));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return (b + w * (c - b), Feature::Edge(1));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    let v = vb * denom;
-    let w = vc * denom;
-    (a + ab * v + ac * w, Feature::Face)
-}
-
-/// Squared distance from `p` to the box `[lo, hi]` (0 inside).
-#[inline]
-pub fn box_distance_squared(p: Vec3A, lo: Vec3A, hi: Vec3A) -> f32 {
-    let d = (lo - p).max(p - hi).max(Vec3A::ZERO);
-    d.length_squared()
-}
-
-/// The unit normal of triangle `(a, b, c)` by the right-hand rule (counter-clockwise
-/// corners seen from outside give an outward normal).
-pub fn face_normal(a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
-    (b - a).cross(c - a).normalize_or_zero()
-}
-
-use super::Surface;
-use super::bvh::STACK_SIZE;
 
 impl Surface {
     /// The closest point of the mesh to `p`, found through the BVH.

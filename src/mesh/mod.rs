@@ -6,11 +6,13 @@
 pub mod aoi;
 pub mod bvh;
 pub mod closest_point;
+pub mod display;
 pub mod load;
 pub mod proxy;
 pub mod sample;
 pub mod signed_distance;
 pub mod surface;
+pub mod triangle;
 pub mod validate;
 
 use std::path::{Path, PathBuf};
@@ -19,9 +21,11 @@ use glam::Vec3;
 
 pub use aoi::AreaOfInterest;
 pub use bvh::{Bvh, BvhNode};
-pub use closest_point::{ClosestPoint, Feature};
+pub use closest_point::ClosestPoint;
+pub use display::{DisplayMesh, vertex_normals};
 pub use load::{DEMO_OBJECT, LoadOptions, LoadReport, Units, load, load_bytes, load_demo};
 pub use surface::Surface;
+pub use triangle::Feature;
 
 /// An indexed triangle mesh in metres.
 #[derive(Clone, Debug, Default, PartialEq)]

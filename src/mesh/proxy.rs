@@ -2,7 +2,7 @@
 //! simplifier) for fast evaluation, while the original is kept for display.
 
 use super::Mesh;
-use super::validate::is_degenerate;
+use super::triangle::is_degenerate;
 
 /// What simplification achieved.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]

@@ -4,7 +4,7 @@ use glam::Vec3;
 use rand::Rng;
 
 use super::Mesh;
-use super::closest_point::face_normal;
+use super::triangle::face_normal;
 
 /// A point on the surface with the normal of its triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]

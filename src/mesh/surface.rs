@@ -5,7 +5,7 @@ use glam::{DMat3, DVec3, Vec3};
 
 use super::Mesh;
 use super::bvh::{Bvh, BvhStats};
-use super::closest_point::face_normal;
+use super::triangle::face_normal;
 use super::validate::{Topology, edge_faces, topology};
 
 /// Far-field data of one BVH node for the winding number (Barill et al. 2018): the

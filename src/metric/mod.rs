@@ -1,5 +1,7 @@
-//! The grasp metric M of the paper (eq. 5-6), computed exactly on the CPU with every
-//! component visible. The GPU evaluator is held against this.
+//! The grasp metric M of the paper (eq. 5-6) from sensor readings, every component
+//! visible: readings in, [`Metric`] out. Taking the readings (kinematics, closest
+//! points, signs) is the evaluator's job ([`crate::eval`]); the GPU's score kernel is
+//! held against [`score`].
 //!
 //! # Units
 //! The paper adds distances and angles without saying in which units. Here distances
@@ -25,13 +27,10 @@
 //! log tau) and a joint-limit penalty proportional to how far a posture leaves the
 //! hand's ranges of motion.
 
-pub mod candidates;
-
 use glam::Vec3;
 use serde::Serialize;
 
-use crate::hand::{Group, Hand, Posture, WristPose};
-use crate::mesh::Surface;
+use crate::hand::Group;
 
 /// The metric's weights and tolerances.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -111,21 +110,6 @@ pub struct SensorReading {
     /// `max(0, signed_distance - radius)`, metres.
     pub gap: f32,
     pub penetrating: bool,
-}
-
-/// A sensor's reading: its signed distance and closest point.
-#[inline]
-pub fn read_sensor(surface: &Surface, center: Vec3, radius: f32) -> SensorReading {
-    let sd = surface.signed_distance(center);
-    SensorReading {
-        center,
-        radius,
-        signed_distance: sd.distance,
-        closest_point: sd.closest.point,
-        normal: sd.closest.normal,
-        gap: (sd.distance - radius).max(0.0),
-        penetrating: sd.distance < 0.0,
-    }
 }
 
 /// Below this length (metres) the line between two contact points has no direction.
@@ -259,50 +243,4 @@ pub struct Evaluation {
     /// Each pair's two angles, radians, in the hand's pair order.
     pub angles: Vec<[f32; 2]>,
     pub metric: Metric,
-}
-
-/// Evaluates a grasp on the CPU: the reference.
-///
-/// ```
-/// use glam::Vec3;
-/// use graspforge::hand::{Hand, WristPose, POSTURE_LEN};
-/// use graspforge::mesh::{self, Surface};
-/// use graspforge::metric::{evaluate, MetricConfig};
-/// let (bottle, _) = mesh::load_demo(&Default::default()).unwrap();
-/// let surface = Surface::new(bottle);
-/// let hand = Hand::default_right();
-/// let far = WristPose { rotation: Vec3::ZERO, translation: Vec3::new(1.0, 0.0, 0.0) };
-/// let e = evaluate(&surface, &hand, &[0.0; POSTURE_LEN], &far, &MetricConfig::default(), None);
-/// assert_eq!(e.metric.penetrating, 0);
-/// assert!(e.metric.distance > 100.0 * hand.pairs.len() as f32); // a metre away from the bottle
-/// ```
-pub fn evaluate(
-    surface: &Surface,
-    hand: &Hand,
-    posture: &Posture,
-    wrist: &WristPose,
-    config: &MetricConfig,
-    density: Option<(f32, f32)>,
-) -> Evaluation {
-    // The CPU twins of the evaluator's kernels: the one way a grasp is scored.
-    let scene = crate::eval::Scene {
-        surface,
-        hand,
-        space: None,
-        config: *config,
-    };
-    let (centres, mut terms) = crate::eval::cpu::kinematics(&scene, posture, None, wrist);
-    terms.density = density;
-    let sensors = crate::eval::cpu::sensors(&scene, &centres);
-    let metric = crate::eval::cpu::score(&scene, &sensors, &terms);
-    let angles = hand
-        .pairs
-        .iter()
-        .map(|p| pair_angles(&sensors[p.sensors[0]], &sensors[p.sensors[1]]))
-        .collect();
-    Evaluation {
-        sensors,
-        angles,
-        metric,
-    }
 }

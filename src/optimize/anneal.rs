@@ -6,7 +6,7 @@
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use super::{Optimizer, clip, normal};
+use super::optimizer::{Optimizer, clip, normal};
 
 /// The starting temperature as a share of the first value's magnitude (M of a random
 /// grasp is in the hundreds, so about 10 to 100 for grasps).

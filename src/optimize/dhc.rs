@@ -11,7 +11,7 @@
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use super::{Optimizer, clip};
+use super::optimizer::{Optimizer, clip};
 
 /// Initial step, as a share of each parameter's range.
 pub const INITIAL_STEP: f64 = 0.25;

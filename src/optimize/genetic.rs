@@ -4,7 +4,7 @@
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-use super::{Optimizer, clip, normal};
+use super::optimizer::{Optimizer, clip, normal};
 
 pub const POPULATION: usize = 20;
 pub const TOURNAMENT: usize = 3;

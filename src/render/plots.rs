@@ -182,7 +182,7 @@ pub fn posture_grid(
             let posture = space.pca.reproject(&x);
             let rendered = renderer.as_deref_mut().and_then(|r| {
                 let wrist = crate::hand::WristPose::default();
-                r.render(&crate::hand::surface::posed_hand(hand, &posture, &wrist), &wrist)
+                r.render(&crate::hand::shape::posed_hand(hand, &posture, &wrist), &wrist)
                     .ok()
             });
             match rendered {

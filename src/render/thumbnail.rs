@@ -9,8 +9,8 @@ use wgpu::util::DeviceExt;
 
 use crate::gpu::structs::{ThumbnailCamera, ThumbnailJoints};
 use crate::gpu::{GpuContext, GpuError};
-use crate::hand::WristPose;
-use crate::hand::surface::SurfaceMesh;
+use crate::hand::{Hand, WristPose};
+use crate::mesh::DisplayMesh;
 use crate::mesh::Mesh;
 
 /// Default thumbnail size in pixels.
@@ -101,10 +101,9 @@ impl Thumbnailer {
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("thumbnail"),
             layout: &pipeline.get_bind_group_layout(0),
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: camera.as_entire_binding(),
-            }],
+            entries: &crate::gpu::bindings::THUMBNAIL_VERTEX
+                .entries(&[("camera", &camera)])
+                .map_err(GpuError::Validation)?,
         });
         let extent = wgpu::Extent3d {
             width: size,
@@ -139,7 +138,7 @@ impl Thumbnailer {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let normals = crate::library::gltf_export::vertex_normals(object);
+        let normals = crate::mesh::vertex_normals(object);
         // An empty object (a hand alone) still gets buffers; it is not drawn.
         let mut vertex_bytes = bytemuck::cast_slice(&vertices(&object.positions, &normals, OBJECT_COLOUR)).to_vec();
         vertex_bytes.resize(vertex_bytes.len().max(std::mem::size_of::<Vertex>()), 0);
@@ -183,7 +182,7 @@ impl Thumbnailer {
 
     /// The camera for a hand: it frames the hand and the object's part near it, seen
     /// from the back of the hand, the thumb side and a little from the wrist.
-    fn camera(&self, hand: &SurfaceMesh, wrist: &WristPose) -> ThumbnailCamera {
+    fn camera(&self, hand: &DisplayMesh, wrist: &WristPose) -> ThumbnailCamera {
         let (mut lo, mut hi) = hand.positions.iter().fold(
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(a, b), p| (a.min(*p), b.max(*p)),
@@ -249,7 +248,7 @@ impl Thumbnailer {
             self.skinned = Some(self.skinned_pipeline()?);
         }
         let device = &self.ctx.device;
-        let frame = SurfaceMesh {
+        let frame = DisplayMesh {
             positions: bounds.to_vec(),
             ..Default::default()
         };
@@ -319,22 +318,15 @@ impl Thumbnailer {
         let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("thumbnail skinned"),
             layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.camera.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: joints.as_entire_binding(),
-                },
-            ],
+            entries: &crate::gpu::bindings::THUMBNAIL_SKINNED_VERTEX
+                .entries(&[("camera", &self.camera), ("joints", &joints)])
+                .map_err(GpuError::Validation)?,
         });
         Ok(Skinned { pipeline, joints, bind })
     }
 
     /// One thumbnail: the object and the posed hand.
-    pub fn render(&mut self, hand: &SurfaceMesh, wrist: &WristPose) -> Result<RgbImage, GpuError> {
+    pub fn render(&mut self, hand: &DisplayMesh, wrist: &WristPose) -> Result<RgbImage, GpuError> {
         let device = &self.ctx.device;
         let camera = self.camera(hand, wrist);
         self.ctx
@@ -524,4 +516,30 @@ pub fn contact_sheet(thumbnails: &[RgbImage], columns: u32) -> RgbImage {
         );
     }
     sheet
+}
+
+/// One thumbnail of a grasp: the glTF hand skinned on the GPU when there is a skin,
+/// else the hand's capsules.
+pub fn grasp_thumbnail(
+    t: &mut Thumbnailer,
+    hand: &Hand,
+    skin: Option<&crate::hand::gltf_hand::SkinnedMesh>,
+    posture: &crate::hand::Posture,
+    wrist: &crate::hand::WristPose,
+) -> Result<RgbImage, GpuError> {
+    Ok(match skin {
+        Some(s) => {
+            let pose = hand.forward(posture);
+            let m = wrist.matrix();
+            let bounds: Vec<glam::Vec3> = pose
+                .positions
+                .iter()
+                .chain(&pose.tips)
+                .chain(std::iter::once(&glam::Vec3::ZERO))
+                .map(|p| m.transform_point3(*p))
+                .collect();
+            t.render_skinned(s, &s.joint_matrices(hand, posture, wrist), &bounds, wrist)?
+        }
+        None => t.render(&crate::hand::shape::posed_hand(hand, posture, wrist), wrist)?,
+    })
 }

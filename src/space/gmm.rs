@@ -9,6 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use super::pca::MAX_DIMS;
 
+/// Floats per component in [`Gmm::packed`]: the mean (`MAX_DIMS`), the lower Cholesky
+/// factor (`MAX_DIMS` x `MAX_DIMS`, row-major), then the log of weight x normaliser.
+pub const PACKED_STRIDE: usize = MAX_DIMS + MAX_DIMS * MAX_DIMS + 1;
+
 /// How EM runs.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct EmConfig {
@@ -189,7 +193,7 @@ impl Gmm {
     /// numbers), the lower Cholesky factor of its covariance (MAX_DIMS x MAX_DIMS,
     /// row-major) and the log of weight x normaliser.
     pub fn packed(&self) -> Vec<f32> {
-        let mut out = Vec::with_capacity(self.k() * (MAX_DIMS + MAX_DIMS * MAX_DIMS + 1));
+        let mut out = Vec::with_capacity(self.k() * PACKED_STRIDE);
         for c in &self.cache {
             out.extend(c.mean.iter().map(|&v| v as f32));
             out.extend(c.chol.iter().flatten().map(|&v| v as f32));

@@ -18,7 +18,7 @@ use super::import::{Demonstrations, ImportReport};
 use crate::hand::{Hand, JOINT_COUNT, POSTURE_LEN, Posture};
 
 /// The six grasp types of Schlesinger's taxonomy (1919), as used by the paper.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum GraspType {
     Cylindrical,

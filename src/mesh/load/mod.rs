@@ -1,95 +1,19 @@
 //! Mesh file loaders: OBJ, PLY, STL and glTF 2.0 / GLB, all into metres.
 
+mod clean;
 mod gltf;
 mod obj;
+mod options;
 mod ply;
+mod raw;
 mod stl;
 
 use std::path::Path;
 use std::time::Instant;
 
-use glam::Vec3;
+pub use options::{LoadOptions, LoadReport, Units};
 
-use super::validate;
 use super::{Mesh, MeshError, MeshErrorKind};
-
-/// The length unit a mesh file is written in.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Units {
-    Mm,
-    Cm,
-    #[default]
-    M,
-    In,
-}
-
-impl Units {
-    /// Metres per file unit.
-    pub fn metres(self) -> f64 {
-        match self {
-            Units::Mm => 1e-3,
-            Units::Cm => 1e-2,
-            Units::M => 1.0,
-            Units::In => 0.0254,
-        }
-    }
-}
-
-/// How to read a mesh: the file's unit and an extra uniform scale.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LoadOptions {
-    pub units: Units,
-    pub scale: f64,
-}
-
-impl Default for LoadOptions {
-    fn default() -> Self {
-        Self {
-            units: Units::M,
-            scale: 1.0,
-        }
-    }
-}
-
-impl LoadOptions {
-    /// The factor that takes file coordinates to metres.
-    pub fn factor(&self) -> f64 {
-        self.units.metres() * self.scale
-    }
-}
-
-/// What loading found besides the mesh itself.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct LoadReport {
-    pub format: &'static str,
-    /// Triangles after polygons were triangulated, before degenerate ones were dropped.
-    pub input_triangles: usize,
-    /// Zero-area triangles (repeated corners or collinear ones) that were dropped.
-    pub degenerate_removed: usize,
-    /// Vertices at bit-identical positions that were merged (STL and glTF split them per face or seam).
-    pub duplicate_vertices_merged: usize,
-    /// Things the user should know that did not stop loading (a missing .mtl, suspicious units).
-    pub warnings: Vec<String>,
-    pub load_seconds: f64,
-}
-
-/// A mesh as a loader hands it over: polygons already triangulated, indices unchecked.
-#[derive(Default)]
-pub(crate) struct RawMesh {
-    pub positions: Vec<Vec3>,
-    pub triangles: Vec<[u64; 3]>,
-    pub warnings: Vec<String>,
-}
-
-impl RawMesh {
-    /// Fan-triangulates one polygon; polygons with fewer than three corners are ignored.
-    pub fn push_polygon(&mut self, corners: &[u64]) {
-        for i in 1..corners.len().saturating_sub(1) {
-            self.triangles.push([corners[0], corners[i], corners[i + 1]]);
-        }
-    }
-}
 
 /// Loads the mesh at `path`, choosing the format from its extension.
 ///
@@ -163,8 +87,8 @@ pub fn load_bytes(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<(M
     .map_err(err)?;
     let input_triangles = raw.triangles.len();
     let mut warnings = raw.warnings.clone();
-    let finished = validate::finish(raw, factor).map_err(err)?;
-    warnings.extend(validate::unit_warnings(&finished.mesh, options));
+    let finished = clean::finish(raw, factor).map_err(err)?;
+    warnings.extend(clean::unit_warnings(&finished.mesh, options));
     Ok((
         finished.mesh,
         LoadReport {

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::RawMesh;
+use super::raw::RawMesh;
 use crate::mesh::{MeshErrorKind, malformed};
 
 pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {

@@ -4,7 +4,7 @@
 
 use glam::Vec3;
 
-use super::RawMesh;
+use super::raw::RawMesh;
 use crate::mesh::{MeshErrorKind, malformed};
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::RawMesh;
+use super::raw::RawMesh;
 use crate::mesh::{MeshErrorKind, malformed};
 
 pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {

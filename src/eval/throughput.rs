@@ -1,26 +1,78 @@
 //! Candidate evaluations per second, GPU and CPU measured side by side in one run on
 //! the same seeded candidates, over batch sizes; the GPU time split into upload,
-//! dispatch and readback.
+//! dispatch and readback. `graspforge bench` and `cargo bench --bench evaluator` both
+//! run [`run_mesh`].
+//!
+//! The workload is [`random_candidates`]: seeded random grasp candidates around the
+//! object, each facing a random surface point with the palm at a stand-off of up to
+//! 3 cm, turned by a random roll, the fingers half-closed at random within their
+//! ranges of motion.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
-use rand::SeedableRng;
+use glam::Vec3;
+use rand::{Rng, SeedableRng};
 
-use crate::eval::cpu::CpuEvaluator;
-use crate::eval::gpu::GpuEvaluator;
-use crate::eval::{Batch, Evaluator, Intrinsics, Scene};
-use crate::hand::Hand;
-use crate::mesh::{self, LoadOptions, Surface};
+use super::batch::{Batch, Evaluator, Intrinsics, Scene};
+use super::cpu::CpuEvaluator;
+use super::gpu::GpuEvaluator;
+use crate::hand::{Hand, JOINT_COUNT, POSTURE_LEN, Posture, WristPose};
+use crate::mesh::{self, LoadOptions, Surface, sample};
 use crate::metric::MetricConfig;
-use crate::metric::candidates::random_candidates;
 
-pub const DEFAULT_MESHES: &[&str] = &[
-    "meshes/stanford/bunny_453.ply",
-    "meshes/stanford/bunny_16301.ply",
-    "meshes/stanford/bunny_146148.ply",
-    "meshes/stanford/dragon_150000.ply",
-];
+/// A posture and a wrist pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    pub posture: Posture,
+    pub wrist: WristPose,
+}
+
+/// A random posture inside the ranges of motion (which contain zero, so scaling a
+/// component towards zero keeps it inside): flexion only forwards, up to 80% of its
+/// range, abduction and twist damped.
+pub fn random_posture(hand: &Hand, rng: &mut impl Rng) -> Posture {
+    let mut p = [0.0; POSTURE_LEN];
+    for j in 0..JOINT_COUNT {
+        let joint = &hand.joints[j];
+        let g = &joint.range;
+        let mut pick = |[lo, hi]: [f32; 2]| rng.random_range(lo.to_radians()..=hi.to_radians());
+        let r = joint.axes.flexion * pick([0.0f32.max(g.flexion[0]), g.flexion[1]]) * 0.8
+            + joint.axes.abduction * pick(g.abduction) * 0.5
+            + joint.axes.twist * pick(g.twist) * 0.3;
+        p[3 * j..3 * j + 3].copy_from_slice(&r.to_array());
+    }
+    p
+}
+
+/// `n` candidates around `surface`.
+pub fn random_candidates(surface: &Surface, hand: &Hand, n: usize, rng: &mut impl Rng) -> Vec<Candidate> {
+    let (palm, facing) = hand.palm();
+    let radius = hand
+        .sensors
+        .iter()
+        .find(|s| s.name == "palm_center")
+        .map(|s| s.radius)
+        .unwrap_or(0.01);
+    sample::surface_points(&surface.mesh, n, rng)
+        .into_iter()
+        .map(|s| {
+            let standoff = radius + rng.random_range(0.0..0.03f32);
+            let roll = rng.random_range(0.0..std::f32::consts::TAU);
+            let target = s.point + s.normal * standoff;
+            Candidate {
+                posture: random_posture(hand, rng),
+                wrist: WristPose::facing(palm, facing, target, -s.normal, roll),
+            }
+        })
+        .collect()
+}
+
+/// The point a palm-centred candidate aims at, for checks.
+pub fn palm_target(hand: &Hand, c: &Candidate) -> Vec3 {
+    c.wrist.matrix().transform_point3(hand.palm().0)
+}
+
 pub const DEFAULT_BATCHES: &[usize] = &[1024, 4096, 16384, 65536];
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -96,7 +148,7 @@ pub fn run_mesh(path: &Path, batches: &[usize]) -> anyhow::Result<EvaluatorRepor
     let cpu_rate = largest as f64 / t.elapsed().as_secs_f64();
     let gpu_rate = results.last().map_or(0.0, |r| r.gpu_candidates_per_s);
     Ok(EvaluatorReport {
-        mesh: super::geometry::display_name(path),
+        mesh: display_name(path),
         triangles: surface.mesh.triangles.len(),
         adapter: gpu.adapter(),
         sensors_per_candidate: hand.sensors.len(),
@@ -110,27 +162,36 @@ pub fn run_mesh(path: &Path, batches: &[usize]) -> anyhow::Result<EvaluatorRepor
     })
 }
 
-pub fn run(meshes: &[PathBuf], batches: &[usize]) -> anyhow::Result<Vec<EvaluatorReport>> {
-    meshes.iter().map(|m| run_mesh(m, batches)).collect()
-}
-
-pub fn print(reports: &[EvaluatorReport]) {
+/// The reports as a table: a heading, then per mesh a line and a line per batch size.
+pub fn table(reports: &[EvaluatorReport]) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
     if let Some(r) = reports.first() {
-        println!(
+        let _ = writeln!(
+            out,
             "grasp evaluation, candidates/s: GPU {} vs CPU ({} threads)",
             r.adapter, r.cpu_threads
         );
     }
     for r in reports {
-        println!(
+        let _ = writeln!(
+            out,
             "{:<18} {:>7} tris  GPU {:>9.0}/s  CPU {:>9.0}/s  ratio {:>5.2}  (setup {:.2} s)",
             r.mesh, r.triangles, r.gpu_candidates_per_s, r.cpu_candidates_per_s, r.ratio, r.setup_s
         );
         for b in &r.batches {
-            println!(
+            let _ = writeln!(
+                out,
                 "    batch {:>6}: {:>9.0}/s  upload {:.4} s  dispatch {:.4} s  readback {:.4} s",
                 b.batch, b.gpu_candidates_per_s, b.upload_s, b.dispatch_s, b.readback_s
             );
         }
     }
+    out
+}
+
+/// A mesh's name in reports: its file name.
+pub fn display_name(path: &Path) -> String {
+    path.file_name()
+        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned())
 }

@@ -1,34 +1,17 @@
-//! A posed hand as a triangle mesh, for export and pictures: a capsule per finger
+//! The hand's shape: a posed hand as a triangle mesh, for export and pictures: a capsule per finger
 //! segment (radius: the segment's sensor) and a palm slab through the MCP joints, the
 //! thumb's CMC and the wrist, as thick as the palm sensors.
 
 use glam::Vec3;
 
 use super::{Hand, Posture, WristPose};
-
-/// A mesh with per-vertex normals.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct SurfaceMesh {
-    pub positions: Vec<Vec3>,
-    pub normals: Vec<Vec3>,
-    pub triangles: Vec<[u32; 3]>,
-}
-
-impl SurfaceMesh {
-    fn append(&mut self, other: SurfaceMesh) {
-        let base = self.positions.len() as u32;
-        self.positions.extend(other.positions);
-        self.normals.extend(other.normals);
-        self.triangles
-            .extend(other.triangles.into_iter().map(|t| t.map(|i| i + base)));
-    }
-}
+use crate::mesh::DisplayMesh;
 
 /// A capsule from `a` to `b`: `around` segments around, `rings` rings per cap.
-pub fn capsule(a: Vec3, b: Vec3, r: f32, around: u32, rings: u32) -> SurfaceMesh {
+pub fn capsule(a: Vec3, b: Vec3, r: f32, around: u32, rings: u32) -> DisplayMesh {
     let axis = (b - a).normalize_or(Vec3::X);
     let (u, v) = axis.any_orthonormal_pair();
-    let mut m = SurfaceMesh::default();
+    let mut m = DisplayMesh::default();
     // Rings from the tip of a's cap (-pi/2) to the tip of b's cap (+pi/2).
     let rows: Vec<(f32, Vec3)> = (0..=rings)
         .map(|k| {
@@ -59,8 +42,8 @@ pub fn capsule(a: Vec3, b: Vec3, r: f32, around: u32, rings: u32) -> SurfaceMesh
 }
 
 /// The palm as a slab: an outline in the hand frame extruded by +-`half` along z.
-fn slab(outline: &[Vec3], half: f32) -> SurfaceMesh {
-    let mut m = SurfaceMesh::default();
+fn slab(outline: &[Vec3], half: f32) -> DisplayMesh {
+    let mut m = DisplayMesh::default();
     let n = outline.len() as u32;
     let centre = outline.iter().copied().sum::<Vec3>() / n as f32;
     for (side, z) in [(1.0f32, half), (-1.0, -half)] {
@@ -104,9 +87,9 @@ fn slab(outline: &[Vec3], half: f32) -> SurfaceMesh {
 }
 
 /// The posed hand, in the object's frame.
-pub fn posed_hand(hand: &Hand, posture: &Posture, wrist: &WristPose) -> SurfaceMesh {
+pub fn posed_hand(hand: &Hand, posture: &Posture, wrist: &WristPose) -> DisplayMesh {
     let pose = hand.forward(posture);
-    let mut m = SurfaceMesh::default();
+    let mut m = DisplayMesh::default();
     // The palm in the hand frame (it does not move with the posture), then the digits.
     let palm_half = hand
         .sensors

@@ -1,9 +1,6 @@
-//! Throughput measurements behind `bench/` and `graspforge bench`.
-pub mod evaluator;
-pub mod geometry;
-pub mod metric;
-pub mod render;
-pub mod train;
+//! The harness every `cargo bench` target shares: arguments, shared-data paths and
+//! the JSON report.
+#![allow(dead_code)]
 
 use std::path::PathBuf;
 

@@ -6,21 +6,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use crate::hand::surface::SurfaceMesh;
-use crate::mesh::Mesh;
-
-/// Vertex normals of a mesh, area-weighted.
-pub fn vertex_normals(mesh: &Mesh) -> Vec<Vec3> {
-    let mut n = vec![Vec3::ZERO; mesh.positions.len()];
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        let [a, b, c] = mesh.corners(t);
-        let f = (b - a).cross(c - a);
-        for &v in tri {
-            n[v as usize] += f;
-        }
-    }
-    n.into_iter().map(|v| v.normalize_or(Vec3::Z)).collect()
-}
+use crate::mesh::{DisplayMesh, Mesh, vertex_normals};
 
 struct Builder {
     bin: Vec<u8>,
@@ -80,7 +66,7 @@ impl Builder {
 }
 
 /// The .glb bytes of one scene: the object and the hands.
-pub fn glb(object: &Mesh, hands: &[SurfaceMesh], up_z: bool) -> Vec<u8> {
+pub fn glb(object: &Mesh, hands: &[DisplayMesh], up_z: bool) -> Vec<u8> {
     let mut b = Builder {
         bin: Vec::new(),
         views: Vec::new(),
@@ -143,6 +129,6 @@ pub fn glb(object: &Mesh, hands: &[SurfaceMesh], up_z: bool) -> Vec<u8> {
 }
 
 /// Writes a .glb atomically.
-pub fn write_glb(path: &Path, object: &Mesh, hands: &[SurfaceMesh], up_z: bool) -> anyhow::Result<()> {
-    super::object::write_atomically(path, &glb(object, hands, up_z))
+pub fn write_glb(path: &Path, object: &Mesh, hands: &[DisplayMesh], up_z: bool) -> anyhow::Result<()> {
+    super::atomic::write_atomically(path, &glb(object, hands, up_z))
 }

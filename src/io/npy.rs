@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use super::GraspRecord;
-use super::object::write_atomically;
+use super::atomic::write_atomically;
+use super::records::GraspRecord;
 
 /// The metric columns of `metrics.npy`, in order.
 pub const METRIC_COLUMNS: [&str; 11] = [

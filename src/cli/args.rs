@@ -1,0 +1,171 @@
+//! Options that several commands share: how to read a mesh, the metric's settings,
+//! what `synth` and `library` write, and how to synthesize.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use graspforge::eval::Backend;
+use graspforge::mesh::{LoadOptions, Units};
+use graspforge::optimize::OptimizerKind;
+
+/// Parses one of a library enum's values (by its `FromStr`), listing them all in help
+/// and in errors.
+pub fn one_of<T>(all: &[T], name: fn(T) -> &'static str) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: Copy + Send + Sync + 'static + std::str::FromStr<Err = String>,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(all.iter().map(|&v| name(v))).try_map(|s| s.parse::<T>())
+}
+
+/// How to read a mesh file: shared by every command that reads one.
+#[derive(Args, Clone, Debug)]
+pub struct MeshArgs {
+    /// The mesh: .obj, .ply, .stl, .gltf or .glb. Without one, the embedded demo
+    /// object (a 20 cm bottle).
+    pub mesh: Option<PathBuf>,
+    /// The unit the file's coordinates are in.
+    #[arg(long, value_parser = one_of(&Units::ALL, Units::name), default_value_t = Units::M)]
+    pub units: Units,
+    /// An extra uniform scale applied after the unit conversion.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+}
+
+impl MeshArgs {
+    pub fn options(&self) -> LoadOptions {
+        LoadOptions {
+            units: self.units,
+            scale: self.scale,
+        }
+    }
+
+    /// The name to show for the mesh.
+    pub fn name(&self) -> String {
+        match &self.mesh {
+            Some(p) => p.display().to_string(),
+            None => graspforge::mesh::DEMO_OBJECT.0.to_string(),
+        }
+    }
+
+    /// Loads the mesh (or the demo object), printing load warnings to stderr.
+    pub fn load(&self) -> Result<(graspforge::mesh::Mesh, graspforge::mesh::LoadReport), graspforge::mesh::MeshError> {
+        let loaded = match &self.mesh {
+            Some(p) => graspforge::mesh::load(p, &self.options())?,
+            None => graspforge::mesh::load_demo(&self.options())?,
+        };
+        for w in &loaded.1.warnings {
+            eprintln!("warning: {}: {w}", self.name());
+        }
+        Ok(loaded)
+    }
+}
+
+/// The grasp metric's settings: shared by every command that evaluates grasps.
+#[derive(Args, Clone, Debug)]
+pub struct MetricArgs {
+    /// Coefficient of friction: the friction cone's half-angle is atan(mu).
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
+    pub friction: f32,
+    /// A sensor within this gap of the surface is in contact (millimetres).
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    pub contact_tolerance_mm: f32,
+    /// The penalty V per penetrating pair member.
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    pub penetration_penalty: f32,
+}
+
+impl MetricArgs {
+    pub fn config(&self) -> anyhow::Result<graspforge::metric::MetricConfig> {
+        let c = graspforge::metric::MetricConfig {
+            friction: self.friction,
+            contact_tolerance_m: self.contact_tolerance_mm / 1000.0,
+            penetration_penalty: self.penetration_penalty,
+            ..Default::default()
+        };
+        c.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+        Ok(c)
+    }
+}
+
+/// What `synth` and `library` write besides records, and how they report.
+#[derive(Args, Clone, Debug)]
+pub struct OutputArgs {
+    /// Do not write a glTF scene per grasp (scenes/grasp-NN.glb).
+    #[arg(long)]
+    pub no_scenes: bool,
+    /// Do not render thumbnails (thumbnails/grasp-NN.png, contact-sheet.png).
+    #[arg(long)]
+    pub no_thumbnails: bool,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// How to synthesize: shared by `synth` and `library`.
+#[derive(Args, Clone, Debug)]
+pub struct SynthesisArgs {
+    /// A grasp-space model file (default: the embedded default models).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// The hand (default-right, default-left, or a hand file); default: the model's.
+    #[arg(long)]
+    pub hand: Option<String>,
+    /// Evaluations per grasp.
+    #[arg(long, default_value_t = 600)]
+    pub budget: usize,
+    #[arg(long, value_parser = one_of(&OptimizerKind::ALL, OptimizerKind::name), default_value_t = OptimizerKind::Dhc)]
+    pub optimizer: OptimizerKind,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, value_parser = one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
+    pub backend: Backend,
+    /// Search on a simplified copy of the mesh with about this many triangles; the
+    /// results are re-evaluated on the full mesh.
+    #[arg(long)]
+    pub proxy_triangles: Option<usize>,
+    #[command(flatten)]
+    pub metric: MetricArgs,
+}
+
+impl SynthesisArgs {
+    /// The model set and its name for records.
+    pub fn models(&self) -> anyhow::Result<(graspforge::space::ModelSet, String)> {
+        Ok(match &self.model {
+            Some(p) => (graspforge::space::ModelSet::load(p)?, p.display().to_string()),
+            None => (graspforge::space::ModelSet::embedded_default(), "default".to_string()),
+        })
+    }
+
+    /// The settings for `grasps` grasps per object.
+    pub fn settings<'a>(
+        &self,
+        models: &'a graspforge::space::ModelSet,
+        model_name: String,
+        grasps: usize,
+        fixed: graspforge::optimize::params::Fixed,
+    ) -> anyhow::Result<graspforge::library::object::Settings<'a>> {
+        if grasps == 0 {
+            anyhow::bail!("the number of grasps must be at least 1");
+        }
+        if self.budget == 0 {
+            anyhow::bail!("--budget must be at least 1 evaluation per grasp");
+        }
+        Ok(graspforge::library::object::Settings {
+            models,
+            model_name,
+            hand: self.hand.clone(),
+            synth: graspforge::optimize::synth::SynthConfig {
+                grasps,
+                budget: self.budget,
+                optimizer: self.optimizer,
+                seed: self.seed,
+                backend: self.backend,
+                fixed,
+            },
+            metric: self.metric.config()?,
+            proxy_triangles: self.proxy_triangles,
+        })
+    }
+}

@@ -1,0 +1,41 @@
+//! Files that are either whole or absent: written to a temporary file beside their
+//! place, synced, renamed into place, the folder synced.
+
+use std::path::Path;
+
+use anyhow::Context;
+
+use super::records::GraspRecord;
+
+/// Writes records as JSON Lines: to a temporary file, synced, then renamed into
+/// place, so that the file is either whole or absent.
+pub fn write_records_atomically(path: &Path, records: &[GraspRecord]) -> anyhow::Result<()> {
+    let mut text = String::new();
+    for r in records {
+        text.push_str(&serde_json::to_string(r)?);
+        text.push('\n');
+    }
+    write_atomically(path, text.as_bytes())
+}
+
+/// Writes bytes to a temporary file beside `path`, syncs it, renames it into place
+/// and syncs the folder.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    use std::io::Write;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("out")
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))?;
+    if let Ok(d) = std::fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
+}

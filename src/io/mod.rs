@@ -1,0 +1,10 @@
+//! What graspforge writes and reads besides meshes and models: grasp records (JSON
+//! Lines), NumPy arrays, glTF scenes, and files written atomically.
+
+pub mod atomic;
+pub mod gltf;
+pub mod npy;
+pub mod records;
+
+pub use atomic::{write_atomically, write_records_atomically};
+pub use records::{GraspRecord, RecordError, read_records};

@@ -1,0 +1,26 @@
+//! The ask/tell interface every optimizer implements, and helpers they share.
+
+/// An optimizer that asks for batches of points in [0, 1]^n and is told their values
+/// (lower is better). It never asks for more than its remaining budget.
+pub trait Optimizer: Send {
+    /// The next points to evaluate; empty when the budget is spent.
+    fn ask(&mut self) -> Vec<Vec<f64>>;
+    /// The values of the points of the last `ask`, in order.
+    fn tell(&mut self, values: &[f64]);
+    /// Every local optimum found (a run may restart), best first; the overall best is
+    /// the first.
+    fn optima(&self) -> Vec<(Vec<f64>, f64)>;
+    fn evaluations(&self) -> usize;
+}
+
+/// Clamps a point into the unit box.
+pub(crate) fn clip(mut x: Vec<f64>) -> Vec<f64> {
+    x.iter_mut().for_each(|v| *v = v.clamp(0.0, 1.0));
+    x
+}
+
+/// A standard normal sample (Box-Muller).
+pub(crate) fn normal(rng: &mut impl rand::Rng) -> f64 {
+    let u: f64 = rng.random_range(f64::EPSILON..1.0);
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * rng.random::<f64>()).cos()
+}
