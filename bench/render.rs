@@ -80,6 +80,7 @@ pub fn run(shared: &Path, thumbnails: usize) -> anyhow::Result<RenderReport> {
             seed: 1,
             backend: Backend::Auto,
             fixed: Fixed::default(),
+            keep_unsound: false,
         },
         metric: MetricConfig::default(),
         proxy_triangles: None,

@@ -1,7 +1,9 @@
-// Candidates to sensor centres: one invocation per candidate. Reprojects grasp-space
-// coordinates to a posture (paper eq. 2) when the candidates carry them, runs the
-// forward kinematics, places the hand by its wrist pose, and computes the posture's
-// range-of-motion excess and GMM log-density.
+// Candidates to sensor centres and collision cores: one invocation per candidate.
+// Reprojects grasp-space coordinates to a posture (paper eq. 2) when the candidates
+// carry them, runs the forward kinematics, places the hand by its wrist pose (sensor
+// centres, each segment's core from its joint to the next joint or tip, the palm's
+// quadrilateral), and computes the posture's range-of-motion excess and GMM
+// log-density.
 // CPU twin: eval::cpu::kinematics. Host: eval::gpu.
 
 #import evaluator
@@ -16,6 +18,9 @@
 @group(0) @binding(4) var<storage, read_write> centres: array<vec4<f32>>;
 // Per candidate: (range excess in radians, joints out of range, log-density, -).
 @group(0) @binding(5) var<storage, read_write> posture_terms: array<vec4<f32>>;
+// Per (candidate, primitive), four points (xyz): a segment's two ends (then repeated),
+// or the palm's four corners; object frame.
+@group(0) @binding(6) var<storage, read_write> cores: array<vec4<f32>>;
 
 // Twin: space::gmm::PACKED_STRIDE.
 const COMPONENT_STRIDE: u32 = MAX_DIMS + MAX_DIMS * MAX_DIMS + 1u;
@@ -108,6 +113,26 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             excess += x;
         }
+    }
+    // Collision cores, as Collision::place.
+    for (var j = 0u; j < JOINTS; j++) {
+        let a = positions[j];
+        var b = vec3<f32>(0.0);
+        if j % 3u == 2u {
+            b = a + rotations[j] * (hand.tips[j / 3u].xyz - hand.joint_rest[j].xyz);
+        } else {
+            b = positions[j + 1u];
+        }
+        let wa = wrist_r * a + wrist_t;
+        let wb = wrist_r * b + wrist_t;
+        let o = 4u * (cand * PRIMITIVES + j);
+        cores[o] = vec4<f32>(wa, 0.0);
+        cores[o + 1u] = vec4<f32>(wb, 0.0);
+        cores[o + 2u] = vec4<f32>(wb, 0.0);
+        cores[o + 3u] = vec4<f32>(wa, 0.0);
+    }
+    for (var i = 0u; i < 4u; i++) {
+        cores[4u * (cand * PRIMITIVES + JOINTS) + i] = vec4<f32>(wrist_r * hand.palm[i].xyz + wrist_t, 0.0);
     }
     for (var s = 0u; s < params.sensors; s++) {
         let info = hand.sensor_info[s];

@@ -74,6 +74,7 @@ fn eval_on_the_bunny_is_reproduced_from_its_printed_sensors() {
         let sensors = g["sensors"].as_array().unwrap();
         assert_eq!(sensors.len(), 18);
         let mut gaps = Vec::new();
+        let mut depths: Vec<f32> = Vec::new();
         let mut pen = Vec::new();
         for s in sensors {
             for key in [
@@ -92,19 +93,37 @@ fn eval_on_the_bunny_is_reproduced_from_its_printed_sensors() {
             let slow = surface.closest_point_brute_force(c);
             let sd = s["signed_distance"].as_f64().unwrap() as f32;
             assert!((sd.abs() - slow.distance).abs() <= 1e-6, "{} vs {}", sd, slow.distance);
-            assert!((v3(&s["closest_point"]) - slow.point).length() <= 1e-6);
+            // The printed closest point is a closest point (where two triangles are
+            // equally near, either one).
+            let printed = v3(&s["closest_point"]);
+            assert!(((printed - c).length() - slow.distance).abs() <= 1e-6);
+            assert!(surface.closest_point_brute_force(printed).distance <= 1e-6);
             let w = surface.winding_number_exact(c);
             if (w - 0.5).abs() > 0.3 && sd.abs() > 1e-5 {
                 assert_eq!(sd < 0.0, w > 0.5, "sign at {c:?}: {sd} with winding number {w}");
             }
             let r = s["radius"].as_f64().unwrap() as f32;
             gaps.push((sd - r).max(0.0));
-            pen.push(sd < 0.0);
-            penetrating += (sd < 0.0) as usize;
+            // Penetrating: the sphere reaches more than the 1 mm allowance in.
+            let p = r - sd > 0.001;
+            pen.push(p);
+            depths.push(if p { r - sd } else { 0.0 });
+            penetrating += p as usize;
             touching += ((sd - r).max(0.0) <= 0.002) as usize;
         }
-        // M again, from the printed sensors: gaps in cm, angles in radians, V = 100.
+        // M again, from the printed sensors and collision readings: gaps in cm,
+        // angles in radians, V = 100 per penetrating pair member and primitive, 100
+        // per cm of depth of every penetrating sensor and primitive.
         let mut total = 0.0f64;
+        let mut colliding = 0;
+        for k in g["collisions"].as_array().unwrap() {
+            let (r, sd) = (k["radius"].as_f64().unwrap(), k["signed_distance"].as_f64().unwrap());
+            if r - sd > 0.001 {
+                colliding += 1;
+                total += 100.0 + (r - sd) * 1e4;
+            }
+        }
+        total += depths.iter().map(|&d| d as f64 * 1e4).sum::<f64>();
         for p in g["pairs"].as_array().unwrap() {
             let (i, j) = (p[0].as_u64().unwrap() as usize, p[1].as_u64().unwrap() as usize);
             let (ci, cj) = (v3(&sensors[i]["closest_point"]), v3(&sensors[j]["closest_point"]));
@@ -132,11 +151,14 @@ fn eval_on_the_bunny_is_reproduced_from_its_printed_sensors() {
             metric["penetrating"].as_u64().unwrap() as usize,
             pen.iter().filter(|&&p| p).count()
         );
+        assert_eq!(metric["colliding"].as_u64().unwrap(), colliding);
         for key in [
             "distance",
             "angle",
             "penetration",
             "max_penetration_m",
+            "hand_penetration_m",
+            "depth",
             "contacts",
             "pairs_in_cone",
         ] {

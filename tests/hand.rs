@@ -203,7 +203,21 @@ fn hand_files_round_trip_and_bad_ones_are_named() {
             good.replacen("\"index_mcp\"", "\"knuckle\"", 1),
             "expected \"index_mcp\"",
         ),
-        (good.replacen("\"version\": 1", "\"version\": 7", 1), "version"),
+        (good.replacen("\"version\": 2", "\"version\": 7", 1), "version"),
+        // Collision geometry: an anchor off its capsule's axis, a palm out of order,
+        // a version 2 file without it.
+        (
+            good.replacen("\"anchor\": \"index_proximal\"", "\"anchor\": \"index_distal\"", 1),
+            "not on its axis",
+        ),
+        (
+            good.replacen("          0.063075334,", "          0.0007,", 1),
+            "not convex",
+        ),
+        (
+            good[..good.find(",\n  \"collision\"").unwrap()].to_string() + "\n}\n",
+            "needs its collision geometry",
+        ),
         (
             good.replacen("\"radius_m\": 0.0133", "\"radius_m\": -0.0133", 1),
             "radius",
@@ -237,6 +251,15 @@ fn hand_files_round_trip_and_bad_ones_are_named() {
         let err = Hand::from_json(&text, Path::new("bad.json")).unwrap_err().to_string();
         assert!(err.contains("bad.json") && err.contains(needle), "{needle}: {err}");
     }
+    // A version 1 file (before collision geometry) still loads, its capsules and palm
+    // derived from its sensors: the same as the builder's.
+    let v1 =
+        good[..good.find(",\n  \"collision\"").unwrap()]
+            .to_string()
+            .replacen("\"version\": 2", "\"version\": 1", 1)
+            + "\n}\n";
+    let old = Hand::from_json(&v1, Path::new("v1.json")).unwrap();
+    assert_eq!(old.collision, Hand::default_right().collision);
     let err = Hand::resolve("no-such-hand", None).unwrap_err().to_string();
     assert!(err.contains("unknown hand") && err.contains("default-right"), "{err}");
     assert_eq!(Hand::resolve("default-left", None).unwrap(), left);

@@ -9,7 +9,10 @@ use graspforge::eval::throughput::random_candidates;
 use graspforge::hand::posture::{exp_map, log_map};
 use graspforge::hand::{Group, Hand, WristPose};
 use graspforge::mesh::{self, Mesh, Surface};
-use graspforge::metric::{MetricConfig, PostureTerms, SensorReading, pair_angles, score};
+
+mod common;
+use common::cuboid;
+use graspforge::metric::{CollisionReading, MetricConfig, PostureTerms, SensorReading, pair_angles, score};
 use rand::SeedableRng;
 
 /// A sphere of radius `r` from an octahedron subdivided `levels` times. Its vertices
@@ -52,40 +55,21 @@ fn sphere(r: f32, levels: usize) -> Mesh {
     }
 }
 
-/// An axis-aligned box centred on the origin.
-fn cuboid(h: Vec3) -> Mesh {
-    let positions = (0..8)
-        .map(|i| {
-            Vec3::new(
-                if i & 1 == 0 { -h.x } else { h.x },
-                if i & 2 == 0 { -h.y } else { h.y },
-                if i & 4 == 0 { -h.z } else { h.z },
-            )
-        })
-        .collect();
-    let q = |a, b, c, d| [[a, b, c], [a, c, d]];
-    let triangles = [
-        q(0, 2, 3, 1),
-        q(4, 5, 7, 6),
-        q(0, 1, 5, 4),
-        q(2, 6, 7, 3),
-        q(0, 4, 6, 2),
-        q(1, 3, 7, 5),
-    ]
-    .concat();
-    Mesh { positions, triangles }
-}
-
 const R: f32 = 0.05;
 
 fn one_pair(a: SensorReading, b: SensorReading, config: &MetricConfig) -> graspforge::metric::Metric {
     score(
         &[a, b],
+        &[],
         &[Group::Thumb, Group::Fingers],
         &[[0, 1]],
         config,
         &PostureTerms::default(),
     )
+}
+
+fn sensor(s: &Surface, c: Vec3, r: f32) -> SensorReading {
+    read_sensor(s, c, r, &MetricConfig::default())
 }
 
 #[test]
@@ -95,8 +79,8 @@ fn a_sphere_gives_known_gaps_angles_and_penalties() {
     let c = MetricConfig::default();
     let (ra, rb, ga, gb) = (0.008, 0.01, 0.003, 0.0125);
     // Antipodal sensors: gaps as placed, the line through the centre, both angles 0.
-    let a = read_sensor(&s, Vec3::X * (R + ra + ga), ra);
-    let b = read_sensor(&s, Vec3::NEG_X * (R + rb + gb), rb);
+    let a = sensor(&s, Vec3::X * (R + ra + ga), ra);
+    let b = sensor(&s, Vec3::NEG_X * (R + rb + gb), rb);
     assert!(
         (a.gap - ga).abs() < 1e-6 && (b.gap - gb).abs() < 1e-6,
         "{} {}",
@@ -113,8 +97,8 @@ fn a_sphere_gives_known_gaps_angles_and_penalties() {
     assert!((m.total - (m.distance + m.angle)).abs() < 1e-6);
 
     // Sensors at +x and +y: the line between the contacts makes 45 degrees with each normal.
-    let a = read_sensor(&s, Vec3::X * (R + 0.001), 0.005);
-    let b = read_sensor(&s, Vec3::Y * (R + 0.001), 0.005);
+    let a = sensor(&s, Vec3::X * (R + 0.001), 0.005);
+    let b = sensor(&s, Vec3::Y * (R + 0.001), 0.005);
     let [aa, ab] = pair_angles(&a, &b);
     assert!(
         (aa - FRAC_PI_4).abs() < 1e-5 && (ab - FRAC_PI_4).abs() < 1e-5,
@@ -128,14 +112,18 @@ fn a_sphere_gives_known_gaps_angles_and_penalties() {
     );
     assert_eq!(m.distance, 0.0);
 
-    // A centre 1 mm inside penetrates: V per pair member, depth reported.
-    let a = read_sensor(&s, Vec3::X * (R - 0.001), 0.008);
-    let b = read_sensor(&s, Vec3::NEG_X * (R + 0.002), 0.008);
+    // A sphere reaching 3 mm in (centre 5 mm outside, radius 8 mm) penetrates: V per
+    // pair member, and the depth term; one reaching 0.5 mm in is a pad pressing, not
+    // a penetration.
+    let a = sensor(&s, Vec3::X * (R + 0.005), 0.008);
+    let b = sensor(&s, Vec3::NEG_X * (R + 0.0075), 0.008);
     assert!(a.penetrating && !b.penetrating);
-    assert!((a.signed_distance + 0.001).abs() < 1e-6);
+    assert!((a.depth - 0.003).abs() < 1e-6 && (b.depth - 0.0005).abs() < 1e-6);
     let m = one_pair(a, b, &c);
     assert_eq!((m.penetration, m.penetrating), (100.0, 1));
-    assert!((m.max_penetration_m - 0.001).abs() < 1e-6);
+    assert!((m.depth - 100.0 * 0.3).abs() < 1e-3, "{}", m.depth);
+    assert!((m.max_penetration_m - 0.003).abs() < 1e-6);
+    assert!((m.total - (m.distance + m.angle + m.penetration + m.depth)).abs() < 1e-4);
     assert_eq!(m.stable_pairs, 0);
     // Both at the same contact point: the line has no direction, a right angle each.
     assert_eq!(pair_angles(&a, &a), [FRAC_PI_2; 2]);
@@ -148,45 +136,51 @@ fn a_box_gives_exact_terms_and_penetration_flips_at_the_surface() {
     assert!(s.topology.watertight());
     let c = MetricConfig::default();
     let r = 0.008;
-    let top = read_sensor(&s, Vec3::new(0.01, 0.0, h.z + r + 0.004), r);
-    let bottom = read_sensor(&s, Vec3::new(0.01, 0.0, -h.z - r - 0.001), r);
+    let top = sensor(&s, Vec3::new(0.01, 0.0, h.z + r + 0.004), r);
+    let bottom = sensor(&s, Vec3::new(0.01, 0.0, -h.z - r - 0.001), r);
     let m = one_pair(top, bottom, &c);
     assert!((m.distance - 0.5).abs() < 1e-4, "{}", m.distance);
     assert!(m.angle < 1e-3);
     assert_eq!((m.contacts, m.pairs_in_cone, m.stable_pairs), (1, 1, 0));
 
     // Adjacent faces: contacts (0, 0, hz) and (hx, 0, 0).
-    let a = read_sensor(&s, Vec3::new(0.0, 0.0, h.z + 0.01), r);
-    let b = read_sensor(&s, Vec3::new(h.x + 0.01, 0.0, 0.0), r);
+    let a = sensor(&s, Vec3::new(0.0, 0.0, h.z + 0.01), r);
+    let b = sensor(&s, Vec3::new(h.x + 0.01, 0.0, 0.0), r);
     let u = (Vec3::new(h.x, 0.0, 0.0) - Vec3::new(0.0, 0.0, h.z)).normalize();
     let [aa, ab] = pair_angles(&a, &b);
     assert!((aa - u.dot(Vec3::NEG_Z).acos()).abs() < 1e-5 && (ab - (-u).dot(Vec3::NEG_X).acos()).abs() < 1e-5);
 
-    // Penetration: inside just below the face, outside on it and above it.
-    for eps in [1e-6f32, 1e-5, 1e-4, 1e-3] {
+    // Penetration flips where the sphere reaches the allowance (1 mm) into the face:
+    // a centre at r - 1 mm above it; the sphere's depth is exact on either side.
+    let allowance = c.penetration_allowance_m;
+    for eps in [1e-5f32, 1e-4, 1e-3] {
+        let deeper = sensor(&s, Vec3::new(0.01, 0.01, h.z + r - allowance - eps), r);
+        let shallower = sensor(&s, Vec3::new(0.01, 0.01, h.z + r - allowance + eps), r);
+        assert!(deeper.penetrating && !shallower.penetrating, "{eps}");
         assert!(
-            read_sensor(&s, Vec3::new(0.01, 0.01, h.z - eps), r).penetrating,
-            "{eps}"
-        );
-        assert!(
-            !read_sensor(&s, Vec3::new(0.01, 0.01, h.z + eps), r).penetrating,
-            "{eps}"
+            (deeper.depth - (allowance + eps)).abs() < 2e-6,
+            "{eps}: {}",
+            deeper.depth
         );
     }
-    let on = read_sensor(&s, Vec3::new(0.01, 0.01, h.z), r);
-    assert!(
-        !on.penetrating && on.signed_distance.abs() < 1e-7 && on.gap == 0.0,
-        "{on:?}"
-    );
-    // Deep inside, far from every face, still penetrating.
-    assert!(read_sensor(&s, Vec3::ZERO, r).penetrating);
+    // Touching without sinking: no penetration, no gap, zero depth.
+    let on = sensor(&s, Vec3::new(0.01, 0.01, h.z + r), r);
+    assert!(!on.penetrating && on.gap < 1e-6 && on.depth < 1e-6, "{on:?}");
+    // A larger allowance admits more; a centre inside is deep whatever the allowance.
+    let loose = MetricConfig {
+        penetration_allowance_m: 0.004,
+        ..c
+    };
+    assert!(!read_sensor(&s, Vec3::new(0.01, 0.01, h.z + r - 0.003), r, &loose).penetrating);
+    assert!(read_sensor(&s, Vec3::ZERO, r, &loose).penetrating);
+    assert!(sensor(&s, Vec3::ZERO, r).depth > h.z);
 }
 
 #[test]
 fn the_feasibility_and_joint_limit_hooks() {
     let s = Surface::new(sphere(R, 3));
-    let a = read_sensor(&s, Vec3::X * 0.06, 0.008);
-    let b = read_sensor(&s, Vec3::NEG_X * 0.06, 0.008);
+    let a = sensor(&s, Vec3::X * 0.06, 0.008);
+    let b = sensor(&s, Vec3::NEG_X * 0.06, 0.008);
     let c = MetricConfig::default();
     let base = one_pair(a, b, &c);
     let terms = |density| PostureTerms {
@@ -196,6 +190,7 @@ fn the_feasibility_and_joint_limit_hooks() {
     };
     let m = score(
         &[a, b],
+        &[],
         &[Group::Thumb, Group::Palm],
         &[[0, 1]],
         &c,
@@ -206,6 +201,7 @@ fn the_feasibility_and_joint_limit_hooks() {
     assert!((m.total - (base.total + 1005.0)).abs() < 1e-3);
     let m = score(
         &[a, b],
+        &[],
         &[Group::Thumb, Group::Palm],
         &[[0, 1]],
         &c,
@@ -215,6 +211,7 @@ fn the_feasibility_and_joint_limit_hooks() {
     // A NaN density is infeasible, never silently fine.
     let m = score(
         &[a, b],
+        &[],
         &[Group::Thumb, Group::Palm],
         &[[0, 1]],
         &c,
@@ -257,9 +254,15 @@ fn m_is_unchanged_by_one_rigid_motion_of_object_and_hand() {
         let eb = evaluate(&b, &hand, &cand.posture, &moved_wrist, &c, None);
         // Skip the rare grasp with a sensor within 10 um of a threshold.
         let near = |e: &graspforge::metric::Evaluation| {
-            e.sensors
-                .iter()
-                .any(|s| s.signed_distance.abs() < 1e-5 || (s.gap - c.contact_tolerance_m).abs() < 1e-5)
+            let allowance = |depth: f32| (depth - c.penetration_allowance_m).abs() < 1e-5;
+            e.sensors.iter().any(|s| {
+                s.signed_distance.abs() < 1e-5
+                    || (s.gap - c.contact_tolerance_m).abs() < 1e-5
+                    || allowance(s.radius - s.signed_distance)
+            }) || e.collisions.iter().any(|k| {
+                allowance(k.radius - k.signed_distance)
+                    || (k.found && (k.signed_distance.abs() - k.radius).abs() < 1e-5)
+            })
         };
         if near(&ea) || near(&eb) {
             continue;
@@ -273,10 +276,77 @@ fn m_is_unchanged_by_one_rigid_motion_of_object_and_hand() {
         );
         assert!((ma.distance - mb.distance).abs() <= 1e-3 * ma.distance.max(1.0));
         assert_eq!(
-            (ma.penetrating, ma.contacts, ma.contact_groups),
-            (mb.penetrating, mb.contacts, mb.contact_groups)
+            (ma.penetrating, ma.colliding, ma.contacts, ma.contact_groups),
+            (mb.penetrating, mb.colliding, mb.contacts, mb.contact_groups)
         );
+        assert!((ma.hand_penetration_m - mb.hand_penetration_m).abs() <= 1e-5);
         compared += 1;
     }
     assert!(compared > 250, "{compared}");
+}
+
+/// The collision terms: V per penetrating primitive, the depth term, the hand's
+/// deepest point, and soundness.
+#[test]
+fn collision_readings_enter_the_metric() {
+    let c = MetricConfig::default();
+    let s = Surface::new(sphere(R, 3));
+    let far = sensor(&s, Vec3::X * 0.07, 0.008);
+    let touching = |p: Vec3| sensor(&s, p * (R + 0.0085), 0.008);
+    let capsule = |sd: f32| CollisionReading::new(0.01, true, sd, Vec3::ZERO, Vec3::ZERO, &c);
+    // A capsule of radius 10 mm whose core is 7 mm from the surface reaches 3 mm in.
+    let deep = capsule(0.007);
+    assert!(deep.penetrating && (deep.depth - 0.003).abs() < 1e-6);
+    let shallow = capsule(0.0095);
+    assert!(!shallow.penetrating && (shallow.depth - 0.0005).abs() < 1e-6);
+    let groups = [Group::Thumb, Group::Fingers, Group::Palm, Group::Fingers];
+    let pairs = [[0, 1], [1, 2], [0, 2]];
+    let readings = [touching(Vec3::X), touching(Vec3::NEG_X), touching(Vec3::Y), far];
+    let base = score(&readings, &[shallow], &groups, &pairs, &c, &PostureTerms::default());
+    assert_eq!((base.colliding, base.penetration, base.depth), (0, 0.0, 0.0));
+    assert!((base.hand_penetration_m - 0.0005).abs() < 1e-6);
+    assert!(base.is_sound(), "{base:?}");
+    let m = score(
+        &readings,
+        &[shallow, deep],
+        &groups,
+        &pairs,
+        &c,
+        &PostureTerms::default(),
+    );
+    assert_eq!((m.colliding, m.penetration), (1, 100.0));
+    assert!((m.depth - 30.0).abs() < 1e-3, "{}", m.depth);
+    assert!((m.hand_penetration_m - 0.003).abs() < 1e-6);
+    assert!((m.total - base.total - 130.0).abs() < 1e-3);
+    assert!(!m.is_sound());
+    // Two contacts, or contacts of one group, are not enough.
+    let two = score(
+        &readings[..2],
+        &[],
+        &groups[..2],
+        &[[0, 1]],
+        &c,
+        &PostureTerms::default(),
+    );
+    assert_eq!((two.contacts, two.contact_groups), (2, 2));
+    assert!(!two.is_sound());
+    let one_group = score(
+        &readings,
+        &[],
+        &[Group::Fingers; 4],
+        &pairs,
+        &c,
+        &PostureTerms::default(),
+    );
+    assert_eq!((one_group.contacts, one_group.contact_groups), (3, 1));
+    assert!(!one_group.is_sound());
+    // The allowance is bounded.
+    assert!(
+        MetricConfig {
+            penetration_allowance_m: 0.02,
+            ..c
+        }
+        .validate()
+        .is_err()
+    );
 }

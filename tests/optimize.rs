@@ -17,7 +17,7 @@ fn rosenbrock(x: &[f64]) -> f64 {
 
 fn minimise(kind: OptimizerKind, dims: usize, budget: usize, seed: u64, f: fn(&[f64]) -> f64) -> (f64, usize) {
     let mut runs: Vec<Box<dyn Optimizer>> = vec![kind.create(dims, budget, seed)];
-    run_lockstep::<()>(&mut runs, |xs| Ok(xs.iter().map(|x| f(x)).collect()), |_| {}).unwrap();
+    run_lockstep::<()>(&mut runs, |xs, _| Ok(xs.iter().map(|x| f(x)).collect()), |_| {}).unwrap();
     (runs[0].optima()[0].1, runs[0].evaluations())
 }
 
@@ -46,7 +46,7 @@ fn runs_are_deterministic_and_lockstep_respects_every_budget() {
         let mut batches = Vec::new();
         run_lockstep::<()>(
             &mut runs,
-            |xs| {
+            |xs, _| {
                 batches.push(xs.len());
                 Ok(xs.iter().map(|x| sphere(x)).collect())
             },

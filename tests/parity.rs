@@ -5,7 +5,7 @@
 mod common;
 use common::shared;
 
-use graspforge::eval::cpu::{CpuEvaluator, kinematics, score, sensors};
+use graspforge::eval::cpu::{CpuEvaluator, collide, kinematics, score, sensors};
 use graspforge::eval::throughput::random_candidates;
 use graspforge::eval::{Batch, Evaluated, Evaluator, Intrinsics, Scene, gpu::GpuEvaluator};
 use graspforge::gpu::GpuContext;
@@ -37,6 +37,9 @@ struct Comparison {
     beyond_1e4: usize,
     /// Sensors whose inside/outside rests on a winding number at the threshold.
     ambiguous: usize,
+    /// Collision readings compared, and those found within their bound.
+    collisions: usize,
+    found: usize,
 }
 
 /// Compares every sensor and every record; candidates where GPU and CPU found
@@ -59,6 +62,7 @@ fn compare(rel: &str, scene: &Scene, batch: &Batch, gpu: &Evaluated, cpu: &Evalu
     let mut cpu_at_gpu = Evaluated {
         metrics: Vec::new(),
         sensors: Some(Vec::new()),
+        collisions: Some(Vec::new()),
     };
     for i in 0..batch.len() {
         let centres: Vec<_> = sg[i * s..(i + 1) * s].iter().map(|r| r.center).collect();
@@ -80,18 +84,26 @@ fn compare(rel: &str, scene: &Scene, batch: &Batch, gpu: &Evaluated, cpu: &Evalu
                     .reproject(&c[i * d..(i + 1) * d].iter().map(|&v| v as f64).collect::<Vec<_>>())
             }
         };
-        let (_, terms) = kinematics(scene, &posture, coords, &batch.wrists[i]);
-        cpu_at_gpu.metrics.push(score(scene, &readings, &terms));
+        let placed = kinematics(scene, &posture, coords, &batch.wrists[i]);
+        let collisions = collide(scene, &placed.primitives, &readings);
+        cpu_at_gpu
+            .metrics
+            .push(score(scene, &readings, &collisions, &placed.terms));
         cpu_at_gpu.sensors.as_mut().unwrap().extend(readings);
+        cpu_at_gpu.collisions.as_mut().unwrap().extend(collisions);
     }
     let cpu = &cpu_at_gpu;
     let sc = cpu.sensors.as_ref().unwrap();
+    let (cg, cc) = (gpu.collisions.as_ref().unwrap(), cpu.collisions.as_ref().unwrap());
+    let np = graspforge::hand::collision::PRIMITIVE_COUNT;
     let mut c = Comparison {
         ties: 0,
         compared: 0,
         angles: 0,
         beyond_1e4: 0,
         ambiguous: 0,
+        collisions: 0,
+        found: 0,
     };
     for (i, (mg, mc)) in gpu.metrics.iter().zip(&cpu.metrics).enumerate() {
         let (rg, rc) = (&sg[i * s..(i + 1) * s], &sc[i * s..(i + 1) * s]);
@@ -123,11 +135,63 @@ fn compare(rel: &str, scene: &Scene, batch: &Batch, gpu: &Evaluated, cpu: &Evalu
                 tie = true;
             }
         }
+        // Collision primitives: the core's signed distance within 1e-5 m, found or not
+        // alike but where the mesh sits at the bound itself (to 1e-5 m).
+        for k in 0..np {
+            let (a, b) = (&cg[i * np + k], &cc[i * np + k]);
+            let bound = scene.config.collision_bound(b.radius);
+            if a.found != b.found {
+                let near_bound = [a, b]
+                    .iter()
+                    .filter(|r| r.found)
+                    .all(|r| (r.signed_distance.abs() - bound).abs() <= 1e-5);
+                assert!(
+                    near_bound,
+                    "{rel}: candidate {i} primitive {k}: found {} (GPU) vs {} (CPU), signed distance {} vs {}",
+                    a.found, b.found, a.signed_distance, b.signed_distance
+                );
+                tie = true;
+                continue;
+            }
+            if a.found && (a.signed_distance - b.signed_distance).abs() > 1e-5 {
+                // A side decided by a winding number at its threshold.
+                let w = scene.surface.winding_number_exact(b.on_core);
+                assert!(
+                    a.signed_distance.abs() <= 1e-5 || (w - 0.5).abs() < 0.05,
+                    "{rel}: candidate {i} primitive {k}: signed distance {} (GPU) vs {} (CPU)",
+                    a.signed_distance,
+                    b.signed_distance
+                );
+                c.ambiguous += 1;
+                tie = true;
+                continue;
+            }
+            if !a.found {
+                assert!(
+                    (a.signed_distance - b.signed_distance).abs() <= 1e-5,
+                    "{rel}: candidate {i} primitive {k}: {} vs {}",
+                    a.signed_distance,
+                    b.signed_distance
+                );
+            }
+            c.collisions += 1;
+            c.found += a.found as usize;
+        }
         if tie {
             c.ties += 1;
             continue;
         }
-        assert_eq!(mg.penetrating, mc.penetrating, "{rel}: candidate {i}");
+        assert_eq!(
+            (mg.penetrating, mg.colliding),
+            (mc.penetrating, mc.colliding),
+            "{rel}: candidate {i}"
+        );
+        assert!(
+            (mg.hand_penetration_m - mc.hand_penetration_m).abs() <= 1e-5,
+            "{rel}: candidate {i}: hand penetration {} vs {}",
+            mg.hand_penetration_m,
+            mc.hand_penetration_m
+        );
         for p in &hand.pairs {
             let [i0, j0] = p.sensors;
             let (ag, ac) = (pair_angles(&rg[i0], &rg[j0]), pair_angles(&rc[i0], &rc[j0]));
@@ -187,10 +251,7 @@ fn gpu_matches_cpu_on_ten_thousand_candidates_per_mesh() {
         let cands = random_candidates(&surface, &hand, 10_000, &mut rng);
         let postures: Vec<_> = cands.iter().map(|c| c.posture).collect();
         let wrists: Vec<_> = cands.iter().map(|c| c.wrist).collect();
-        let batch = Batch {
-            intrinsics: Intrinsics::Postures(&postures),
-            wrists: &wrists,
-        };
+        let batch = Batch::new(Intrinsics::Postures(&postures), &wrists);
         let scene = Scene {
             surface: &surface,
             hand: &hand,
@@ -201,14 +262,20 @@ fn gpu_matches_cpu_on_ten_thousand_candidates_per_mesh() {
         let g = gpu.evaluate(&batch, true).unwrap();
         let c = CpuEvaluator::new(scene).evaluate(&batch, true).unwrap();
         let cmp = compare(rel, &scene, &batch, &g, &c);
+        let rechecked = gpu.stats().cpu_rechecked;
         eprintln!(
-            "{rel}: {} candidates compared, {} ties, {} winding-ambiguous sensors, {} re-checked on the CPU, {} of {} angles beyond 1e-4 rad",
-            cmp.compared,
-            cmp.ties,
-            cmp.ambiguous,
-            gpu.stats().cpu_rechecked,
-            cmp.beyond_1e4,
-            cmp.angles
+            "{rel}: {} candidates compared, {} ties, {} winding-ambiguous readings, {} re-checked on the CPU, {} of {} angles beyond 1e-4 rad, {} collision readings ({} found)",
+            cmp.compared, cmp.ties, cmp.ambiguous, rechecked, cmp.beyond_1e4, cmp.angles, cmp.collisions, cmp.found
+        );
+        assert!(
+            rechecked * 1000 <= cands.len() as u64,
+            "{rel}: {rechecked} of {} candidates re-checked on the CPU",
+            cands.len()
+        );
+        assert!(
+            cmp.found > 1000,
+            "{rel}: the collision queries found the mesh only {} times",
+            cmp.found
         );
         assert!(
             cmp.beyond_1e4 * 1000 <= cmp.angles,
@@ -220,8 +287,12 @@ fn gpu_matches_cpu_on_ten_thousand_candidates_per_mesh() {
             cmp.ties,
             cands.len()
         );
-        // The mix exercises penetration and contact.
-        assert!(c.metrics.iter().any(|m| m.penetrating > 0) && c.metrics.iter().any(|m| m.contacts > 0));
+        // The mix exercises penetration, collision and contact.
+        assert!(
+            c.metrics.iter().any(|m| m.penetrating > 0)
+                && c.metrics.iter().any(|m| m.colliding > 0)
+                && c.metrics.iter().any(|m| m.contacts > 0)
+        );
     }
 }
 
@@ -240,10 +311,7 @@ fn gpu_matches_cpu_in_the_grasp_space() {
     let coords: Vec<f32> = (0..cands.len() * space.dims())
         .map(|i| rng.random_range(-2.5..2.5f32) * sd[i % space.dims()])
         .collect();
-    let batch = Batch {
-        intrinsics: Intrinsics::Coords(&coords),
-        wrists: &wrists,
-    };
+    let batch = Batch::new(Intrinsics::Coords(&coords), &wrists);
     let scene = Scene {
         surface: &surface,
         hand: &hand,

@@ -47,7 +47,7 @@ fn every_shader_validates_and_is_embedded() {
         assert_eq!(module.entry_points.len(), 1, "{name} must hold exactly one entry point");
     }
     for (name, src) in SHARED {
-        validate(name, src);
+        validate(name, &shaders::resolve(name, src).unwrap());
     }
 }
 

@@ -46,10 +46,16 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
     let mut last = f64::NEG_INFINITY;
     for r in &ra {
         let m = &r["metric"];
-        assert_eq!(m["penetrating"], 0);
+        // Sound: nothing deeper than the allowance, 3 contacts from 2 groups, natural.
+        assert_eq!(r["sound"], true);
+        assert_eq!((m["penetrating"].as_u64(), m["colliding"].as_u64()), (Some(0), Some(0)));
+        assert!(m["hand_penetration_m"].as_f64().unwrap() <= r["penetration_allowance_m"].as_f64().unwrap());
+        assert!(m["contacts"].as_u64().unwrap() >= 3);
         assert!(m["contact_groups"].as_u64().unwrap() >= 2);
         assert_eq!(m["feasibility"], 0.0);
         assert!(m["log_density"].as_f64().unwrap().is_finite());
+        assert!(r["closed_log_density"].as_f64().unwrap().is_finite());
+        assert!(r["closing"]["touching"].as_u64().unwrap() >= 1);
         for key in [
             "object",
             "grasp_type",
@@ -57,6 +63,8 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
             "optimizer",
             "seed",
             "evaluations",
+            "closing",
+            "penetration_allowance_m",
             "program_version",
             "schema_version",
         ] {
@@ -188,10 +196,60 @@ fn synth_on_the_big_bunny_with_a_proxy() {
         &dir,
     );
     // Records carry the full mesh and its evaluation.
+    assert!(!records.is_empty());
     for r in &records {
         assert_eq!(r["object"]["triangles"], 146_147);
-        assert_eq!(r["metric"]["penetrating"], 0);
+        assert_eq!(r["sound"], true);
+        assert_eq!(
+            (r["metric"]["penetrating"].as_u64(), r["metric"]["colliding"].as_u64()),
+            (Some(0), Some(0))
+        );
     }
+}
+
+/// Too small a search finds fewer sound grasps than asked for: the run says so and
+/// writes only the sound ones; --keep-unsound fills up with the others, marked.
+#[test]
+fn a_run_short_of_sound_grasps_says_so() {
+    let dir = tempdir("short");
+    let out = bin()
+        .args([
+            "synth",
+            "--grasps",
+            "12",
+            "--budget",
+            "6",
+            "--backend",
+            "cpu",
+            "--no-scenes",
+            "--no-thumbnails",
+            "-o",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("sound grasps found of the 12 asked for"), "{err}");
+    let kept: Vec<Value> = std::fs::read_to_string(dir.join("grasps.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(
+        kept.len() < 12 && kept.iter().all(|r| r["sound"] == true),
+        "{}",
+        kept.len()
+    );
+    let all = synth(
+        &["--grasps", "12", "--budget", "6", "--backend", "cpu", "--keep-unsound"],
+        &tempdir("short-all"),
+    );
+    assert_eq!(all.len(), 12);
+    let sound: Vec<bool> = all.iter().map(|r| r["sound"] == true).collect();
+    assert!(sound.iter().any(|s| !s));
+    // Sound ones first.
+    assert!(sound.windows(2).all(|w| w[0] || !w[1]), "{sound:?}");
 }
 
 #[test]

@@ -1,5 +1,5 @@
-// Data shared by the grasp evaluator's kernels (kinematics, sensors, score).
-// Twins: src/gpu/structs.rs (EvalParams, GpuHand, SensorOut, GpuRecord).
+// Data shared by the grasp evaluator's kernels (kinematics, sensors, collide, score).
+// Twins: src/gpu/structs.rs (EvalParams, GpuHand, SensorOut, CollisionOut, GpuRecord).
 
 const MAX_SENSORS: u32 = 32u;
 const MAX_PAIRS: u32 = 64u;
@@ -7,13 +7,17 @@ const JOINTS: u32 = 15u;
 const POSTURE: u32 = 45u;
 const MAX_DIMS: u32 = 10u;
 const MAX_COMPONENTS: u32 = 16u;
+// Collision primitives: 15 capsules, then the palm.
+const PRIMITIVES: u32 = 16u;
 
-// Flags of a sensor reading and of a record.
-const FLAG_PENETRATING: u32 = 1u;
+// Flags of a reading and of a record. A sensor's centre is inside the object.
+const FLAG_INSIDE: u32 = 1u;
 // The traversal stack would have overflowed: the reading is not exact.
 const FLAG_STACK_OVERFLOW: u32 = 2u;
 // The traversal hit its iteration budget (kept under Mesa 22.3's silent 65,535).
 const FLAG_BUDGET: u32 = 4u;
+// A collision query found the mesh within its bound.
+const FLAG_FOUND: u32 = 8u;
 
 // Twin: EvalParams.
 struct Params {
@@ -35,8 +39,12 @@ struct Params {
     infeasible_penalty: f32,
     joint_limit_weight: f32,
     log_tau: f32,
-    // A sensor closer than this outside the surface counts as penetrating (metres).
+    // Added to every depth before it is compared with the allowance (metres).
     penetration_margin_m: f32,
+    penetration_allowance_m: f32,
+    depth_weight: f32,
+    primitives: u32,
+    _pad: u32,
 }
 
 // Twin: GpuHand. Axes per joint: flexion, abduction, twist. Ranges in radians:
@@ -52,6 +60,21 @@ struct Hand {
     sensor_info: array<vec4<u32>, 32>,
     // Two pairs per entry: (i0, j0, i1, j1).
     pairs: array<vec4<u32>, 32>,
+    // Collision primitives (15 capsules in joint order, then the palm), four per
+    // entry: radius, anchor sensor.
+    primitive_radius: array<vec4<f32>, 4>,
+    primitive_anchor: array<vec4<u32>, 4>,
+    // The palm's quadrilateral, hand frame (xyz).
+    palm: array<vec4<f32>, 4>,
+}
+
+// Twin: CollisionOut. One per (candidate, primitive).
+struct CollisionReading {
+    on_mesh: vec3<f32>,
+    // The core's signed distance (metres; +-bound when nothing is within it).
+    signed_distance: f32,
+    on_core: vec3<f32>,
+    flags: u32,
 }
 
 // Twin: SensorOut. One per (candidate, sensor).
@@ -69,8 +92,11 @@ struct Record {
     distance: f32,
     angle: f32,
     penetration: f32,
+    depth: f32,
     penetrating: u32,
     max_penetration_m: f32,
+    colliding: u32,
+    hand_penetration_m: f32,
     contacts: u32,
     contact_groups: u32,
     pairs_in_cone: u32,
@@ -80,7 +106,6 @@ struct Record {
     feasibility: f32,
     log_density: f32,
     flags: u32,
-    _pad: u32,
 }
 
 // Rodrigues' formula; the same branches as hand::posture::exp_map.

@@ -71,9 +71,13 @@ pub struct MetricArgs {
     /// A sensor within this gap of the surface is in contact (millimetres).
     #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     pub contact_tolerance_mm: f32,
-    /// The penalty V per penetrating pair member.
+    /// The penalty V per penetrating pair member and per penetrating part of the hand.
     #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
     pub penetration_penalty: f32,
+    /// How far a finger pad or any part of the hand may press into the object before
+    /// it penetrates (millimetres, at most 5).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub penetration_allowance_mm: f32,
 }
 
 impl MetricArgs {
@@ -82,6 +86,7 @@ impl MetricArgs {
             friction: self.friction,
             contact_tolerance_m: self.contact_tolerance_mm / 1000.0,
             penetration_penalty: self.penetration_penalty,
+            penetration_allowance_m: self.penetration_allowance_mm / 1000.0,
             ..Default::default()
         };
         c.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -122,9 +127,13 @@ pub struct SynthesisArgs {
     #[arg(long, value_parser = one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
     pub backend: Backend,
     /// Search on a simplified copy of the mesh with about this many triangles; the
-    /// results are re-evaluated on the full mesh.
+    /// results are closed and re-evaluated on the full mesh.
     #[arg(long)]
     pub proxy_triangles: Option<usize>,
+    /// When fewer sound grasps than asked for are found, fill up with unsound ones
+    /// (ranked after the sound; their records say "sound": false), for study.
+    #[arg(long)]
+    pub keep_unsound: bool,
     #[command(flatten)]
     pub metric: MetricArgs,
 }
@@ -163,6 +172,7 @@ impl SynthesisArgs {
                 seed: self.seed,
                 backend: self.backend,
                 fixed,
+                keep_unsound: self.keep_unsound,
             },
             metric: self.metric.config()?,
             proxy_triangles: self.proxy_triangles,

@@ -45,6 +45,21 @@ struct SensorOut<'a> {
     normal: [f32; 3],
     signed_distance: f32,
     gap: f32,
+    depth: f32,
+    penetrating: bool,
+}
+
+#[derive(serde::Serialize)]
+struct CollisionOut {
+    /// The segment's joint (its capsule runs to the next joint or the tip), or "palm".
+    name: &'static str,
+    radius: f32,
+    found: bool,
+    signed_distance: f32,
+    on_core: Option<[f32; 3]>,
+    on_mesh: Option<[f32; 3]>,
+    gap: f32,
+    depth: f32,
     penetrating: bool,
 }
 
@@ -78,15 +93,11 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
             config,
         };
         let mut evaluator = eval::open(args.backend, scene)?;
-        let out = evaluator.evaluate(
-            &Batch {
-                intrinsics: Intrinsics::Postures(&postures),
-                wrists: &wrists,
-            },
-            true,
-        )?;
+        let out = evaluator.evaluate(&Batch::new(Intrinsics::Postures(&postures), &wrists), true)?;
         let readings = out.sensors.expect("sensors were asked for");
+        let all_collisions = out.collisions.expect("collisions come with the sensors");
         let s = hand.sensors.len();
+        let np = graspforge::hand::collision::PRIMITIVE_COUNT;
         for (k, &i) in idx.iter().enumerate() {
             let sensors = readings[k * s..(k + 1) * s].to_vec();
             let angles = hand
@@ -96,6 +107,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
                 .collect();
             results[i] = Some(Evaluation {
                 sensors,
+                collisions: all_collisions[k * np..(k + 1) * np].to_vec(),
                 angles,
                 metric: out.metrics[k],
             });
@@ -130,10 +142,29 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
                     normal: r.normal.to_array(),
                     signed_distance: r.signed_distance,
                     gap: r.gap,
+                    depth: r.depth,
                     penetrating: r.penetrating,
                 })
                 .collect();
             obj.insert("sensors".into(), serde_json::to_value(sensors)?);
+            let collisions: Vec<CollisionOut> = e
+                .collisions
+                .iter()
+                .enumerate()
+                .map(|(k, c)| CollisionOut {
+                    name: graspforge::hand::JOINT_NAMES.get(k).copied().unwrap_or("palm"),
+                    radius: c.radius,
+                    found: c.found,
+                    signed_distance: c.signed_distance,
+                    on_core: c.found.then(|| c.on_core.to_array()),
+                    on_mesh: c.found.then(|| c.on_mesh.to_array()),
+                    gap: c.gap,
+                    depth: c.depth,
+                    penetrating: c.penetrating,
+                })
+                .collect();
+            obj.insert("collisions".into(), serde_json::to_value(collisions)?);
+            obj.insert("penetration_allowance_m".into(), config.penetration_allowance_m.into());
             let pairs: Vec<[usize; 2]> = hand.pairs.iter().map(|p| p.sensors).collect();
             obj.insert("pairs".into(), serde_json::to_value(pairs)?);
             obj.insert("angles".into(), serde_json::to_value(&e.angles)?);
@@ -152,22 +183,23 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
         config.cone_angle().to_degrees()
     );
     println!(
-        "{:>6}  {:>9} {:>9} {:>8} {:>8} {:>7}  {:>5} {:>8} {:>7} {:>6}  {:>5}",
-        "line", "M", "distance", "angle", "penalty", "joints", "pen.", "depth mm", "contact", "groups", "cone"
+        "{:>6}  {:>9} {:>9} {:>8} {:>8} {:>7}  {:>5} {:>5} {:>8} {:>7} {:>6}  {:>5}",
+        "line", "M", "distance", "angle", "penalty", "joints", "pen.", "coll.", "depth mm", "contact", "groups", "cone"
     );
     for ((line, record), e) in records.iter().zip(&results) {
         let m = &e.metric;
         let hand = &hands[&record.hand];
         println!(
-            "{:>6}  {:>9.3} {:>9.3} {:>8.3} {:>8.1} {:>7.3}  {:>5} {:>8.2} {:>7} {:>6}  {:>2}/{:<2}",
+            "{:>6}  {:>9.3} {:>9.3} {:>8.3} {:>8.1} {:>7.3}  {:>5} {:>5} {:>8.2} {:>7} {:>6}  {:>2}/{:<2}",
             line,
             m.total,
             m.distance,
             m.angle,
-            m.penetration,
+            m.penetration + m.depth,
             m.joint_limit,
             m.penetrating,
-            m.max_penetration_m * 1000.0,
+            m.colliding,
+            m.hand_penetration_m * 1000.0,
             m.contacts,
             m.contact_groups,
             m.pairs_in_cone,

@@ -10,7 +10,7 @@ use clap::Args;
 use super::args::MeshArgs;
 use graspforge::hand::Hand;
 use graspforge::hand::shape::posed_hand;
-use graspforge::io::gltf::write_glb;
+use graspforge::io::gltf::{SensorMark, write_glb};
 use graspforge::io::read_records;
 
 #[derive(Args)]
@@ -39,9 +39,16 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
                 .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
             hands.insert(r.hand.clone(), h);
         }
-        let hand = posed_hand(&hands[&r.hand], &r.posture(), &r.wrist);
+        let h = &hands[&r.hand];
+        let hand = posed_hand(h, &r.posture(), &r.wrist);
         let path = args.output.join(format!("grasp-{line:04}.glb"));
-        write_glb(&path, &mesh, &[hand], args.up_z)?;
+        write_glb(
+            &path,
+            &mesh,
+            &[hand],
+            &SensorMark::of(h, &r.posture(), &r.wrist),
+            args.up_z,
+        )?;
     }
     println!("wrote {} scenes to {}", records.len(), args.output.display());
     Ok(ExitCode::SUCCESS)

@@ -66,8 +66,14 @@ struct Summary<'a> {
     grasps: usize,
     requested: usize,
     runs: usize,
+    /// Rounds of runs: another round runs while fewer sound grasps than asked for are found.
+    rounds: usize,
     evaluations: usize,
     optima: usize,
+    /// Optima that were sound once closed.
+    sound_optima: usize,
+    /// Grasps written that are sound (all of them unless --keep-unsound).
+    sound: usize,
     outside_aoi: usize,
     evaluator: &'a str,
     search_seconds: f64,
@@ -137,8 +143,11 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         grasps: result.grasps.len(),
         requested: args.grasps,
         runs: result.runs,
+        rounds: result.rounds,
         evaluations: result.evaluations,
         optima: result.optima,
+        sound_optima: result.sound_optima,
+        sound: result.grasps.iter().filter(|g| g.metric.is_sound()).count(),
         outside_aoi: result.outside_aoi,
         evaluator: &result.evaluator,
         search_seconds: result.search_s,
@@ -149,15 +158,22 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         triangles: outcome.triangles,
         proxy_triangles: outcome.proxy_triangles,
     };
-    if result.grasps.len() < args.grasps {
+    if summary.sound < args.grasps {
         eprintln!(
-            "warning: {} distinct grasps found of the {} asked for{}",
-            result.grasps.len(),
+            "warning: {} distinct sound grasps found of the {} asked for ({} of {} optima were sound once closed{}){}",
+            summary.sound,
             args.grasps,
+            result.sound_optima,
+            result.optima,
             if result.outside_aoi > 0 {
-                format!(" ({} had a contact outside the area of interest)", result.outside_aoi)
+                format!("; {} had a contact outside the area of interest", result.outside_aoi)
             } else {
                 String::new()
+            },
+            if args.synthesis.keep_unsound {
+                format!("; {} unsound ones kept", result.grasps.len() - summary.sound)
+            } else {
+                "; a larger --budget or --grasps finds more, --keep-unsound keeps the others".to_string()
             }
         );
     }

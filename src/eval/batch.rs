@@ -4,7 +4,7 @@
 
 use crate::hand::{Hand, Posture, WristPose};
 use crate::mesh::Surface;
-use crate::metric::{Metric, MetricConfig, SensorReading};
+use crate::metric::{CollisionReading, Metric, MetricConfig, SensorReading};
 use crate::space::GraspSpace;
 
 /// Where candidates are evaluated.
@@ -62,9 +62,23 @@ pub enum Intrinsics<'a> {
 pub struct Batch<'a> {
     pub intrinsics: Intrinsics<'a>,
     pub wrists: &'a [WristPose],
+    /// Per candidate, the value above which only "at least this" matters (see
+    /// [`crate::optimize::Optimizer::bounds`]): where the parts already computed reach
+    /// it, an evaluator may skip the rest (the collision queries) and return that
+    /// lower bound. Ignored when readings are asked for.
+    pub bounds: Option<&'a [f32]>,
 }
 
-impl Batch<'_> {
+impl<'a> Batch<'a> {
+    /// A batch whose every value is wanted exactly.
+    pub fn new(intrinsics: Intrinsics<'a>, wrists: &'a [WristPose]) -> Batch<'a> {
+        Batch {
+            intrinsics,
+            wrists,
+            bounds: None,
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.wrists.len()
     }
@@ -79,6 +93,9 @@ pub struct Evaluated {
     pub metrics: Vec<Metric>,
     /// Every sensor's reading (`candidates x sensors`), when asked for.
     pub sensors: Option<Vec<SensorReading>>,
+    /// Every collision primitive's reading (`candidates x` [`PRIMITIVE_COUNT`](crate::hand::collision::PRIMITIVE_COUNT)), with
+    /// the sensors.
+    pub collisions: Option<Vec<CollisionReading>>,
 }
 
 /// Everything an evaluator holds for one object: the mesh, the hand, optionally a
@@ -146,6 +163,15 @@ pub(crate) fn check_batch(scene: &Scene, batch: &Batch) -> Result<(), EvalError>
             }
         }
         _ => {}
+    }
+    if let Some(b) = batch.bounds
+        && b.len() != batch.len()
+    {
+        return Err(EvalError::Batch(format!(
+            "{} bounds for {} candidates",
+            b.len(),
+            batch.len()
+        )));
     }
     Ok(())
 }

@@ -14,12 +14,12 @@ use wgpu::util::DeviceExt;
 use super::batch::{Batch, EvalError, EvalStats, Evaluated, Evaluator, Intrinsics, Scene, check_batch};
 use super::cpu::CpuEvaluator;
 use crate::gpu::structs::{
-    EvalParams, FLAG_BUDGET, FLAG_PENETRATING, FLAG_STACK_OVERFLOW, GpuHand, GpuRecord, GpuTriangle, GpuWindingNode,
-    MAX_COMPONENTS, MAX_PAIRS, MAX_SENSORS, SensorOut, SlotFeatures,
+    CollisionOut, EvalParams, FLAG_BUDGET, FLAG_FOUND, FLAG_STACK_OVERFLOW, GpuHand, GpuRecord, GpuTriangle,
+    GpuWindingNode, MAX_COMPONENTS, MAX_PAIRS, MAX_SENSORS, PRIMITIVES, SensorOut, SlotFeatures,
 };
 use crate::gpu::{GpuContext, GpuError, bindings};
 use crate::hand::{Group, Hand, POSTURE_LEN};
-use crate::metric::{Metric, SensorReading};
+use crate::metric::{CollisionReading, Metric, MetricConfig, SensorReading};
 use crate::space::pca::MAX_DIMS;
 
 const WORKGROUP: u32 = 64;
@@ -44,7 +44,8 @@ pub struct GpuEvaluator<'a> {
     centres: wgpu::Buffer,
     readings: wgpu::Buffer,
     records: wgpu::Buffer,
-    kernels: [Kernel; 3],
+    kernels: [Kernel; 4],
+    collisions: wgpu::Buffer,
     stats: EvalStats,
 }
 
@@ -100,6 +101,20 @@ fn gpu_hand(hand: &Hand) -> Result<GpuHand, EvalError> {
         let e = &mut g.pairs[k / 2];
         e[2 * (k % 2)] = p.sensors[0] as u32;
         e[2 * (k % 2) + 1] = p.sensors[1] as u32;
+    }
+    let c = &hand.collision;
+    let radii: Vec<(f32, usize)> = c
+        .capsules
+        .iter()
+        .map(|c| (c.radius, c.anchor))
+        .chain(std::iter::once((c.palm.radius, c.palm.anchor)))
+        .collect();
+    for (k, (radius, anchor)) in radii.into_iter().enumerate() {
+        g.primitive_radius[k / 4][k % 4] = radius;
+        g.primitive_anchor[k / 4][k % 4] = anchor as u32;
+    }
+    for (k, corner) in c.palm.corners.iter().enumerate() {
+        g.palm[k] = v4(*corner, 0.0);
     }
     Ok(g)
 }
@@ -197,6 +212,12 @@ impl<'a> GpuEvaluator<'a> {
         let centres = buf("centres", (capacity * s * 16) as u64, rw);
         let posture_terms = buf("posture terms", capacity as u64 * 16, rw);
         let readings = buf("readings", capacity as u64 * per_candidate, rw);
+        let cores = buf("cores", (capacity * PRIMITIVES * 64) as u64, rw);
+        let collisions = buf(
+            "collisions",
+            (capacity * PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64,
+            rw,
+        );
         let records = buf("records", (capacity * std::mem::size_of::<GpuRecord>()) as u64, rw);
         let hand_buf = storage(device, "hand", bytemuck::bytes_of(&hand));
         let model_buf = storage(device, "model", bytemuck::cast_slice(&model));
@@ -228,6 +249,16 @@ impl<'a> GpuEvaluator<'a> {
             })
             .map_err(EvalError::from)
         };
+        // The sensor and collision queries share their first bindings (shaders/shared/mesh.wgsl).
+        let mesh_queries = [
+            ("params", &params),
+            ("nodes", &nodes_buf),
+            ("corners", &corners_buf),
+            ("features", &features_buf),
+            ("winding", &winding_buf),
+            ("centres", &centres),
+            ("readings", &readings),
+        ];
         let kernels = [
             kernel(
                 &bindings::KINEMATICS,
@@ -238,19 +269,17 @@ impl<'a> GpuEvaluator<'a> {
                     ("candidates", &candidates),
                     ("centres", &centres),
                     ("posture_terms", &posture_terms),
+                    ("cores", &cores),
                 ],
             )?,
+            kernel(&bindings::SENSORS, &mesh_queries)?,
             kernel(
-                &bindings::SENSORS,
+                &bindings::COLLIDE,
                 &[
-                    ("params", &params),
-                    ("nodes", &nodes_buf),
-                    ("corners", &corners_buf),
-                    ("features", &features_buf),
-                    ("winding", &winding_buf),
-                    ("centres", &centres),
-                    ("readings", &readings),
-                ],
+                    &mesh_queries[..],
+                    &[("hand", &hand_buf), ("cores", &cores), ("collisions", &collisions)],
+                ]
+                .concat(),
             )?,
             kernel(
                 &bindings::SCORE,
@@ -260,6 +289,7 @@ impl<'a> GpuEvaluator<'a> {
                     ("centres", &centres),
                     ("readings", &readings),
                     ("posture_terms", &posture_terms),
+                    ("collisions", &collisions),
                     ("records", &records),
                 ],
             )?,
@@ -279,6 +309,7 @@ impl<'a> GpuEvaluator<'a> {
             centres,
             readings,
             records,
+            collisions,
             kernels,
             stats,
             ctx,
@@ -319,17 +350,15 @@ impl<'a> GpuEvaluator<'a> {
             joint_limit_weight: c.joint_limit_weight,
             log_tau: space.map_or(0.0, |s| s.log_tau as f32),
             penetration_margin_m: c.penetration_margin_m,
+            penetration_allowance_m: c.penetration_allowance_m,
+            depth_weight: c.depth_weight,
+            primitives: PRIMITIVES as u32,
+            _pad: 0,
         }
     }
 
     /// One submission of at most `capacity` candidates.
-    fn run(
-        &mut self,
-        batch: &Batch,
-        start: usize,
-        n: usize,
-        want_sensors: bool,
-    ) -> Result<(Vec<Metric>, Vec<SensorReading>), EvalError> {
+    fn run(&mut self, batch: &Batch, start: usize, n: usize, want_sensors: bool) -> Result<Evaluated, EvalError> {
         let t = Instant::now();
         let (dims, intr): (usize, Box<dyn Fn(usize, &mut Vec<f32>)>) = match batch.intrinsics {
             Intrinsics::Postures(p) => (0, Box::new(move |i, out: &mut Vec<f32>| out.extend_from_slice(&p[i]))),
@@ -361,7 +390,7 @@ impl<'a> GpuEvaluator<'a> {
         let kernels = &self.kernels;
         self.ctx.checked(|| {
             let mut encoder = device.create_command_encoder(&Default::default());
-            for (k, invocations) in kernels.iter().zip([n, n * s, n]) {
+            for (k, invocations) in kernels.iter().zip([n, n * s, n * PRIMITIVES, n]) {
                 let groups = (invocations as u32).div_ceil(WORKGROUP);
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 pass.set_pipeline(&k.pipeline);
@@ -382,7 +411,8 @@ impl<'a> GpuEvaluator<'a> {
             .iter()
             .map(|r| metric_of(r, self.scene.space.is_some() && dims > 0))
             .collect();
-        let mut readings = Vec::new();
+        let config = self.scene.config;
+        let (mut readings, mut collisions) = (Vec::new(), Vec::new());
         if want_sensors {
             let bytes = self
                 .ctx
@@ -390,24 +420,50 @@ impl<'a> GpuEvaluator<'a> {
             let out: &[SensorOut] = bytemuck::cast_slice(&bytes);
             let bytes = self.ctx.read_buffer(&self.centres, (n * s * 16) as u64)?;
             let centres: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
-            readings = out.iter().zip(centres).map(|(o, c)| reading_of(o, c)).collect();
+            readings = out
+                .iter()
+                .zip(centres)
+                .map(|(o, c)| reading_of(o, c, &config))
+                .collect();
+            let bytes = self.ctx.read_buffer(
+                &self.collisions,
+                (n * PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64,
+            )?;
+            let out: &[CollisionOut] = bytemuck::cast_slice(&bytes);
+            let radii = primitive_radii(self.scene.hand);
+            collisions = out
+                .iter()
+                .enumerate()
+                .map(|(i, o)| collision_of(o, radii[i % PRIMITIVES], &config))
+                .collect();
         }
         self.stats.readback_s += t.elapsed().as_secs_f64();
         // Traversals that ran out of stack or budget: exact answers from the CPU.
         for (i, r) in records.iter().enumerate() {
             if r.flags & (FLAG_STACK_OVERFLOW | FLAG_BUDGET) != 0 {
-                let (m, rs) = self.cpu.one(batch, start + i);
-                metrics[i] = m;
+                let e = self.cpu.one(batch, start + i);
+                metrics[i] = e.metric;
                 if want_sensors {
-                    readings[i * s..(i + 1) * s].copy_from_slice(&rs);
+                    readings[i * s..(i + 1) * s].copy_from_slice(&e.sensors);
+                    collisions[i * PRIMITIVES..(i + 1) * PRIMITIVES].copy_from_slice(&e.collisions);
                 }
                 self.stats.cpu_rechecked += 1;
             }
         }
         self.stats.submissions += 1;
         self.stats.candidates += n as u64;
-        Ok((metrics, readings))
+        Ok(Evaluated {
+            metrics,
+            sensors: want_sensors.then_some(readings),
+            collisions: want_sensors.then_some(collisions),
+        })
     }
+}
+
+/// Each collision primitive's radius: the 15 capsules, then the palm.
+fn primitive_radii(hand: &Hand) -> Vec<f32> {
+    let c = &hand.collision;
+    c.capsules.iter().map(|c| c.radius).chain([c.palm.radius]).collect()
 }
 
 fn metric_of(r: &GpuRecord, density: bool) -> Metric {
@@ -416,8 +472,11 @@ fn metric_of(r: &GpuRecord, density: bool) -> Metric {
         distance: r.distance,
         angle: r.angle,
         penetration: r.penetration,
+        depth: r.depth,
         penetrating: r.penetrating,
         max_penetration_m: r.max_penetration_m,
+        colliding: r.colliding,
+        hand_penetration_m: r.hand_penetration_m,
         contacts: r.contacts,
         contact_groups: r.contact_groups,
         pairs_in_cone: r.pairs_in_cone,
@@ -429,17 +488,25 @@ fn metric_of(r: &GpuRecord, density: bool) -> Metric {
     }
 }
 
-fn reading_of(o: &SensorOut, centre: &[f32; 4]) -> SensorReading {
-    let (sd, radius) = (o.closest[3], centre[3]);
-    SensorReading {
-        center: Vec3::new(centre[0], centre[1], centre[2]),
-        radius,
-        signed_distance: sd,
-        closest_point: Vec3::new(o.closest[0], o.closest[1], o.closest[2]),
-        normal: Vec3::from_array(o.normal),
-        gap: (sd - radius).max(0.0),
-        penetrating: o.flags & FLAG_PENETRATING != 0,
-    }
+fn reading_of(o: &SensorOut, centre: &[f32; 4], config: &MetricConfig) -> SensorReading {
+    SensorReading::new(
+        Vec3::new(centre[0], centre[1], centre[2]),
+        centre[3],
+        o.closest[3],
+        Vec3::new(o.closest[0], o.closest[1], o.closest[2]),
+        Vec3::from_array(o.normal),
+        config,
+    )
+}
+
+fn collision_of(o: &CollisionOut, radius: f32, config: &MetricConfig) -> CollisionReading {
+    let found = o.flags & FLAG_FOUND != 0;
+    let (on_core, on_mesh) = if found {
+        (Vec3::from_array(o.on_core), Vec3::from_array(o.on_mesh))
+    } else {
+        (Vec3::ZERO, Vec3::ZERO)
+    };
+    CollisionReading::new(radius, found, o.signed_distance, on_core, on_mesh, config)
 }
 
 impl Evaluator for GpuEvaluator<'_> {
@@ -449,20 +516,25 @@ impl Evaluator for GpuEvaluator<'_> {
 
     fn evaluate(&mut self, batch: &Batch, want_sensors: bool) -> Result<Evaluated, EvalError> {
         check_batch(&self.scene, batch)?;
-        let mut metrics = Vec::with_capacity(batch.len());
-        let mut readings = Vec::new();
+        let mut all = Evaluated {
+            metrics: Vec::with_capacity(batch.len()),
+            sensors: want_sensors.then(Vec::new),
+            collisions: want_sensors.then(Vec::new),
+        };
         let mut start = 0;
         while start < batch.len() {
             let n = (batch.len() - start).min(self.capacity);
-            let (m, r) = self.run(batch, start, n, want_sensors)?;
-            metrics.extend(m);
-            readings.extend(r);
+            let part = self.run(batch, start, n, want_sensors)?;
+            all.metrics.extend(part.metrics);
+            if let (Some(a), Some(b)) = (&mut all.sensors, part.sensors) {
+                a.extend(b);
+            }
+            if let (Some(a), Some(b)) = (&mut all.collisions, part.collisions) {
+                a.extend(b);
+            }
             start += n;
         }
-        Ok(Evaluated {
-            metrics,
-            sensors: want_sensors.then_some(readings),
-        })
+        Ok(all)
     }
 
     fn stats(&self) -> EvalStats {

@@ -119,10 +119,7 @@ pub fn run_mesh(path: &Path, batches: &[usize]) -> anyhow::Result<EvaluatorRepor
         space: None,
         config: MetricConfig::default(),
     };
-    let batch = |n: usize| Batch {
-        intrinsics: Intrinsics::Postures(&postures[..n]),
-        wrists: &wrists[..n],
-    };
+    let batch = |n: usize| Batch::new(Intrinsics::Postures(&postures[..n]), &wrists[..n]);
     let t = Instant::now();
     let mut gpu = GpuEvaluator::new(scene)?;
     let setup_s = t.elapsed().as_secs_f64();

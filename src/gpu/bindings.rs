@@ -58,6 +58,7 @@ pub const KINEMATICS: Layout = Layout {
         read("candidates"),
         read_write("centres"),
         read_write("posture_terms"),
+        read_write("cores"),
     ],
 };
 
@@ -74,6 +75,22 @@ pub const SENSORS: Layout = Layout {
     ],
 };
 
+pub const COLLIDE: Layout = Layout {
+    shader: "collide",
+    bindings: &[
+        uniform("params"),
+        read("nodes"),
+        read("corners"),
+        read("features"),
+        read("winding"),
+        read("centres"),
+        read("readings"),
+        read("hand"),
+        read("cores"),
+        read_write("collisions"),
+    ],
+};
+
 pub const SCORE: Layout = Layout {
     shader: "score",
     bindings: &[
@@ -82,6 +99,7 @@ pub const SCORE: Layout = Layout {
         read("centres"),
         read("readings"),
         read("posture_terms"),
+        read("collisions"),
         read_write("records"),
     ],
 };
@@ -115,6 +133,7 @@ pub const THUMBNAIL_FRAGMENT: Layout = Layout {
 pub const ALL: &[Layout] = &[
     KINEMATICS,
     SENSORS,
+    COLLIDE,
     SCORE,
     POINT_TRIANGLE_DISTANCE,
     THUMBNAIL_VERTEX,

@@ -6,11 +6,14 @@ pub const SHARED: &[(&str, &str)] = &[
     ("bvh", include_str!("../../shaders/shared/bvh.wgsl")),
     ("evaluator", include_str!("../../shaders/shared/evaluator.wgsl")),
     ("geometry", include_str!("../../shaders/shared/geometry.wgsl")),
+    ("mesh", include_str!("../../shaders/shared/mesh.wgsl")),
+    ("segment", include_str!("../../shaders/shared/segment.wgsl")),
     ("thumbnail", include_str!("../../shaders/shared/thumbnail.wgsl")),
 ];
 
 /// Entry-point shaders, by file stem.
 pub const SHADERS: &[(&str, &str)] = &[
+    ("collide", include_str!("../../shaders/collide.wgsl")),
     ("kinematics", include_str!("../../shaders/kinematics.wgsl")),
     (
         "point_triangle_distance",

@@ -12,17 +12,24 @@ pub const MAX_SENSORS: usize = 32;
 pub const MAX_PAIRS: usize = 64;
 /// Mixture components a grasp space may have on the GPU.
 pub const MAX_COMPONENTS: usize = 16;
-/// Flags of a sensor reading and of a record: the centre is inside the object.
-pub const FLAG_PENETRATING: u32 = 1;
+/// Collision primitives of a hand on the GPU: 15 capsules, then the palm.
+pub const PRIMITIVES: usize = crate::hand::collision::PRIMITIVE_COUNT;
+/// Flags of a reading and of a record: a sensor's centre is inside the object.
+pub const FLAG_INSIDE: u32 = 1;
 /// The traversal stack would have overflowed: the reading is not exact.
 pub const FLAG_STACK_OVERFLOW: u32 = 2;
 /// The traversal hit its iteration budget.
 pub const FLAG_BUDGET: u32 = 4;
+/// A collision query found the mesh within its bound.
+pub const FLAG_FOUND: u32 = 8;
 /// Entries of a traversal stack in shaders/sensors.wgsl (the BVH is at most
 /// [`crate::mesh::bvh::MAX_DEPTH`] deep; deeper would be flagged).
 pub const SENSOR_STACK: usize = 64;
 /// Loop iterations one sensor query may take in shaders/sensors.wgsl.
 pub const SENSOR_ITERATION_BUDGET: u32 = 60_000;
+/// Loop iterations one collision query may take in shaders/collide.wgsl: eight lanes
+/// of a vector together stay under Mesa 22.3's 65,535 loop trips.
+pub const COLLIDE_ITERATION_BUDGET: u32 = 8_000;
 /// Feature codes of shaders/shared/geometry.wgsl (mesh::Feature: face, edge k,
 /// vertex k).
 pub const FEATURE_FACE: u32 = 0;
@@ -41,18 +48,17 @@ pub fn constants() -> Vec<(&'static str, &'static str, f64)> {
         ("evaluator", "POSTURE", POSTURE_LEN as f64),
         ("evaluator", "MAX_DIMS", MAX_DIMS as f64),
         ("evaluator", "MAX_COMPONENTS", MAX_COMPONENTS as f64),
-        ("evaluator", "FLAG_PENETRATING", FLAG_PENETRATING as f64),
+        ("evaluator", "PRIMITIVES", PRIMITIVES as f64),
+        ("evaluator", "FLAG_INSIDE", FLAG_INSIDE as f64),
+        ("evaluator", "FLAG_FOUND", FLAG_FOUND as f64),
         ("evaluator", "FLAG_STACK_OVERFLOW", FLAG_STACK_OVERFLOW as f64),
         ("evaluator", "FLAG_BUDGET", FLAG_BUDGET as f64),
         ("kinematics", "COMPONENT_STRIDE", PACKED_STRIDE as f64),
-        ("sensors", "STACK", SENSOR_STACK as f64),
+        ("mesh", "STACK", SENSOR_STACK as f64),
         ("sensors", "ITERATION_BUDGET", SENSOR_ITERATION_BUDGET as f64),
-        (
-            "sensors",
-            "FAR_FIELD_BETA",
-            crate::mesh::signed_distance::FAR_FIELD_BETA,
-        ),
-        ("sensors", "PI", std::f64::consts::PI),
+        ("collide", "ITERATION_BUDGET", COLLIDE_ITERATION_BUDGET as f64),
+        ("mesh", "FAR_FIELD_BETA", crate::mesh::signed_distance::FAR_FIELD_BETA),
+        ("mesh", "PI", std::f64::consts::PI),
         ("geometry", "FEATURE_FACE", FEATURE_FACE as f64),
         ("geometry", "FEATURE_EDGE", FEATURE_EDGE as f64),
         ("geometry", "FEATURE_VERTEX", FEATURE_VERTEX as f64),
@@ -108,6 +114,10 @@ pub struct EvalParams {
     pub joint_limit_weight: f32,
     pub log_tau: f32,
     pub penetration_margin_m: f32,
+    pub penetration_allowance_m: f32,
+    pub depth_weight: f32,
+    pub primitives: u32,
+    pub _pad: u32,
 }
 
 /// `Hand` in shaders/shared/evaluator.wgsl.
@@ -121,6 +131,19 @@ pub struct GpuHand {
     pub sensor_rest: [[f32; 4]; 32],
     pub sensor_info: [[u32; 4]; 32],
     pub pairs: [[u32; 4]; 32],
+    pub primitive_radius: [[f32; 4]; 4],
+    pub primitive_anchor: [[u32; 4]; 4],
+    pub palm: [[f32; 4]; 4],
+}
+
+/// `CollisionReading` in shaders/shared/evaluator.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct CollisionOut {
+    pub on_mesh: [f32; 3],
+    pub signed_distance: f32,
+    pub on_core: [f32; 3],
+    pub flags: u32,
 }
 
 /// `SensorReading` in shaders/shared/evaluator.wgsl.
@@ -140,8 +163,11 @@ pub struct GpuRecord {
     pub distance: f32,
     pub angle: f32,
     pub penetration: f32,
+    pub depth: f32,
     pub penetrating: u32,
     pub max_penetration_m: f32,
+    pub colliding: u32,
+    pub hand_penetration_m: f32,
     pub contacts: u32,
     pub contact_groups: u32,
     pub pairs_in_cone: u32,
@@ -151,10 +177,9 @@ pub struct GpuRecord {
     pub feasibility: f32,
     pub log_density: f32,
     pub flags: u32,
-    pub _pad: u32,
 }
 
-/// `SlotFeatures` in shaders/sensors.wgsl.
+/// `SlotFeatures` in shaders/shared/mesh.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct SlotFeatures {
@@ -164,7 +189,7 @@ pub struct SlotFeatures {
     pub vertices: [[f32; 4]; 3],
 }
 
-/// `WindingNode` in shaders/sensors.wgsl.
+/// `WindingNode` in shaders/shared/mesh.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuWindingNode {
@@ -235,6 +260,10 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(EvalParams, joint_limit_weight),
                 offset_of!(EvalParams, log_tau),
                 offset_of!(EvalParams, penetration_margin_m),
+                offset_of!(EvalParams, penetration_allowance_m),
+                offset_of!(EvalParams, depth_weight),
+                offset_of!(EvalParams, primitives),
+                offset_of!(EvalParams, _pad),
             ],
         ),
         (
@@ -249,6 +278,20 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(GpuHand, sensor_rest),
                 offset_of!(GpuHand, sensor_info),
                 offset_of!(GpuHand, pairs),
+                offset_of!(GpuHand, primitive_radius),
+                offset_of!(GpuHand, primitive_anchor),
+                offset_of!(GpuHand, palm),
+            ],
+        ),
+        (
+            "evaluator",
+            "CollisionReading",
+            size_of::<CollisionOut>(),
+            vec![
+                offset_of!(CollisionOut, on_mesh),
+                offset_of!(CollisionOut, signed_distance),
+                offset_of!(CollisionOut, on_core),
+                offset_of!(CollisionOut, flags),
             ],
         ),
         (
@@ -270,8 +313,11 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(GpuRecord, distance),
                 offset_of!(GpuRecord, angle),
                 offset_of!(GpuRecord, penetration),
+                offset_of!(GpuRecord, depth),
                 offset_of!(GpuRecord, penetrating),
                 offset_of!(GpuRecord, max_penetration_m),
+                offset_of!(GpuRecord, colliding),
+                offset_of!(GpuRecord, hand_penetration_m),
                 offset_of!(GpuRecord, contacts),
                 offset_of!(GpuRecord, contact_groups),
                 offset_of!(GpuRecord, pairs_in_cone),
@@ -281,11 +327,10 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(GpuRecord, feasibility),
                 offset_of!(GpuRecord, log_density),
                 offset_of!(GpuRecord, flags),
-                offset_of!(GpuRecord, _pad),
             ],
         ),
         (
-            "sensors",
+            "mesh",
             "SlotFeatures",
             size_of::<SlotFeatures>(),
             vec![
@@ -296,7 +341,7 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
             ],
         ),
         (
-            "sensors",
+            "mesh",
             "WindingNode",
             size_of::<GpuWindingNode>(),
             vec![

@@ -14,6 +14,7 @@
 
 use glam::Vec3;
 
+use super::collision::{Capsule, Collision, Palm};
 use super::{Digit, Group, Hand, JOINT_COUNT, JOINT_NAMES, Joint, JointAxes, RangeOfMotion, Sensor, SensorPair, Side};
 
 /// Hand length of the default hand: a typical adult (metres).
@@ -166,6 +167,7 @@ impl HandGeometry {
             })
             .collect();
 
+        let collision = self.collision(&sensors);
         let length = self.tips[1].length();
         Hand {
             id: id.to_string(),
@@ -177,6 +179,49 @@ impl HandGeometry {
             tips: self.tips,
             sensors,
             pairs,
+            collision,
+        }
+    }
+
+    /// The collision geometry of this geometry: a capsule per segment with the
+    /// segment's sensor radius (half its thickness) anchored on that sensor, and the
+    /// palm as a slab as thick as the palm, swept around a quadrilateral in the hand
+    /// frame's z = 0 plane: from the wrist (at 8% of the MCPs' distance, 72% of the
+    /// little finger's and 67% of the index finger's lateral offset) to half a palm
+    /// radius short of the index and little finger MCP joints, so that its rounded
+    /// edges reach them. Every palm sensor projects inside it.
+    pub fn collision(&self, sensors: &[Sensor]) -> Collision {
+        let t = self.palm_half_thickness;
+        let (index, pinky) = (self.joints[0], self.joints[6]);
+        let flat = |x: f32, y: f32| Vec3::new(x, y, 0.0);
+        let corners = [
+            flat(0.08 * pinky.x, 0.72 * pinky.y),
+            flat(pinky.x - 0.5 * t, pinky.y + 0.3 * t),
+            flat(index.x - 0.5 * t, index.y - 0.3 * t),
+            flat(0.08 * index.x, 0.67 * index.y),
+        ];
+        let anchor_of = |j: usize| {
+            sensors
+                .iter()
+                .position(|s| s.joint == Some(j))
+                .expect("one built-in sensor per segment")
+        };
+        Collision {
+            capsules: (0..JOINT_COUNT)
+                .map(|j| Capsule {
+                    joint: j,
+                    radius: 0.5 * self.thickness[j],
+                    anchor: anchor_of(j),
+                })
+                .collect(),
+            palm: Palm {
+                corners,
+                radius: t,
+                anchor: sensors
+                    .iter()
+                    .position(|s| s.name == "palm_center")
+                    .expect("a built-in palm sensor"),
+            },
         }
     }
 

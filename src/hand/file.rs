@@ -7,13 +7,15 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+use super::collision::{Capsule, Collision, Palm};
 use super::error::HandError;
 use super::{Group, Hand, JOINT_COUNT, JOINT_NAMES, Joint, JointAxes, RangeOfMotion, Sensor, SensorPair, Side};
 
 /// The `format` field of a hand file.
 pub const HAND_FORMAT: &str = "graspforge-hand";
-/// The hand file version this program writes and reads.
-pub const HAND_VERSION: u32 = 1;
+/// The hand file version this program writes. Version 1 files (before collision
+/// geometry) are read too: their capsules and palm are derived from their sensors.
+pub const HAND_VERSION: u32 = 2;
 
 /// The default right hand, embedded (its file is `assets/hands/default-right.json`).
 pub const DEFAULT_HAND_JSON: &str = include_str!("../../assets/hands/default-right.json");
@@ -38,6 +40,37 @@ struct HandFile {
     tips: Vec<TipEntry>,
     sensors: Vec<SensorEntry>,
     pairs: Vec<PairEntry>,
+    /// Version 2 on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    collision: Option<CollisionEntry>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CollisionEntry {
+    capsules: Vec<CapsuleEntry>,
+    palm: PalmEntry,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CapsuleEntry {
+    /// The segment from this joint to the next joint of its digit, or its tip.
+    joint: String,
+    radius_m: f32,
+    /// The sensor on its axis.
+    anchor: String,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PalmEntry {
+    /// A planar convex quadrilateral, hand frame, corners in order.
+    corners: [Vec3; 4],
+    /// Half the palm's thickness: the slab is the quadrilateral swept by a sphere of it.
+    radius_m: f32,
+    /// A palm sensor near the quadrilateral.
+    anchor: String,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -124,6 +157,23 @@ impl Hand {
                     role: p.role.clone(),
                 })
                 .collect(),
+            collision: Some(CollisionEntry {
+                capsules: self
+                    .collision
+                    .capsules
+                    .iter()
+                    .map(|c| CapsuleEntry {
+                        joint: JOINT_NAMES[c.joint].to_string(),
+                        radius_m: c.radius,
+                        anchor: self.sensors[c.anchor].name.clone(),
+                    })
+                    .collect(),
+                palm: PalmEntry {
+                    corners: self.collision.palm.corners,
+                    radius_m: self.collision.palm.radius,
+                    anchor: self.sensors[self.collision.palm.anchor].name.clone(),
+                },
+            }),
         };
         let mut s = serde_json::to_string_pretty(&file).expect("a hand serializes");
         s.push('\n');
@@ -142,14 +192,17 @@ impl Hand {
             other => return Err(invalid(format!("format is {other:?}, expected \"{HAND_FORMAT}\""))),
         }
         match value.get("version").and_then(|v| v.as_u64()) {
-            Some(v) if v == HAND_VERSION as u64 => {}
+            Some(v) if v == HAND_VERSION as u64 || v == 1 => {}
             other => {
                 return Err(invalid(format!(
-                    "version {other:?}: this program reads hand files of version {HAND_VERSION}"
+                    "version {other:?}: this program reads hand files of versions 1 to {HAND_VERSION}"
                 )));
             }
         }
         let file: HandFile = serde_json::from_value(value).map_err(|e| invalid(e.to_string()))?;
+        if file.version >= 2 && file.collision.is_none() {
+            return Err(invalid("a version 2 hand file needs its collision geometry".into()));
+        }
         file.into_hand().map_err(invalid)
     }
 
@@ -337,6 +390,49 @@ impl HandFile {
         if pairs.is_empty() {
             return Err("no antagonistic pairs".into());
         }
+        let collision = match self.collision {
+            Some(c) => {
+                let sensor = |n: &str| {
+                    sensors
+                        .iter()
+                        .position(|s| s.name == n)
+                        .ok_or_else(|| format!("collision geometry names unknown sensor \"{n}\""))
+                };
+                let joint = |n: &str| {
+                    JOINT_NAMES
+                        .iter()
+                        .position(|j| *j == n)
+                        .ok_or_else(|| format!("collision capsule on unknown joint \"{n}\""))
+                };
+                Collision {
+                    capsules: c
+                        .capsules
+                        .iter()
+                        .map(|e| {
+                            Ok(Capsule {
+                                joint: joint(&e.joint)?,
+                                radius: e.radius_m,
+                                anchor: sensor(&e.anchor)?,
+                            })
+                        })
+                        .collect::<Result<_, String>>()?,
+                    palm: Palm {
+                        corners: c.palm.corners,
+                        radius: c.palm.radius_m,
+                        anchor: sensor(&c.palm.anchor)?,
+                    },
+                }
+            }
+            None => derived_collision(&joints, &tips, &sensors)?,
+        };
+        let rest_pose = |j: usize| {
+            let b = if j % 3 == 2 { tips[j / 3] } else { joints[j + 1].rest };
+            [joints[j].rest, b]
+        };
+        collision.check(
+            |i| sensors.get(i).map(|s| (s.name.as_str(), s.joint, s.rest)),
+            rest_pose,
+        )?;
         if !(self.length_m.is_finite() && self.length_m > 0.0) {
             return Err(format!("length_m is {}", self.length_m));
         }
@@ -356,6 +452,31 @@ impl HandFile {
             tips,
             sensors,
             pairs,
+            collision,
         })
     }
+}
+
+/// The collision geometry of a version 1 hand file, which has none: capsules as thick
+/// as each segment's sensor, the palm as thick as its centre sensor says (the builder
+/// puts its palmar pole on the skin at 80% of the palm's half thickness).
+fn derived_collision(joints: &[Joint], tips: &[Vec3; 5], sensors: &[Sensor]) -> Result<Collision, String> {
+    let mut geometry = super::anthropometry::HandGeometry::anthropometric(super::anthropometry::DEFAULT_HAND_LENGTH);
+    for (j, joint) in joints.iter().enumerate() {
+        geometry.joints[j] = joint.rest;
+        let s = sensors.iter().find(|s| s.joint == Some(j)).ok_or_else(|| {
+            format!(
+                "joint {} carries no sensor, so its collision capsule cannot be derived",
+                JOINT_NAMES[j]
+            )
+        })?;
+        geometry.thickness[j] = 2.0 * s.radius;
+    }
+    geometry.tips = *tips;
+    let palm = sensors
+        .iter()
+        .find(|s| s.name == "palm_center")
+        .ok_or("no palm_center sensor, so the palm's collision slab cannot be derived")?;
+    geometry.palm_half_thickness = palm.radius / 0.8;
+    Ok(geometry.collision(sensors))
 }

@@ -3,6 +3,7 @@
 use glam::{Affine3A, Mat3, Vec3};
 use serde::{Deserialize, Serialize};
 
+pub use super::pose::Pose;
 use super::posture::{self, Posture, exp_map};
 use super::{Hand, JOINT_COUNT, Sensor};
 
@@ -44,15 +45,6 @@ impl WristPose {
             translation: target - r * anchor,
         }
     }
-}
-
-/// A posed hand in its own frame: each joint's position and global rotation, and the
-/// digit tips.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Pose {
-    pub positions: [Vec3; JOINT_COUNT],
-    pub rotations: [Mat3; JOINT_COUNT],
-    pub tips: [Vec3; 5],
 }
 
 impl Hand {

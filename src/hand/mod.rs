@@ -17,10 +17,12 @@
 //! object's frame: `p_object = R(rotation) p_hand + translation`.
 
 pub mod anthropometry;
+pub mod collision;
 pub mod error;
 pub mod file;
 pub mod gltf_hand;
 pub mod kinematics;
+pub mod pose;
 pub mod posture;
 pub mod shape;
 
@@ -178,6 +180,8 @@ pub struct Hand {
     pub tips: [Vec3; 5],
     pub sensors: Vec<Sensor>,
     pub pairs: Vec<SensorPair>,
+    /// The capsules and palm slab that collide with the object (and are drawn).
+    pub collision: collision::Collision,
 }
 
 impl Hand {
@@ -209,6 +213,7 @@ impl Hand {
         for s in &mut out.sensors {
             s.rest = point(s.rest);
         }
+        out.collision = self.collision.mirrored();
         out
     }
 

@@ -1,6 +1,7 @@
-//! The hand's shape: a posed hand as a triangle mesh, for export and pictures: a capsule per finger
-//! segment (radius: the segment's sensor) and a palm slab through the MCP joints, the
-//! thumb's CMC and the wrist, as thick as the palm sensors.
+//! The hand's shape as a triangle mesh, for export and pictures: its collision
+//! geometry ([`super::collision`]) drawn, a capsule per finger segment and the palm's
+//! rounded slab. Every vertex lies on a primitive's surface and the primitives are
+//! convex, so the drawn hand lies inside the hand that collides.
 
 use glam::Vec3;
 
@@ -41,47 +42,70 @@ pub fn capsule(a: Vec3, b: Vec3, r: f32, around: u32, rings: u32) -> DisplayMesh
     m
 }
 
-/// The palm as a slab: an outline in the hand frame extruded by +-`half` along z.
-fn slab(outline: &[Vec3], half: f32) -> DisplayMesh {
+/// A rounded slab: a planar convex quadrilateral (corners in order) swept by a sphere
+/// of radius `r`. `arc` segments per corner's arc, `rows` from the bottom face to the
+/// top. Every vertex lies on the slab's surface, so the mesh lies inside it.
+pub fn rounded_slab(corners: &[Vec3; 4], r: f32, arc: u32, rows: u32) -> DisplayMesh {
+    let n = (corners[2] - corners[0])
+        .cross(corners[3] - corners[1])
+        .normalize_or(Vec3::Z);
+    let u = (corners[1] - corners[0]).normalize_or(Vec3::X);
+    let v = n.cross(u);
+    // In-plane outward normal of edge k (corners k -> k + 1), as an angle about n.
+    let edge_angle = |k: usize| {
+        let d = corners[(k + 1) % 4] - corners[k];
+        let out = d.cross(n);
+        out.dot(v).atan2(out.dot(u))
+    };
     let mut m = DisplayMesh::default();
-    let n = outline.len() as u32;
-    let centre = outline.iter().copied().sum::<Vec3>() / n as f32;
-    for (side, z) in [(1.0f32, half), (-1.0, -half)] {
-        let base = m.positions.len() as u32;
-        m.positions.push(centre + Vec3::Z * z);
-        m.normals.push(Vec3::Z * side);
-        for p in outline {
-            m.positions.push(*p + Vec3::Z * z);
-            m.normals.push(Vec3::Z * side);
+    let mut columns = 0u32;
+    for k in 0..4 {
+        let (mut from, to) = (edge_angle((k + 3) % 4), edge_angle(k));
+        while from > to {
+            from -= std::f32::consts::TAU;
         }
-        for k in 0..n {
-            let (a, b) = (base + 1 + k, base + 1 + (k + 1) % n);
-            m.triangles.push(if side > 0.0 { [base, a, b] } else { [base, b, a] });
+        for s in 0..=arc {
+            let theta = from + (to - from) * s as f32 / arc as f32;
+            let radial = u * theta.cos() + v * theta.sin();
+            for i in 0..=rows {
+                let phi = -std::f32::consts::FRAC_PI_2 + std::f32::consts::PI * i as f32 / rows as f32;
+                let dir = radial * phi.cos() + n * phi.sin();
+                m.positions.push(corners[k] + dir * r);
+                m.normals.push(dir);
+            }
+            columns += 1;
         }
     }
-    // The rim, with outward normals.
-    for k in 0..n as usize {
-        let (p, q) = (outline[k], outline[(k + 1) % n as usize]);
-        let out = (q - p).cross(Vec3::Z).normalize_or_zero();
-        let out = if out.dot(p - centre) < 0.0 { -out } else { out };
-        let base = m.positions.len() as u32;
-        for c in [
-            p + Vec3::Z * half,
-            q + Vec3::Z * half,
-            q - Vec3::Z * half,
-            p - Vec3::Z * half,
-        ] {
-            m.positions.push(c);
-            m.normals.push(out);
+    let at = |c: u32, i: u32| (c % columns) * (rows + 1) + i;
+    let push = |m: &mut DisplayMesh, t: [u32; 3]| {
+        let [a, b, c] = t.map(|i| m.positions[i as usize]);
+        let face = (b - a).cross(c - a);
+        if face.length_squared() < 1e-18 {
+            return;
         }
-        let ccw = (q - p).cross(Vec3::Z).dot(out) > 0.0;
-        if ccw {
-            m.triangles.push([base, base + 3, base + 2]);
-            m.triangles.push([base, base + 2, base + 1]);
+        let outward = m.normals[t[0] as usize] + m.normals[t[1] as usize] + m.normals[t[2] as usize];
+        m.triangles.push(if face.dot(outward) >= 0.0 {
+            t
         } else {
-            m.triangles.push([base, base + 1, base + 2]);
-            m.triangles.push([base, base + 2, base + 3]);
+            [t[0], t[2], t[1]]
+        });
+    };
+    for c in 0..columns {
+        for i in 0..rows {
+            let (p, q, s, t) = (at(c, i), at(c + 1, i), at(c + 1, i + 1), at(c, i + 1));
+            push(&mut m, [p, q, s]);
+            push(&mut m, [p, s, t]);
         }
+    }
+    // The flat faces: the quadrilateral at +-r along n.
+    for side in [1.0f32, -1.0] {
+        let base = m.positions.len() as u32;
+        for c in corners {
+            m.positions.push(*c + n * (side * r));
+            m.normals.push(n * side);
+        }
+        push(&mut m, [base, base + 1, base + 2]);
+        push(&mut m, [base, base + 2, base + 3]);
     }
     m
 }
@@ -90,36 +114,13 @@ fn slab(outline: &[Vec3], half: f32) -> DisplayMesh {
 pub fn posed_hand(hand: &Hand, posture: &Posture, wrist: &WristPose) -> DisplayMesh {
     let pose = hand.forward(posture);
     let mut m = DisplayMesh::default();
-    // The palm in the hand frame (it does not move with the posture), then the digits.
-    let palm_half = hand
-        .sensors
-        .iter()
-        .find(|s| s.name == "palm_center")
-        .map_or(0.012, |s| s.radius);
-    let j = |i: usize| hand.joints[i].rest;
-    let wrist_width = 0.5 * (j(0).y - j(6).y);
-    let outline = [
-        Vec3::new(0.0, -0.6 * wrist_width, 0.0),
-        j(6),
-        j(9),
-        j(3),
-        j(0),
-        j(12) + Vec3::new(0.0, 0.2 * wrist_width, 0.0),
-        Vec3::new(0.0, 0.6 * wrist_width, 0.0),
-    ];
-    m.append(slab(&outline, palm_half));
-    for d in 0..5 {
-        for k in 0..3 {
-            let i = 3 * d + k;
-            let a = pose.positions[i];
-            let b = if k == 2 { pose.tips[d] } else { pose.positions[i + 1] };
-            let r = hand
-                .sensors
-                .iter()
-                .find(|s| s.joint == Some(i))
-                .map_or(0.008, |s| s.radius);
-            m.append(capsule(a, b, r, 12, 3));
-        }
+    // The collision geometry, drawn: the palm in the hand frame (it does not move
+    // with the posture), then a capsule per segment.
+    let palm = &hand.collision.palm;
+    m.append(rounded_slab(&palm.corners, palm.radius, 4, 8));
+    for c in &hand.collision.capsules {
+        let [a, b] = super::collision::segment_of(&pose, c.joint);
+        m.append(capsule(a, b, c.radius, 12, 3));
     }
     let t = wrist.matrix();
     for p in &mut m.positions {

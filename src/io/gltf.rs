@@ -1,6 +1,8 @@
 //! glTF 2.0 binary (.glb) scenes: the object and a posed hand per grasp, in metres,
-//! both as triangle meshes with normals. The object keeps its file's frame (glTF's +Y
-//! is up in a viewer; `up_z` turns a Z-up object upright).
+//! both as triangle meshes with normals, and the hand's sensors as empty nodes (their
+//! centre the node's translation; name, group and radius in its `extras`), so that
+//! other tools can check contacts. The object keeps its file's frame (glTF's +Y is up
+//! in a viewer; `up_z` turns a Z-up object upright).
 
 use std::path::Path;
 
@@ -65,8 +67,37 @@ impl Builder {
     }
 }
 
-/// The .glb bytes of one scene: the object and the hands.
-pub fn glb(object: &Mesh, hands: &[DisplayMesh], up_z: bool) -> Vec<u8> {
+/// A hand's sensor in a scene: where it is (object frame), its size and group.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorMark {
+    pub name: String,
+    pub group: crate::hand::Group,
+    pub center: Vec3,
+    pub radius: f32,
+}
+
+impl SensorMark {
+    /// The sensors of a posed hand.
+    pub fn of(
+        hand: &crate::hand::Hand,
+        posture: &crate::hand::Posture,
+        wrist: &crate::hand::WristPose,
+    ) -> Vec<SensorMark> {
+        hand.sensors
+            .iter()
+            .zip(hand.sensor_centers(posture, wrist))
+            .map(|(s, c)| SensorMark {
+                name: s.name.clone(),
+                group: s.group,
+                center: c,
+                radius: s.radius,
+            })
+            .collect()
+    }
+}
+
+/// The .glb bytes of one scene: the object, the hands and their sensors.
+pub fn glb(object: &Mesh, hands: &[DisplayMesh], sensors: &[SensorMark], up_z: bool) -> Vec<u8> {
     let mut b = Builder {
         bin: Vec::new(),
         views: Vec::new(),
@@ -85,6 +116,14 @@ pub fn glb(object: &Mesh, hands: &[DisplayMesh], up_z: bool) -> Vec<u8> {
     for (k, h) in hands.iter().enumerate() {
         let m = b.mesh(&format!("hand {}", k + 1), &h.positions, &h.normals, &h.triangles, 1);
         nodes.push(serde_json::json!({"name": format!("hand {}", k + 1), "mesh": m}));
+        children.push(nodes.len() - 1);
+    }
+    for s in sensors {
+        nodes.push(serde_json::json!({
+            "name": format!("sensor {}", s.name),
+            "translation": s.center.to_array(),
+            "extras": {"graspforge_sensor": {"name": s.name, "group": s.group, "radius_m": s.radius}},
+        }));
         children.push(nodes.len() - 1);
     }
     let mut root = serde_json::json!({"name": "grasp", "children": children});
@@ -129,6 +168,12 @@ pub fn glb(object: &Mesh, hands: &[DisplayMesh], up_z: bool) -> Vec<u8> {
 }
 
 /// Writes a .glb atomically.
-pub fn write_glb(path: &Path, object: &Mesh, hands: &[DisplayMesh], up_z: bool) -> anyhow::Result<()> {
-    super::atomic::write_atomically(path, &glb(object, hands, up_z))
+pub fn write_glb(
+    path: &Path,
+    object: &Mesh,
+    hands: &[DisplayMesh],
+    sensors: &[SensorMark],
+    up_z: bool,
+) -> anyhow::Result<()> {
+    super::atomic::write_atomically(path, &glb(object, hands, sensors, up_z))
 }

@@ -122,7 +122,16 @@ pub fn synthesize_object(
         e.insert("schema_version".into(), SCHEMA_VERSION.into());
         e.insert("rank".into(), (rank + 1).into());
         e.insert("metric".into(), serde_json::to_value(g.metric)?);
+        e.insert("sound".into(), g.metric.is_sound().into());
+        e.insert(
+            "penetration_allowance_m".into(),
+            settings.metric.penetration_allowance_m.into(),
+        );
+        // What the search found; `posture` and `wrist` are the closed grasp, and the
+        // metric's log_density the closed posture's.
         e.insert("intrinsic".into(), serde_json::to_value(&g.coords)?);
+        e.insert("closing".into(), serde_json::to_value(g.closing)?);
+        e.insert("closed_log_density".into(), g.closed_log_density.into());
         e.insert("grasp_type".into(), space.label.clone().into());
         e.insert("model".into(), settings.model_name.clone().into());
         e.insert("optimizer".into(), settings.synth.optimizer.name().into());
@@ -159,6 +168,7 @@ pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
             &dir.join(format!("grasp-{:02}.glb", rank + 1)),
             &outcome.mesh,
             &[hand],
+            &crate::io::gltf::SensorMark::of(&outcome.hand, &g.posture, &g.wrist),
             false,
         )?;
     }

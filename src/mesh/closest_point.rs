@@ -3,8 +3,7 @@
 use glam::{Vec3, Vec3A};
 
 use super::Surface;
-use super::bvh::STACK_SIZE;
-use super::triangle::{Feature, box_distance_squared, closest_on_triangle};
+use super::triangle::{Feature, closest_on_triangle};
 
 /// The closest point of a mesh to a query point.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -21,56 +20,36 @@ pub struct ClosestPoint {
 }
 
 impl Surface {
-    /// The closest point of the mesh to `p`, found through the BVH.
+    /// The closest point of the mesh to `p`, found through the four-wide BVH: nearest
+    /// child first, every node and triangle farther than the best so far passed over.
     pub fn closest_point(&self, p: Vec3) -> ClosestPoint {
         let q = Vec3A::from(p);
-        let nodes = &self.bvh.nodes;
-        let mut best = (f32::INFINITY, 0usize, Vec3A::ZERO, Feature::Face);
-        let mut stack = [0u32; STACK_SIZE];
-        let mut top = 1usize;
-        let node_d2 = |i: usize| {
-            let n = &nodes[i];
-            box_distance_squared(q, Vec3A::from_array(n.min), Vec3A::from_array(n.max))
-        };
-        let mut dist = [node_d2(0); STACK_SIZE];
-        while top > 0 {
-            top -= 1;
-            if dist[top] >= best.0 {
-                continue;
-            }
-            let node = &nodes[stack[top] as usize];
-            if node.is_leaf() {
-                let first = node.left_first as usize;
-                for slot in first..first + node.count as usize {
+        let qa = p.to_array();
+        let mut found = (0usize, Vec3A::ZERO, Feature::Face);
+        let best = self.bvh4.nearest(
+            f32::INFINITY,
+            |node| node.distances_squared(qa),
+            |first, count, mut best| {
+                for slot in first as usize..(first + count) as usize {
                     let [a, b, c] = self.slot_corners[slot].map(Vec3A::from);
+                    // The triangle's plane is no nearer than the triangle (with a margin
+                    // for rounding, so that near ties are still decided by the exact
+                    // test).
+                    let h = self.slot_normals[slot].dot(q - a);
+                    if h * h > best * 1.0001 {
+                        continue;
+                    }
                     let (x, f) = closest_on_triangle(q, a, b, c);
                     let d2 = (x - q).length_squared();
-                    if d2 < best.0 {
-                        best = (d2, slot, x, f);
+                    if d2 < best {
+                        best = d2;
+                        found = (slot, x, f);
                     }
                 }
-            } else {
-                let l = node.left_first as usize;
-                let (dl, dr) = (node_d2(l), node_d2(l + 1));
-                // Push the farther child first so the nearer one is visited next.
-                let (near, dn, far, df) = if dl <= dr {
-                    (l, dl, l + 1, dr)
-                } else {
-                    (l + 1, dr, l, dl)
-                };
-                if df < best.0 {
-                    stack[top] = far as u32;
-                    dist[top] = df;
-                    top += 1;
-                }
-                if dn < best.0 {
-                    stack[top] = near as u32;
-                    dist[top] = dn;
-                    top += 1;
-                }
-            }
-        }
-        self.finish(best.1, best.0, best.2, best.3)
+                best
+            },
+        );
+        self.finish(found.0, best, found.1, found.2)
     }
 
     /// The same answer by testing every triangle: the reference for tests and benchmarks.

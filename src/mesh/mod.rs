@@ -5,11 +5,14 @@
 
 pub mod aoi;
 pub mod bvh;
+pub mod bvh4;
 pub mod closest_point;
 pub mod display;
 pub mod load;
+pub mod proximity;
 pub mod proxy;
 pub mod sample;
+pub mod segment;
 pub mod signed_distance;
 pub mod surface;
 pub mod triangle;

@@ -116,6 +116,32 @@ impl Surface {
         }
     }
 
+    /// Whether `p` is inside, given that its closest point on the mesh lies on
+    /// `triangle` (a mesh index): the sign rule of [`Surface::signed_distance`] without
+    /// the search.
+    pub fn is_inside_near(&self, p: Vec3, triangle: u32) -> bool {
+        let t = triangle as usize;
+        let [a, b, c] = self.mesh.corners(t).map(glam::Vec3A::from);
+        let (point, feature) = crate::mesh::triangle::closest_on_triangle(p.into(), a, b, c);
+        let normal = match feature {
+            crate::mesh::Feature::Face => self.face_normals[t],
+            crate::mesh::Feature::Edge(k) => self.edge_normals[t][k as usize],
+            crate::mesh::Feature::Vertex(k) => self.vertex_normals[self.mesh.triangles[t][k as usize] as usize],
+        };
+        let closest = ClosestPoint {
+            triangle,
+            point: point.into(),
+            distance: (Vec3::from(point) - p).length(),
+            normal,
+            feature,
+        };
+        if self.is_closed_at(&closest) {
+            (p - closest.point).dot(closest.normal) < 0.0
+        } else {
+            self.winding_number(p) > INSIDE_THRESHOLD
+        }
+    }
+
     /// Whether the closest point's feature lies on a closed part of the mesh.
     #[inline]
     pub fn is_closed_at(&self, c: &ClosestPoint) -> bool {

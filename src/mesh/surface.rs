@@ -1,10 +1,11 @@
 //! A mesh prepared for queries: its BVH, triangle corners in leaf order, face, edge and
 //! vertex pseudonormals, and the per-node data of the fast winding number.
 
-use glam::{DMat3, DVec3, Vec3};
+use glam::{DMat3, DVec3, Vec3, Vec3A};
 
 use super::Mesh;
 use super::bvh::{Bvh, BvhStats};
+use super::bvh4::Bvh4;
 use super::triangle::face_normal;
 use super::validate::{Topology, edge_faces, topology};
 
@@ -42,6 +43,10 @@ pub struct Surface {
     pub topology: Topology,
     /// Corners of the triangle in each leaf slot (the BVH's order).
     pub(crate) slot_corners: Vec<[Vec3; 3]>,
+    /// The unit normal of the triangle in each leaf slot.
+    pub(crate) slot_normals: Vec<Vec3A>,
+    /// The BVH collapsed four-wide, for the CPU's queries (same leaves and slots).
+    pub(crate) bvh4: Bvh4,
     /// Unit face normal of each mesh triangle.
     pub face_normals: Vec<Vec3>,
     /// For each mesh triangle, the unit pseudonormal of its edges 0 (v0-v1), 1, 2.
@@ -118,12 +123,16 @@ impl Surface {
             .collect();
 
         let slot_corners = bvh.triangles.iter().map(|&t| mesh.corners(t as usize)).collect();
+        let slot_normals = bvh.triangles.iter().map(|&t| face_normals[t as usize].into()).collect();
         let winding = winding_nodes(&mesh, &bvh);
+        let bvh4 = Bvh4::collapse(&bvh);
         Surface {
             mesh,
             bvh,
             topology,
             slot_corners,
+            slot_normals,
+            bvh4,
             face_normals,
             edge_normals,
             vertex_normals,

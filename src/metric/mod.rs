@@ -1,7 +1,7 @@
-//! The grasp metric M of the paper (eq. 5-6) from sensor readings, every component
-//! visible: readings in, [`Metric`] out. Taking the readings (kinematics, closest
-//! points, signs) is the evaluator's job ([`crate::eval`]); the GPU's score kernel is
-//! held against [`score`].
+//! The grasp metric M of the paper (eq. 5-6) from sensor and collision readings, every
+//! component visible: readings in, [`Metric`] out. Taking the readings (kinematics,
+//! closest points, signs, collision queries) is the evaluator's job
+//! ([`crate::eval`]); the GPU's score kernel is held against [`score`].
 //!
 //! # Units
 //! The paper adds distances and angles without saying in which units. Here distances
@@ -12,20 +12,37 @@
 //! millimetres the angles would not matter. The penalty V = 100 per penetrating sensor
 //! then outweighs a metre of gap, as the paper intends.
 //!
-//! # Terms, per antagonistic pair (i, j)
-//! - `d` = the gap between the sensor's sphere and the surface: `max(0, s - r)` for a
-//!   centre at signed distance `s` and radius `r`, so 0 when the sphere touches;
+//! # Penetration: "so that no finger unrealistically enters the object"
+//! A sphere of radius `r` whose centre is at signed distance `s` reaches `r - s` into
+//! the object (its *depth*; no point of the sphere is deeper). A soft pad may press in
+//! a little: a part **penetrates** when its depth exceeds the pad-compression
+//! allowance ([`MetricConfig::penetration_allowance_m`], 1 mm by default). The same
+//! holds for the hand's collision primitives ([`crate::hand::collision`]): a capsule
+//! or the palm's slab reaches `r - s` into the object, `s` now the signed distance of
+//! its core (segment or quadrilateral), so the test covers the whole surface that is
+//! drawn and exported, not just 18 points of it.
+//!
+//! # Terms
+//! Per antagonistic pair (i, j):
+//! - `d` = the gap between the sensor's sphere and the surface: `max(0, s - r)`, so 0
+//!   when the sphere touches;
 //! - `a` = the angle at each end between the line joining the two contact points (the
 //!   closest surface points) and the inward contact normal (the direction a finger
 //!   pushes); a line shorter than 1 um counts as a right angle at both ends;
-//! - `v` = V when the sensor penetrates: its centre is inside the object (signed
-//!   distance below 0). The sphere itself may overlap the surface by up to its radius:
-//!   that is the soft pad pressing on the object, counted as contact, not penetration.
+//! - `v` = V when the sensor penetrates (the paper's penalty, per pair member).
 //!
-//! M = sum over pairs of `d_i + a_i + v_i + d_j + a_j + v_j`, plus two hooks: the
-//! grasp-space feasibility penalty (when the posture's GMM log-density is below
-//! log tau) and a joint-limit penalty proportional to how far a posture leaves the
-//! hand's ranges of motion.
+//! M = sum over pairs of `d_i + a_i + v_i + d_j + a_j + v_j`, plus:
+//! - V per collision primitive that penetrates (the hand's own surface);
+//! - a depth term, `depth_weight` per distance unit of depth summed over every
+//!   penetrating sensor and primitive: a penalty that grows with depth, so that a
+//!   search inside the object has a slope to climb out along;
+//! - the grasp-space feasibility penalty (when the posture's GMM log-density is below
+//!   log tau) and a joint-limit penalty proportional to how far a posture leaves the
+//!   hand's ranges of motion.
+//!
+//! A grasp is **sound** ([`Metric::is_sound`]) when no sensor and no part of the hand
+//! penetrates, at least 3 sensors touch (gap within the contact tolerance) from at
+//! least 2 opposition groups, and the posture is natural (density above tau).
 
 use glam::Vec3;
 use serde::Serialize;
@@ -35,8 +52,14 @@ use crate::hand::Group;
 /// The metric's weights and tolerances.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct MetricConfig {
-    /// V of eq. 5: added per pair member whose sensor penetrates.
+    /// V of eq. 5: added per pair member whose sensor penetrates, and per penetrating
+    /// collision primitive.
     pub penetration_penalty: f32,
+    /// Added per distance unit of depth of every penetrating sensor and primitive.
+    pub depth_weight: f32,
+    /// How far a part may reach into the object before it penetrates: the soft pad's
+    /// compression (metres).
+    pub penetration_allowance_m: f32,
     /// Metres per distance unit of M (0.01: centimetres).
     pub distance_unit_m: f32,
     /// A sensor whose gap is at most this (metres) is in contact.
@@ -47,9 +70,9 @@ pub struct MetricConfig {
     pub infeasible_penalty: f32,
     /// Added per radian a posture leaves the ranges of motion.
     pub joint_limit_weight: f32,
-    /// A sensor counts as penetrating when its centre is less than this far outside
-    /// (metres; 0: only when inside). Searching on a simplified proxy, the proxy's
-    /// deviation from the object keeps the search on the safe side.
+    /// Added to every depth before it is compared with the allowance (metres; 0 on
+    /// the object itself). Searching on a simplified proxy, the proxy's deviation from
+    /// the object keeps the search on the safe side.
     pub penetration_margin_m: f32,
 }
 
@@ -57,6 +80,8 @@ impl Default for MetricConfig {
     fn default() -> Self {
         MetricConfig {
             penetration_penalty: 100.0,
+            depth_weight: 100.0,
+            penetration_allowance_m: 0.001,
             distance_unit_m: 0.01,
             contact_tolerance_m: 0.002,
             friction: 0.5,
@@ -67,16 +92,36 @@ impl Default for MetricConfig {
     }
 }
 
+/// The largest allowance: a part may not sink more than this before it counts (the
+/// collision queries' bounds stay larger than the anchors' offsets).
+pub const MAX_ALLOWANCE_M: f32 = 0.005;
+
 impl MetricConfig {
     /// The friction cone's half-angle, radians.
     pub fn cone_angle(&self) -> f32 {
         self.friction.atan()
     }
 
+    /// Whether a part that reaches `depth` metres into the object penetrates.
+    #[inline]
+    pub fn penetrates(&self, depth: f32) -> bool {
+        depth + self.penetration_margin_m > self.penetration_allowance_m
+    }
+
+    /// How close (metres) the mesh must come to a primitive's core for the collision
+    /// query to report it: closer than the radius (plus the margin), where the
+    /// primitive's surface overlaps the object and its depth is positive.
+    #[inline]
+    pub fn collision_bound(&self, radius: f32) -> f32 {
+        radius + self.penetration_margin_m
+    }
+
     /// Checks that every weight is finite and non-negative, the tolerances positive.
     pub fn validate(&self) -> Result<(), String> {
         let fields = [
             ("penetration penalty", self.penetration_penalty),
+            ("depth weight", self.depth_weight),
+            ("penetration allowance", self.penetration_allowance_m),
             ("distance unit", self.distance_unit_m),
             ("contact tolerance", self.contact_tolerance_m),
             ("friction coefficient", self.friction),
@@ -91,6 +136,13 @@ impl MetricConfig {
         }
         if self.distance_unit_m == 0.0 {
             return Err("the distance unit must be positive".into());
+        }
+        if self.penetration_allowance_m > MAX_ALLOWANCE_M {
+            return Err(format!(
+                "the penetration allowance is {} mm; at most {} mm of a pad may sink into the object",
+                self.penetration_allowance_m * 1e3,
+                MAX_ALLOWANCE_M * 1e3
+            ));
         }
         Ok(())
     }
@@ -109,7 +161,75 @@ pub struct SensorReading {
     pub normal: Vec3,
     /// `max(0, signed_distance - radius)`, metres.
     pub gap: f32,
+    /// How far the sphere reaches into the object: `max(0, radius - signed_distance)`.
+    pub depth: f32,
+    /// Deeper than the allowance.
     pub penetrating: bool,
+}
+
+impl SensorReading {
+    pub fn new(
+        center: Vec3,
+        radius: f32,
+        signed_distance: f32,
+        closest_point: Vec3,
+        normal: Vec3,
+        config: &MetricConfig,
+    ) -> SensorReading {
+        SensorReading {
+            center,
+            radius,
+            signed_distance,
+            closest_point,
+            normal,
+            gap: (signed_distance - radius).max(0.0),
+            depth: (radius - signed_distance).max(0.0),
+            penetrating: config.penetrates(radius - signed_distance),
+        }
+    }
+}
+
+/// What one collision primitive of the hand (a segment's capsule, the palm's slab)
+/// sees.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CollisionReading {
+    pub radius: f32,
+    /// Whether the mesh came within the query's bound of the core.
+    pub found: bool,
+    /// The core's signed distance: how close the mesh comes to it, negative when the
+    /// core is inside the object. When the mesh is not within the bound, plus or minus
+    /// the bound (the side from the anchor sensor).
+    pub signed_distance: f32,
+    /// Where the mesh comes closest, on the core and on the mesh (found only).
+    pub on_core: Vec3,
+    pub on_mesh: Vec3,
+    /// `max(0, radius - signed_distance)`: how deep the primitive reaches.
+    pub depth: f32,
+    /// `max(0, signed_distance - radius)`: its surface's gap to the object.
+    pub gap: f32,
+    pub penetrating: bool,
+}
+
+impl CollisionReading {
+    pub fn new(
+        radius: f32,
+        found: bool,
+        signed_distance: f32,
+        on_core: Vec3,
+        on_mesh: Vec3,
+        config: &MetricConfig,
+    ) -> CollisionReading {
+        CollisionReading {
+            radius,
+            found,
+            signed_distance,
+            on_core,
+            on_mesh,
+            depth: (radius - signed_distance).max(0.0),
+            gap: (signed_distance - radius).max(0.0),
+            penetrating: config.penetrates(radius - signed_distance),
+        }
+    }
 }
 
 /// Below this length (metres) the line between two contact points has no direction.
@@ -155,12 +275,21 @@ pub struct Metric {
     pub distance: f32,
     /// Sum of the pairs' cone angles, radians.
     pub angle: f32,
-    /// The V sum over pair members.
+    /// V per penetrating pair member and per penetrating collision primitive.
     pub penetration: f32,
-    /// Sensors whose centre is inside the object.
+    /// The depth term: `depth_weight` per distance unit of depth of every penetrating
+    /// sensor and primitive.
+    pub depth: f32,
+    /// Sensors deeper than the allowance.
     pub penetrating: u32,
-    /// How deep the deepest penetrating centre is, metres (0 if none).
+    /// How deep the deepest sensor sphere reaches into the object, metres (0 if none
+    /// touches it).
     pub max_penetration_m: f32,
+    /// Collision primitives (capsules, palm) deeper than the allowance.
+    pub colliding: u32,
+    /// How deep the deepest point of the hand (every sensor and primitive) reaches
+    /// into the object, metres.
+    pub hand_penetration_m: f32,
     /// Sensors whose gap is within the contact tolerance.
     pub contacts: u32,
     /// Opposition groups with at least one contact.
@@ -179,17 +308,45 @@ pub struct Metric {
 }
 
 impl Metric {
-    /// A grasp that holds: no penetrating sensor, contacts from at least two
-    /// opposition groups, and (with a grasp space) a natural posture.
-    pub fn is_sound(&self) -> bool {
-        self.penetrating == 0 && self.contact_groups >= 2 && self.feasibility == 0.0
+    /// The metric with another posture log-density (against `log_tau`): the
+    /// feasibility penalty and the total follow, as [`score`] would give them.
+    pub fn with_density(mut self, log_density: f32, log_tau: f32, config: &MetricConfig) -> Metric {
+        self.total -= self.feasibility;
+        self.log_density = Some(log_density);
+        self.feasibility = if log_density >= log_tau {
+            0.0
+        } else {
+            config.infeasible_penalty
+        };
+        self.total += self.feasibility;
+        self
     }
 }
 
-/// M from the sensor readings: the part of the metric the GPU's score shader twins.
+/// Sensor contacts a sound grasp has at least.
+pub const MIN_CONTACTS: u32 = 3;
+/// Opposition groups those contacts come from at least.
+pub const MIN_CONTACT_GROUPS: u32 = 2;
+
+impl Metric {
+    /// A grasp that holds: no sensor and no part of the hand deeper than the
+    /// allowance, at least [`MIN_CONTACTS`] sensor contacts from at least
+    /// [`MIN_CONTACT_GROUPS`] opposition groups, and (with a grasp space) a natural
+    /// posture.
+    pub fn is_sound(&self) -> bool {
+        self.penetrating == 0
+            && self.colliding == 0
+            && self.contacts >= MIN_CONTACTS
+            && self.contact_groups >= MIN_CONTACT_GROUPS
+            && self.feasibility == 0.0
+    }
+}
+
+/// M from the readings: the part of the metric the GPU's score shader twins.
 /// `groups[i]` is sensor `i`'s opposition group.
 pub fn score(
     readings: &[SensorReading],
+    collisions: &[CollisionReading],
     groups: &[Group],
     pairs: &[[usize; 2]],
     config: &MetricConfig,
@@ -197,32 +354,43 @@ pub fn score(
 ) -> Metric {
     let mut m = Metric::default();
     let cone = config.cone_angle();
-    let pen = |r: &SensorReading| r.penetrating || r.signed_distance < config.penetration_margin_m;
     for &[i, j] in pairs {
         let (a, b) = (&readings[i], &readings[j]);
         let [ai, aj] = pair_angles(a, b);
         m.distance += (a.gap + b.gap) / config.distance_unit_m;
         m.angle += ai + aj;
-        m.penetration += config.penetration_penalty * (pen(a) as u32 + pen(b) as u32) as f32;
+        m.penetration += config.penetration_penalty * (a.penetrating as u32 + b.penetrating as u32) as f32;
         if ai < cone && aj < cone {
             m.pairs_in_cone += 1;
-            let touching = |r: &SensorReading| r.gap <= config.contact_tolerance_m && !pen(r);
+            let touching = |r: &SensorReading| r.gap <= config.contact_tolerance_m && !r.penetrating;
             if touching(a) && touching(b) {
                 m.stable_pairs += 1;
             }
         }
     }
+    let mut depth = 0.0;
     let mut groups_touching = [false; 3];
     for (r, g) in readings.iter().zip(groups) {
-        if pen(r) {
+        if r.penetrating {
             m.penetrating += 1;
-            m.max_penetration_m = m.max_penetration_m.max(-r.signed_distance);
+            depth += r.depth;
         }
+        m.max_penetration_m = m.max_penetration_m.max(r.depth);
         if r.gap <= config.contact_tolerance_m {
             m.contacts += 1;
             groups_touching[g.index()] = true;
         }
     }
+    m.hand_penetration_m = m.max_penetration_m;
+    for c in collisions {
+        if c.penetrating {
+            m.colliding += 1;
+            m.penetration += config.penetration_penalty;
+            depth += c.depth;
+        }
+        m.hand_penetration_m = m.hand_penetration_m.max(c.depth);
+    }
+    m.depth = config.depth_weight * depth / config.distance_unit_m;
     m.contact_groups = groups_touching.iter().filter(|&&t| t).count() as u32;
     m.joint_limit = config.joint_limit_weight * terms.range_excess;
     m.joints_out_of_range = terms.joints_out_of_range;
@@ -232,14 +400,17 @@ pub fn score(
             m.feasibility = config.infeasible_penalty;
         }
     }
-    m.total = m.distance + m.angle + m.penetration + m.joint_limit + m.feasibility;
+    m.total = m.distance + m.angle + m.penetration + m.depth + m.joint_limit + m.feasibility;
     m
 }
 
-/// One grasp evaluated: every sensor's reading and the metric.
+/// One grasp evaluated: every sensor's and collision primitive's reading, and the
+/// metric.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Evaluation {
     pub sensors: Vec<SensorReading>,
+    /// The hand's collision primitives: its 15 capsules in joint order, then the palm.
+    pub collisions: Vec<CollisionReading>,
     /// Each pair's two angles, radians, in the hand's pair order.
     pub angles: Vec<[f32; 2]>,
     pub metric: Metric,

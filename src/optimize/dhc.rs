@@ -121,6 +121,14 @@ impl Optimizer for Dhc {
         vec![p]
     }
 
+    /// A move matters only when it beats the current point; the start, always.
+    fn bounds(&self) -> Vec<f64> {
+        match &self.pending {
+            Some((Pending::Start, _)) | None => vec![f64::INFINITY],
+            Some(_) => vec![self.fx],
+        }
+    }
+
     fn tell(&mut self, values: &[f64]) {
         let (Some((kind, p)), Some(&f)) = (self.pending.take(), values.first()) else {
             return;

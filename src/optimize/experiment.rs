@@ -92,8 +92,10 @@ pub fn optimizers(
         let mut sound_of: std::collections::HashMap<Vec<u64>, bool> = Default::default();
         run_lockstep(
             &mut runs,
-            |xs| {
-                let metrics = evaluate_points(&search, evaluator.as_mut(), xs)?;
+            |xs, _| {
+                // Every value exactly: the experiment records soundness per point.
+                let exact = vec![f64::INFINITY; xs.len()];
+                let metrics = evaluate_points(&search, evaluator.as_mut(), xs, &exact)?;
                 for (x, m) in xs.iter().zip(&metrics) {
                     sound_of.insert(x.iter().map(|v| v.to_bits()).collect(), m.is_sound());
                 }
@@ -187,6 +189,8 @@ pub fn scaling_row(
         seed: 1,
         backend,
         fixed: Fixed::default(),
+        // Timing N grasps: keep N, sound first.
+        keep_unsound: true,
     };
     let t = Instant::now();
     synthesize(&input, &cfg, |_, _| {})?;
@@ -202,11 +206,7 @@ pub fn scaling_row(
         one_grasp_s: one,
         per_grasp_s: all / r.grasps.len().max(1) as f64,
         grasps_per_s: r.grasps.len() as f64 / all,
-        sound: r
-            .grasps
-            .iter()
-            .filter(|g| g.metric.penetrating == 0 && g.metric.contact_groups >= 2 && g.metric.feasibility == 0.0)
-            .count(),
+        sound: r.grasps.iter().filter(|g| g.metric.is_sound()).count(),
         grasps: r.grasps.len(),
     })
 }

@@ -5,6 +5,7 @@
 //! ([`distinct`]). [`synth`] ties it together for the `synth` command.
 
 pub mod anneal;
+pub mod close;
 pub mod dhc;
 pub mod distinct;
 pub mod experiment;

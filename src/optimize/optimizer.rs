@@ -5,6 +5,13 @@
 pub trait Optimizer: Send {
     /// The next points to evaluate; empty when the budget is spent.
     fn ask(&mut self) -> Vec<Vec<f64>>;
+    /// For each point of the last `ask`, the value it must beat to change anything:
+    /// a value at or above it may be any value at or above it (an evaluator may stop
+    /// early and give a lower bound), and the run goes on exactly as with the exact
+    /// one. Infinity (the default) asks for the exact value.
+    fn bounds(&self) -> Vec<f64> {
+        Vec::new()
+    }
     /// The values of the points of the last `ask`, in order.
     fn tell(&mut self, values: &[f64]);
     /// Every local optimum found (a run may restart), best first; the overall best is

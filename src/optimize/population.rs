@@ -4,10 +4,11 @@
 use super::Optimizer;
 
 /// Runs every optimizer until its budget is spent. `evaluate` scores a batch of
-/// points (from any runs, in order); `progress` hears the evaluations done so far.
+/// points (from any runs, in order) given each point's bound (see
+/// [`Optimizer::bounds`]); `progress` hears the evaluations done so far.
 pub fn run_lockstep<E>(
     runs: &mut [Box<dyn Optimizer>],
-    mut evaluate: impl FnMut(&[Vec<f64>]) -> Result<Vec<f64>, E>,
+    mut evaluate: impl FnMut(&[Vec<f64>], &[f64]) -> Result<Vec<f64>, E>,
     mut progress: impl FnMut(usize),
 ) -> Result<(), E> {
     let mut done = 0;
@@ -17,7 +18,12 @@ pub fn run_lockstep<E>(
         if batch.is_empty() {
             return Ok(());
         }
-        let values = evaluate(&batch)?;
+        let mut bounds = Vec::with_capacity(batch.len());
+        for (run, ask) in runs.iter().zip(&asks) {
+            let b = run.bounds();
+            bounds.extend((0..ask.len()).map(|i| b.get(i).copied().unwrap_or(f64::INFINITY)));
+        }
+        let values = evaluate(&batch, &bounds)?;
         let mut at = 0;
         for (run, ask) in runs.iter_mut().zip(&asks) {
             if !ask.is_empty() {

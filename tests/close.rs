@@ -1,0 +1,88 @@
+//! The closing step: a hand above an object clears, approaches and closes without
+//! reaching into it, and its digits end touching.
+
+use glam::Vec3;
+use graspforge::eval::cpu::evaluate;
+use graspforge::hand::{Hand, POSTURE_LEN, WristPose};
+use graspforge::mesh::{Mesh, Surface};
+use graspforge::metric::MetricConfig;
+use graspforge::optimize::close::{TOUCH_M, close};
+
+/// A 3 cm bar 40 cm long along the hand frame's y axis, 6 cm along x from the wrist.
+fn bar() -> Surface {
+    let mesh = cylinder(0.015, 0.2, 48);
+    // Swapping x and y mirrors: the triangles turn round to face out again.
+    Surface::new(Mesh {
+        positions: mesh.positions.iter().map(|p| Vec3::new(p.y + 0.06, p.x, p.z)).collect(),
+        triangles: mesh.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect(),
+    })
+}
+
+/// A closed cylinder along x, radius r, from -l to l.
+fn cylinder(r: f32, l: f32, n: usize) -> Mesh {
+    let mut positions = vec![Vec3::new(-l, 0.0, 0.0), Vec3::new(l, 0.0, 0.0)];
+    for end in [-l, l] {
+        for k in 0..n {
+            let a = std::f32::consts::TAU * k as f32 / n as f32;
+            positions.push(Vec3::new(end, r * a.cos(), r * a.sin()));
+        }
+    }
+    let ring = |e: usize, k: usize| (2 + e * n + k % n) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..n {
+        triangles.push([0, ring(0, k + 1), ring(0, k)]);
+        triangles.push([1, ring(1, k), ring(1, k + 1)]);
+        triangles.push([ring(0, k), ring(0, k + 1), ring(1, k + 1)]);
+        triangles.push([ring(0, k), ring(1, k + 1), ring(1, k)]);
+    }
+    Mesh { positions, triangles }
+}
+
+#[test]
+fn a_flat_hand_over_a_bar_closes_around_it() {
+    // A 3 cm bar along the hand frame's y axis, 4 cm below the palm: the flat hand
+    // (zero posture) approaches and its fingers wrap it.
+    let s = bar();
+    assert!(s.topology.watertight());
+    let hand = Hand::default_right();
+    let c = MetricConfig::default();
+    let wrist = WristPose {
+        rotation: Vec3::ZERO,
+        translation: Vec3::new(0.0, 0.0, 0.015 + hand.collision.palm.radius + 0.04),
+    };
+    let flat = [0.0; POSTURE_LEN];
+    let before = evaluate(&s, &hand, &flat, &wrist, &c, None);
+    assert_eq!(before.metric.contacts, 0);
+    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c);
+    // It approached about the 4 cm gap (the palm or a finger touching first).
+    assert!(closing.approach_m > 0.02 && closing.approach_m < 0.045, "{closing:?}");
+    assert_eq!(closing.retreat_m, 0.0);
+    let after = evaluate(&s, &hand, &posture, &wrist2, &c, None);
+    let m = after.metric;
+    assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
+    assert!(m.hand_penetration_m <= c.penetration_allowance_m);
+    // The four fingers wrap the bar: each touches it, and sensors of two groups do.
+    assert!(closing.touching >= 4, "{closing:?}");
+    assert!(m.contacts >= 3 && m.contact_groups >= 2, "{m:?}");
+    // Flexion only grew, within the ranges of motion.
+    assert!(closing.flexion_change_rad > 1.0);
+    assert_eq!(m.joints_out_of_range, 0);
+}
+
+#[test]
+fn a_hand_inside_an_object_backs_out_first() {
+    let s = bar();
+    let hand = Hand::default_right();
+    let c = MetricConfig::default();
+    // The palm sunk 8 mm into the bar.
+    let wrist = WristPose {
+        rotation: Vec3::ZERO,
+        translation: Vec3::new(0.0, 0.0, 0.015 + hand.collision.palm.radius - 0.008),
+    };
+    let flat = [0.0; POSTURE_LEN];
+    assert!(evaluate(&s, &hand, &flat, &wrist, &c, None).metric.colliding > 0);
+    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c);
+    assert!(closing.retreat_m >= 0.008 - TOUCH_M, "{closing:?}");
+    let m = evaluate(&s, &hand, &posture, &wrist2, &c, None).metric;
+    assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
+}
