@@ -6,7 +6,7 @@ use std::process::Command;
 use glam::Vec3;
 use graspforge::hand::shape::{capsule, posed_hand};
 use graspforge::hand::{Hand, POSTURE_LEN, WristPose};
-use graspforge::io::gltf::glb;
+use graspforge::io::gltf::{SceneObject, glb};
 use graspforge::mesh::DisplayMesh;
 use graspforge::mesh::{self, LoadOptions};
 
@@ -42,7 +42,7 @@ fn a_scene_round_trips_through_the_gltf_crate_and_the_mesh_loader() {
             translation: Vec3::new(0.1, 0.0, 0.1),
         },
     );
-    let bytes = glb(&bottle, std::slice::from_ref(&hand), &[], true);
+    let bytes = glb(&SceneObject::new(&bottle), std::slice::from_ref(&hand), &[], true);
     let g = gltf::Gltf::from_slice(&bytes).unwrap();
     let buffers = gltf::import_buffers(&g.document, None, g.blob.clone()).unwrap();
     let meshes: Vec<_> = g.document.meshes().collect();

@@ -10,7 +10,7 @@ use clap::Args;
 use super::args::MeshArgs;
 use graspforge::hand::Hand;
 use graspforge::hand::shape::posed_hand;
-use graspforge::io::gltf::{SensorMark, write_glb};
+use graspforge::io::gltf::{SceneObject, SensorMark, write_glb};
 use graspforge::io::read_records;
 
 #[derive(Args)]
@@ -30,6 +30,7 @@ pub struct ExportArgs {
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let records = read_records(&args.grasps)?;
     let (mesh, _) = args.mesh.load()?;
+    let object = SceneObject::new(&mesh);
     let base = args.grasps.parent().map(|p| p.to_path_buf());
     let mut hands: std::collections::HashMap<String, Hand> = Default::default();
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
@@ -44,7 +45,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         let path = args.output.join(format!("grasp-{line:04}.glb"));
         write_glb(
             &path,
-            &mesh,
+            &object,
             &[hand],
             &SensorMark::of(h, &r.posture(), &r.wrist),
             args.up_z,

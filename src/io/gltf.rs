@@ -10,6 +10,7 @@ use glam::Vec3;
 
 use crate::mesh::{DisplayMesh, Mesh, vertex_normals};
 
+#[derive(Clone)]
 struct Builder {
     bin: Vec<u8>,
     views: Vec<serde_json::Value>,
@@ -96,21 +97,34 @@ impl SensorMark {
     }
 }
 
+/// The object of a set of scenes, encoded once (positions, vertex normals,
+/// triangles): every scene of an object's grasps shares it.
+#[derive(Clone)]
+pub struct SceneObject(Builder);
+
+impl SceneObject {
+    pub fn new(object: &Mesh) -> SceneObject {
+        let mut b = Builder {
+            bin: Vec::new(),
+            views: Vec::new(),
+            accessors: Vec::new(),
+            meshes: Vec::new(),
+        };
+        b.mesh(
+            "object",
+            &object.positions,
+            &vertex_normals(object),
+            &object.triangles,
+            0,
+        );
+        SceneObject(b)
+    }
+}
+
 /// The .glb bytes of one scene: the object, the hands and their sensors.
-pub fn glb(object: &Mesh, hands: &[DisplayMesh], sensors: &[SensorMark], up_z: bool) -> Vec<u8> {
-    let mut b = Builder {
-        bin: Vec::new(),
-        views: Vec::new(),
-        accessors: Vec::new(),
-        meshes: Vec::new(),
-    };
-    let object_mesh = b.mesh(
-        "object",
-        &object.positions,
-        &vertex_normals(object),
-        &object.triangles,
-        0,
-    );
+pub fn glb(object: &SceneObject, hands: &[DisplayMesh], sensors: &[SensorMark], up_z: bool) -> Vec<u8> {
+    let mut b = object.0.clone();
+    let object_mesh = 0;
     let mut children = vec![0usize];
     let mut nodes = vec![serde_json::json!({"name": "object", "mesh": object_mesh})];
     for (k, h) in hands.iter().enumerate() {
@@ -170,7 +184,7 @@ pub fn glb(object: &Mesh, hands: &[DisplayMesh], sensors: &[SensorMark], up_z: b
 /// Writes a .glb atomically.
 pub fn write_glb(
     path: &Path,
-    object: &Mesh,
+    object: &SceneObject,
     hands: &[DisplayMesh],
     sensors: &[SensorMark],
     up_z: bool,

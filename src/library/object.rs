@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
 use crate::hand::Hand;
@@ -162,17 +163,17 @@ pub fn synthesize_object(
 
 /// Writes a .glb scene per grasp (`grasp-<rank>.glb`: the object and the posed hand).
 pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
-    for (rank, g) in outcome.result.grasps.iter().enumerate() {
+    let object = crate::io::gltf::SceneObject::new(&outcome.mesh);
+    outcome.result.grasps.par_iter().enumerate().try_for_each(|(rank, g)| {
         let hand = crate::hand::shape::posed_hand(&outcome.hand, &g.posture, &g.wrist);
         crate::io::gltf::write_glb(
             &dir.join(format!("grasp-{:02}.glb", rank + 1)),
-            &outcome.mesh,
+            &object,
             &[hand],
             &crate::io::gltf::SensorMark::of(&outcome.hand, &g.posture, &g.wrist),
             false,
-        )?;
-    }
-    Ok(())
+        )
+    })
 }
 
 /// Renders a thumbnail per grasp (`grasp-<rank>.png`) and `contact-sheet.png` into
@@ -190,7 +191,7 @@ pub fn write_thumbnails(dir: &Path, outcome: &ObjectOutcome, size: u32) -> anyho
     };
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut images = Vec::new();
-    for (rank, g) in outcome.result.grasps.iter().enumerate() {
+    for g in &outcome.result.grasps {
         let img = crate::render::thumbnail::grasp_thumbnail(
             &mut t,
             &outcome.hand,
@@ -198,9 +199,19 @@ pub fn write_thumbnails(dir: &Path, outcome: &ObjectOutcome, size: u32) -> anyho
             &g.posture,
             &g.wrist,
         )?;
-        img.save(dir.join(format!("grasp-{:02}.png", rank + 1)))?;
         images.push(img);
     }
-    crate::render::thumbnail::contact_sheet(&images, 5).save(dir.join("contact-sheet.png"))?;
+    // The GPU renders one at a time; PNG encoding goes in parallel.
+    let (each, sheet) = rayon::join(
+        || {
+            images
+                .par_iter()
+                .enumerate()
+                .try_for_each(|(rank, img)| img.save(dir.join(format!("grasp-{:02}.png", rank + 1))))
+        },
+        || crate::render::thumbnail::contact_sheet(&images, 5).save(dir.join("contact-sheet.png")),
+    );
+    each?;
+    sheet?;
     Ok(())
 }

@@ -76,6 +76,8 @@ pub struct SynthResult {
     /// Rounds of runs searched (see [`MAX_ROUNDS`]).
     pub rounds: usize,
     pub evaluations: usize,
+    /// Local optima the runs found. Those below tau cannot be sound and are not
+    /// closed, unless unsound grasps are kept.
     pub optima: usize,
     /// Optima that are sound once closed.
     pub sound_optima: usize,
@@ -288,7 +290,7 @@ pub fn synthesize(
         runs: Vec::new(),
         outside_aoi: Vec::new(),
     };
-    let (mut rounds, mut evaluations, mut search_s) = (0, 0, 0.0);
+    let (mut rounds, mut evaluations, mut search_s, mut optima) = (0, 0, 0.0, 0);
     let (mut first, mut count, mut runs_total) = (0, cfg.grasps, 0);
     let mut keep = Vec::new();
     while rounds < MAX_ROUNDS {
@@ -324,8 +326,23 @@ pub fn synthesize(
                 which.push((first + k, run.evaluations()));
             }
         }
+        // A posture is natural when the searched point is, so an optimum below tau
+        // can never be sound: it is closed only to be kept as unsound.
+        optima += xs.len();
+        let log_tau = input.space.log_tau;
+        let (decoded, which): (Vec<_>, Vec<_>) = decode_all(&search, &xs)
+            .into_iter()
+            .zip(which)
+            .filter(|((c, _), _)| {
+                cfg.keep_unsound
+                    || input
+                        .space
+                        .log_density(&c.iter().map(|&v| v as f64).collect::<Vec<_>>())
+                        >= log_tau
+            })
+            .unzip();
         let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
-        close_and_score(input, scorer, decode_all(&search, &xs), which, &mut pool)?;
+        close_and_score(input, scorer, decoded, which, &mut pool)?;
         keep = select(&pool, false, &sigmas, cfg.grasps);
         if keep.len() >= cfg.grasps {
             break;
@@ -357,7 +374,7 @@ pub fn synthesize(
         runs: runs_total,
         rounds,
         evaluations,
-        optima: pool.metrics.len(),
+        optima,
         sound_optima: pool.metrics.iter().filter(|m| m.is_sound()).count(),
         outside_aoi: pool.outside_aoi.iter().filter(|&&o| o).count(),
         evaluator: evaluator.describe(),

@@ -16,8 +16,9 @@ use crate::mesh::Mesh;
 /// Default thumbnail size in pixels.
 pub const DEFAULT_SIZE: u32 = 256;
 /// Objects with more triangles are drawn from a simplified copy of this many: at
-/// thumbnail size their extra triangles are smaller than a pixel.
-pub const DISPLAY_TRIANGLES: usize = 20_000;
+/// thumbnail size (256 pixels) the difference does not show, and drawing takes half
+/// the time of 20,000.
+pub const DISPLAY_TRIANGLES: usize = 10_000;
 pub const OBJECT_COLOUR: [f32; 3] = [0.70, 0.72, 0.76];
 pub const HAND_COLOUR: [f32; 3] = [0.90, 0.62, 0.48];
 pub const BACKGROUND: [f64; 3] = [1.0, 1.0, 1.0];
