@@ -16,8 +16,8 @@ use rand::SeedableRng;
 
 use graspforge::eval::Backend;
 use graspforge::eval::throughput::random_candidates;
-use graspforge::hand::Hand;
 use graspforge::hand::shape::posed_hand;
+use graspforge::hand::{Hand, Side};
 use graspforge::library::bulk;
 use graspforge::library::object::Settings;
 use graspforge::mesh::{self, LoadOptions, Units};
@@ -59,11 +59,11 @@ pub fn run(shared: &Path, thumbnails: usize) -> anyhow::Result<RenderReport> {
         .collect();
     let mut t = Thumbnailer::new(&m, 256)?;
     for (h, w) in hands.iter().take(3) {
-        t.render(h, w)?;
+        t.render(h, w, Side::Right)?;
     }
     let start = Instant::now();
     for (h, w) in &hands {
-        t.render(h, w)?;
+        t.render(h, w, Side::Right)?;
     }
     let ms = start.elapsed().as_secs_f64() * 1000.0 / hands.len() as f64;
 

@@ -53,7 +53,7 @@ pub fn run(shared: &Path, runs: usize) -> anyhow::Result<TrainReport> {
         let mut m = None;
         for _ in 0..runs.max(1) {
             let t = Instant::now();
-            m = Some(train(&demos, &hand.id, "all", &config).map_err(|e| anyhow::anyhow!(e))?);
+            m = Some(train(&demos, &hand, "all", &config).map_err(|e| anyhow::anyhow!(e))?);
             train_s = train_s.min(t.elapsed().as_secs_f64());
         }
         let m = m.expect("at least one run");

@@ -291,6 +291,47 @@ fn the_webxr_glb_hands_import() {
         assert!(h.forward(&p).tips[0].z < h.tips[0].z - 0.04);
     }
     assert!(right.hand.tips[4].y > 0.0 && left.hand.tips[4].y < 0.0);
+    for g in [&right, &left] {
+        let h = &g.hand;
+        // The zero posture is the flat hand: every finger's joints and tip on one line
+        // along its metacarpal; the thumb's MCP, IP and tip on one line.
+        for d in 0..5 {
+            let pts: Vec<Vec3> = if d == 4 {
+                vec![h.joints[12].rest, h.joints[13].rest, h.joints[14].rest, h.tips[4]]
+            } else {
+                (0..3).map(|k| h.joints[3 * d + k].rest).chain([h.tips[d]]).collect()
+            };
+            let along = (pts[pts.len() - 1] - pts[pts.len() - 3]).normalize();
+            for w in pts[pts.len() - 3..].windows(2) {
+                assert!(
+                    (w[1] - w[0]).normalize().dot(along) > 0.99999,
+                    "digit {d} is not straight"
+                );
+            }
+        }
+        // The file's rest pose is a posture of the flat hand that puts every joint and
+        // tip where the file has it: the WebXR hand rests curled, by 10 to 60 degrees.
+        let pose = h.forward(&g.rest_posture);
+        let flex: f32 = (0..12)
+            .map(|j| {
+                g.rest_posture[3 * j..3 * j + 3]
+                    .iter()
+                    .map(|v| v * v)
+                    .sum::<f32>()
+                    .sqrt()
+            })
+            .sum();
+        assert!(flex.to_degrees() > 40.0, "rest curl {} degrees", flex.to_degrees());
+        for j in 0..15 {
+            let bind = g.skin.bind_joints[j];
+            assert!(
+                close(pose.positions[j], bind, 1e-5),
+                "{}: {:?} vs {bind:?}",
+                h.joints[j].name,
+                pose.positions[j]
+            );
+        }
+    }
     // The two files are near mirror images of each other.
     for j in 0..15 {
         let (a, b) = (right.hand.joints[j].rest, left.hand.joints[j].rest);
@@ -308,5 +349,9 @@ fn the_webxr_glb_hands_import() {
     let err = GltfHand::load(&shared("hands/webxr-generic-hand/right.glb"), Some(Side::Left)).unwrap_err();
     assert!(err.to_string().contains("curl like a Right hand"), "{err}");
     let err = GltfHand::load(&shared("meshes/ycb/power_drill.glb"), None).unwrap_err();
-    assert!(err.to_string().contains("no joint named \"wrist\""), "{err}");
+    assert!(
+        err.to_string()
+            .contains("21 of the 21 WebXR hand joints are missing: wrist, index-finger-phalanx-proximal,"),
+        "{err}"
+    );
 }

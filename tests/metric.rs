@@ -253,18 +253,7 @@ fn m_is_unchanged_by_one_rigid_motion_of_object_and_hand() {
         let ea = evaluate(&a, &hand, &cand.posture, w, &c, None);
         let eb = evaluate(&b, &hand, &cand.posture, &moved_wrist, &c, None);
         // Skip the rare grasp with a sensor within 10 um of a threshold.
-        let near = |e: &graspforge::metric::Evaluation| {
-            let allowance = |depth: f32| (depth - c.penetration_allowance_m).abs() < 1e-5;
-            e.sensors.iter().any(|s| {
-                s.signed_distance.abs() < 1e-5
-                    || (s.gap - c.contact_tolerance_m).abs() < 1e-5
-                    || allowance(s.radius - s.signed_distance)
-            }) || e.collisions.iter().any(|k| {
-                allowance(k.radius - k.signed_distance)
-                    || (k.found && (k.signed_distance.abs() - k.radius).abs() < 1e-5)
-            })
-        };
-        if near(&ea) || near(&eb) {
+        if common::near_threshold(&ea, &c) || common::near_threshold(&eb, &c) {
             continue;
         }
         let (ma, mb) = (ea.metric, eb.metric);

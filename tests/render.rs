@@ -9,23 +9,16 @@ use glam::Vec3;
 use graspforge::eval::throughput::random_posture;
 use graspforge::gpu::GpuContext;
 use graspforge::hand::shape::posed_hand;
-use graspforge::hand::{Hand, WristPose};
+use graspforge::hand::{Hand, Side, WristPose};
 use graspforge::mesh::{self, LoadOptions};
 use graspforge::render::thumbnail::{Thumbnailer, contact_sheet};
 use rand::SeedableRng;
 
 #[test]
 fn thumbnails_are_deterministic_and_show_hand_and_object() {
-    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_some() {
-        eprintln!("GRASPFORGE_SKIP_GPU_TESTS is set: skipping the thumbnail test");
+    if common::gpu_tests_skipped() {
         return;
     }
-    unsafe {
-        std::env::set_var(
-            "WGPU_BACKEND",
-            std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()),
-        )
-    };
     let ctx = || GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
     let (bottle, _) = mesh::load_demo(&LoadOptions::default()).unwrap();
     let hand = Hand::default_right();
@@ -34,11 +27,11 @@ fn thumbnails_are_deterministic_and_show_hand_and_object() {
     let wrist = WristPose::facing(hand.palm().0, Vec3::NEG_Z, Vec3::new(0.05, 0.0, 0.1), Vec3::NEG_X, 0.4);
     let surface = posed_hand(&hand, &posture, &wrist);
     let mut a = Thumbnailer::with_context(ctx(), &bottle, 256).unwrap();
-    let first = a.render(&surface, &wrist).unwrap();
-    let again = a.render(&surface, &wrist).unwrap();
+    let first = a.render(&surface, &wrist, Side::Right).unwrap();
+    let again = a.render(&surface, &wrist, Side::Right).unwrap();
     let fresh = Thumbnailer::with_context(ctx(), &bottle, 256)
         .unwrap()
-        .render(&surface, &wrist)
+        .render(&surface, &wrist, Side::Right)
         .unwrap();
     assert_eq!(first.dimensions(), (256, 256));
     assert_eq!(first.as_raw(), again.as_raw(), "the same input renders the same pixels");
@@ -74,15 +67,9 @@ fn thumbnails_are_deterministic_and_show_hand_and_object() {
 
 #[test]
 fn a_gltf_hand_is_skinned_on_the_gpu() {
-    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_some() {
+    if common::gpu_tests_skipped() {
         return;
     }
-    unsafe {
-        std::env::set_var(
-            "WGPU_BACKEND",
-            std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()),
-        )
-    };
     let path = shared("hands/webxr-generic-hand/right.glb");
     let g = graspforge::hand::gltf_hand::GltfHand::load(&path, None).unwrap();
     let ctx = GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}"));
@@ -97,8 +84,14 @@ fn a_gltf_hand_is_skinned_on_the_gpu() {
             .copied()
             .chain([Vec3::ZERO])
             .collect();
-        t.render_skinned(&g.skin, &g.skin.joint_matrices(&g.hand, p, &wrist), &bounds, &wrist)
-            .unwrap()
+        t.render_skinned(
+            &g.skin,
+            &g.skin.joint_matrices(&g.hand, p, &wrist),
+            &bounds,
+            &wrist,
+            Side::Right,
+        )
+        .unwrap()
     };
     let rest = shot(&mut t, &[0.0; graspforge::hand::POSTURE_LEN]);
     assert_eq!(
@@ -115,11 +108,8 @@ fn a_gltf_hand_is_skinned_on_the_gpu() {
     let curled = shot(&mut t, &fist);
     let differ = rest.pixels().zip(curled.pixels()).filter(|(a, b)| a != b).count();
     assert!(differ > 500, "{differ} pixels changed");
-    // At rest the skinning matrices are the wrist pose: identity here.
-    for m in g
-        .skin
-        .joint_matrices(&g.hand, &[0.0; graspforge::hand::POSTURE_LEN], &wrist)
-    {
-        assert!(m.abs_diff_eq(glam::Mat4::IDENTITY, 1e-5));
+    // In the file's rest pose the skinning matrices are the wrist pose: identity here.
+    for m in g.skin.joint_matrices(&g.hand, &g.rest_posture, &wrist) {
+        assert!(m.abs_diff_eq(glam::Mat4::IDENTITY, 1e-5), "{m:?}");
     }
 }

@@ -1,9 +1,9 @@
 //! The grasp space: PCA, EM, BIC, continuity, importers, model files, the defaults.
 
 mod common;
-use common::shared;
+use common::{shared, tempdir};
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::Vec3;
 use graspforge::hand::posture::exp_map;
@@ -17,12 +17,6 @@ use rand::{Rng, SeedableRng};
 fn normal(rng: &mut impl Rng) -> f64 {
     let u: f64 = rng.random_range(f64::EPSILON..1.0);
     (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * rng.random::<f64>()).cos()
-}
-
-fn tempdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("graspforge-space-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]
@@ -375,7 +369,7 @@ fn the_default_models_are_reproduced_from_the_generator_and_seed() {
     let hand = Hand::embedded_default();
     let demos = synthetic::generate(&hand, &Default::default(), synthetic::DEFAULT_SEED);
     let cyl = demos.of_class("cylindrical");
-    let a = one.install(|| train(&cyl, "default-right", "cylindrical", &TrainConfig::default()).unwrap());
+    let a = one.install(|| train(&cyl, &hand, "cylindrical", &TrainConfig::default()).unwrap());
     assert_eq!(&a, trained.get(Some("cylindrical"), Path::new("x")).unwrap());
     // One model per Schlesinger type besides the general one.
     let set = ModelSet::embedded_default();

@@ -21,6 +21,10 @@ pub struct SpaceArgs {
     /// The folder to write the pictures to.
     #[arg(short, long)]
     output: PathBuf,
+    /// Draw the postures on this hand (default: the model's): a left hand gets the
+    /// model mirrored, any hand the model on its own joints' axes, as synth does.
+    #[arg(long)]
+    hand: Option<String>,
     /// Heatmap size in pixels.
     #[arg(long, default_value_t = 512)]
     size: u32,
@@ -51,8 +55,13 @@ pub fn run(args: SpaceArgs) -> anyhow::Result<ExitCode> {
         }
     };
     for m in models {
-        let hand = Hand::resolve(&m.hand, name.parent())
-            .with_context(|| format!("model \"{}\" is for hand \"{}\"", m.label, m.hand))?;
+        let hand = match &args.hand {
+            Some(spec) => Hand::resolve(spec, None)?,
+            None => Hand::resolve(&m.hand, name.parent())
+                .with_context(|| format!("model \"{}\" is for hand \"{}\"", m.label, m.hand))?,
+        };
+        let model = m.for_hand(&hand);
+        let m = model.space.as_ref();
         let density = args.output.join(format!("density-{}.png", m.label));
         plots::density_map(m, args.size)
             .save(&density)

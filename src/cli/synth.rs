@@ -81,6 +81,11 @@ struct Summary<'a> {
     grasps_per_second: f64,
     model: String,
     grasp_type: &'a str,
+    /// The hand, its side, and whether the model's postures were mirrored for it.
+    hand: &'a str,
+    side: graspforge::hand::Side,
+    model_mirrored: bool,
+    model_retargeted: bool,
     triangles: usize,
     proxy_triangles: Option<usize>,
 }
@@ -155,9 +160,24 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         grasps_per_second: result.grasps.len() as f64 / result.total_s,
         model: model_name.clone(),
         grasp_type: &label,
+        hand: &hand.id,
+        side: hand.side,
+        model_mirrored: outcome.model_mirrored,
+        model_retargeted: outcome.model_retargeted,
         triangles: outcome.triangles,
         proxy_triangles: outcome.proxy_triangles,
     };
+    if outcome.model_mirrored {
+        eprintln!(
+            "note: the model's {} postures are mirrored for {}, a {} hand",
+            side_name(hand.side.mirrored()),
+            hand.id,
+            match hand.side {
+                graspforge::hand::Side::Right => "right",
+                graspforge::hand::Side::Left => "left",
+            }
+        );
+    }
     if summary.sound < args.grasps {
         eprintln!(
             "warning: {} distinct sound grasps found of the {} asked for ({} of {} optima were sound once closed{}){}",
@@ -215,4 +235,11 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     }
     println!("wrote {}", summary.output);
     Ok(ExitCode::SUCCESS)
+}
+
+fn side_name(side: graspforge::hand::Side) -> &'static str {
+    match side {
+        graspforge::hand::Side::Right => "right-hand",
+        graspforge::hand::Side::Left => "left-hand",
+    }
 }

@@ -194,7 +194,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
         )
     };
     let (set, skipped): (ModelSet, Vec<String>) =
-        space::train_set(&demos, &hand.id, &config, &description).map_err(|e| anyhow::anyhow!(e))?;
+        space::train_set(&demos, &hand, &config, &description).map_err(|e| anyhow::anyhow!(e))?;
     for s in &skipped {
         eprintln!("warning: no model for {s}");
     }

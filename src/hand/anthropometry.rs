@@ -228,7 +228,7 @@ impl HandGeometry {
     /// A joint's anatomical axes: twist along the bone; flexion turns the bone towards
     /// the segment's pad (palmar for the fingers; for the thumb, halfway between
     /// palmar and across the palm towards the fingers); abduction completes the frame.
-    fn axes(&self, j: usize) -> JointAxes {
+    pub(super) fn axes(&self, j: usize) -> JointAxes {
         let twist = self.bone(j).normalize();
         let pad = if Digit::of_joint(j) == Digit::Thumb {
             twist.cross(Vec3::Z).normalize() - Vec3::Z

@@ -1,10 +1,27 @@
 //! A skinned glTF hand with WebXR joint names (`wrist`, `thumb-metacarpal`,
 //! `index-finger-phalanx-proximal`, ..., `pinky-finger-tip`; see the WebXR Hand Input
 //! spec) as a [`Hand`]. The joints may be flat siblings, as in the WebXR generic hand:
-//! the chains are rebuilt from the names, never from the node tree. The rest joint
-//! positions become the hand's skeleton (so its zero posture is the file's rest pose),
-//! each segment sensor's radius is fitted to the skin around that segment, and the
-//! skin is kept for rendering.
+//! the chains are rebuilt from the names, never from the node tree. Each segment
+//! sensor's radius is fitted to the skin around that segment, and the skin is kept
+//! for rendering.
+//!
+//! # The flat reference
+//! A posture means the same joint angles on every hand: its zero is the **flat
+//! hand**, as on the default hand and MANO's `flat_hand_mean`, not the file's rest
+//! pose (the WebXR hand rests slightly curled; other rigs rest as a fist or a claw).
+//! The flat hand has the file's bones and palm: each finger's three phalanges lie
+//! straight along its metacarpal (from the `*-metacarpal` joint, or the wrist when
+//! there is none, to the MCP joint), and the thumb keeps its metacarpal as it rests
+//! (its CMC joint is where it is) while each of its two phalanges leaves the segment
+//! before it as the default hand's does at zero, in that segment's anatomical frame
+//! (the default thumb's proximal phalanx bends about 10 degrees from its metacarpal;
+//! its distal phalanx goes straight on). Every segment is turned from rest to flat by the shortest
+//! rotation, about its own joint. The hand is built on the flat skeleton (axes,
+//! ranges of motion, sensors and collision geometry are the flat hand's); the skin
+//! keeps its bind pose and each segment's rest-to-flat motion, so skinning is exact;
+//! [`GltfHand::rest_posture`] is the file's rest pose as a posture of the flat hand.
+//! A rig that rests far from flat (a fist) is straightened the same way: only the
+//! bones' lengths and the palm matter, not how the rest pose bends them.
 
 use std::path::Path;
 
@@ -12,7 +29,16 @@ use glam::{Mat3, Mat4, Vec3};
 
 use super::anthropometry::HandGeometry;
 use super::error::HandError;
-use super::{Hand, JOINT_COUNT, Side};
+use super::{Digit, Hand, JOINT_COUNT, Side};
+
+/// WebXR names of the fingers' metacarpal joints (posture order: index, middle, pinky,
+/// ring), where a finger's metacarpal bone starts.
+pub const WEBXR_METACARPALS: [&str; 4] = [
+    "index-finger-metacarpal",
+    "middle-finger-metacarpal",
+    "pinky-finger-metacarpal",
+    "ring-finger-metacarpal",
+];
 
 /// WebXR names of the 15 joints (posture order) and of the 5 tips.
 pub const WEBXR_JOINTS: [&str; JOINT_COUNT] = [
@@ -41,7 +67,7 @@ pub const WEBXR_TIPS: [&str; 5] = [
 ];
 
 /// The skin of a glTF hand in the hand frame, bind pose, for rendering.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct SkinnedMesh {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
@@ -55,13 +81,20 @@ pub struct SkinnedMesh {
     /// For each skin joint, the posture joint whose motion it follows (`None`: the
     /// wrist and the finger metacarpals, which move with the palm).
     pub follows: Vec<Option<usize>>,
+    /// Each posture joint's position at bind (hand frame) and the rotation that turns
+    /// its segment from bind to the flat hand (about that joint).
+    pub bind_joints: [Vec3; JOINT_COUNT],
+    pub bind_to_flat: [Mat3; JOINT_COUNT],
 }
 
 /// A glTF hand: the [`Hand`] and its skin.
 #[derive(Clone, Debug)]
 pub struct GltfHand {
+    /// The hand, built on its flat skeleton (see the module notes).
     pub hand: Hand,
     pub skin: SkinnedMesh,
+    /// The file's rest pose as a posture of the flat hand.
+    pub rest_posture: crate::hand::Posture,
     /// glTF scene coordinates to the hand frame.
     pub to_hand_frame: Mat4,
 }
@@ -107,27 +140,39 @@ fn build(
         if depth > 64 {
             return Err(invalid(path, "the node hierarchy is deeper than 64 levels"));
         }
+        // Each node has at most one parent: one reached twice is a DAG, whose walk
+        // would grow without end.
+        if global[node.index()].is_some() {
+            return Err(invalid(
+                path,
+                format!(
+                    "node {} is reached twice: a glTF node has at most one parent",
+                    node.index()
+                ),
+            ));
+        }
         let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         global[node.index()] = Some(m);
         stack.extend(node.children().map(|c| (c, m, depth + 1)));
     }
-    let find = |name: &str| -> Result<usize, HandError> {
-        let hits: Vec<usize> = doc
-            .nodes()
+    let named = |name: &str| -> Vec<usize> {
+        doc.nodes()
             .filter(|n| {
                 let own = n.name().unwrap_or("").to_ascii_lowercase();
                 global[n.index()].is_some()
                     && (own == name || own.ends_with(&format!("_{name}")) || own.ends_with(&format!(":{name}")))
             })
             .map(|n| n.index())
-            .collect();
-        match hits[..] {
+            .collect()
+    };
+    let find = |name: &str| -> Result<usize, HandError> {
+        match named(name)[..] {
             [one] => Ok(one),
             [] => Err(invalid(
                 path,
                 format!("no joint named \"{name}\" (WebXR hand joint names are expected)"),
             )),
-            _ => Err(invalid(path, format!("{} joints are named \"{name}\"", hits.len()))),
+            ref hits => Err(invalid(path, format!("{} joints are named \"{name}\"", hits.len()))),
         }
     };
     let at = |i: usize| {
@@ -135,10 +180,29 @@ fn build(
             .expect("found nodes are in the scene")
             .transform_point3(Vec3::ZERO)
     };
+    // Every required joint the file lacks, named at once, so that a rig can be renamed
+    // in one go.
+    let required = std::iter::once("wrist")
+        .chain(WEBXR_JOINTS.iter().copied())
+        .chain(WEBXR_TIPS.iter().copied());
+    let missing: Vec<&str> = required.filter(|n| named(n).is_empty()).collect();
+    if !missing.is_empty() {
+        return Err(invalid(
+            path,
+            format!(
+                "{} of the {} WebXR hand joints are missing: {}",
+                missing.len(),
+                1 + WEBXR_JOINTS.len() + WEBXR_TIPS.len(),
+                missing.join(", ")
+            ),
+        ));
+    }
     let wrist_node = find("wrist")?;
     let joint_nodes: Vec<usize> = WEBXR_JOINTS.iter().map(|n| find(n)).collect::<Result<_, _>>()?;
     let tip_nodes: Vec<usize> = WEBXR_TIPS.iter().map(|n| find(n)).collect::<Result<_, _>>()?;
     let wrist = at(wrist_node);
+    // A finger's metacarpal bone starts at its metacarpal joint, or the wrist.
+    let metacarpals_g: Vec<Vec3> = WEBXR_METACARPALS.iter().map(|n| find(n).map_or(wrist, at)).collect();
     let joints_g: Vec<Vec3> = joint_nodes.iter().map(|&i| at(i)).collect();
     let tips_g: Vec<Vec3> = tip_nodes.iter().map(|&i| at(i)).collect();
 
@@ -210,6 +274,13 @@ fn build(
         .ok_or_else(|| invalid(path, "the file has no skin"))?;
     let skin_joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
     let mut mesh = SkinnedMesh {
+        normals: Vec::new(),
+        positions: Vec::new(),
+        triangles: Vec::new(),
+        joints: Vec::new(),
+        weights: Vec::new(),
+        bind_joints: geometry.joints,
+        bind_to_flat: [Mat3::IDENTITY; JOINT_COUNT],
         joint_names: skin.joints().map(|j| j.name().unwrap_or("").to_string()).collect(),
         joint_rest: skin_joints.iter().map(|&i| to_right(at(i))).collect(),
         follows: skin_joints
@@ -221,7 +292,6 @@ fn build(
                     .or_else(|| tip_nodes.iter().position(|t| t == i).map(|d| 3 * d + 2))
             })
             .collect(),
-        ..Default::default()
     };
     for node in doc.nodes().filter(|n| n.skin().is_some() && n.mesh().is_some()) {
         let m = global[node.index()].unwrap_or(Mat4::IDENTITY);
@@ -291,6 +361,67 @@ fn build(
             geometry.thickness[j] = 2.0 * radii[radii.len() / 2];
         }
     }
+    // The flat hand (see the module notes), and each segment's rest-to-flat turn.
+    let metacarpals: Vec<Vec3> = metacarpals_g.iter().map(|&p| to_right(p)).collect();
+    let rest = geometry.clone();
+    let reference = Hand::default_right();
+    let frame = |a: &super::JointAxes| Mat3::from_cols(a.flexion, a.abduction, a.twist);
+    for d in 0..5 {
+        let (start, metacarpal) = if d == 4 {
+            // The thumb: its metacarpal (CMC to MCP) stays; the phalanges follow it.
+            (1, rest.joints[13] - rest.joints[12])
+        } else {
+            (0, rest.joints[3 * d] - metacarpals[d])
+        };
+        let metacarpal = metacarpal.normalize_or_zero();
+        if metacarpal == Vec3::ZERO {
+            return Err(invalid(
+                path,
+                format!("the {} digit's metacarpal has no length", Digit::ALL[d].name()),
+            ));
+        }
+        for k in start..3 {
+            let j = 3 * d + k;
+            let along = if d == 4 {
+                // Each thumb phalanx leaves the segment before it as the default
+                // hand's does at zero, in that segment's anatomical frame.
+                let previous = reference.joints[j - 1].axes;
+                let bone = |h: &Hand, j: usize| {
+                    let end = if j % 3 == 2 {
+                        h.tips[j / 3]
+                    } else {
+                        h.joints[j + 1].rest
+                    };
+                    (end - h.joints[j].rest).normalize()
+                };
+                (frame(&geometry.axes(j - 1)) * frame(&previous).transpose() * bone(&reference, j)).normalize()
+            } else {
+                metacarpal
+            };
+            let (a, b) = (rest.joints[j], if k == 2 { rest.tips[d] } else { rest.joints[j + 1] });
+            let bone = b - a;
+            let turn = Mat3::from_quat(glam::Quat::from_rotation_arc(bone.normalize_or_zero(), along));
+            mesh.bind_to_flat[j] = turn;
+            let end = geometry.joints[j] + along * bone.length();
+            if k == 2 {
+                geometry.tips[d] = end;
+            } else {
+                geometry.joints[j + 1] = end;
+            }
+        }
+    }
+    // The rest pose from the flat hand: segment j turns by bind_to_flat[j]^T, so its
+    // joint turns by its parent segment's turn times that, in the parent's frame.
+    let mut rest_posture = [0.0f32; crate::hand::POSTURE_LEN];
+    for j in 0..JOINT_COUNT {
+        let parent = if j % 3 == 0 {
+            Mat3::IDENTITY
+        } else {
+            mesh.bind_to_flat[j - 1]
+        };
+        let local = crate::hand::posture::log_map(parent * mesh.bind_to_flat[j].transpose());
+        rest_posture[3 * j..3 * j + 3].copy_from_slice(&local.to_array());
+    }
     // Back to the file's own side.
     let mut to_hand_frame = Mat4::from_mat3(basis) * Mat4::from_translation(-wrist);
     if side == Side::Left {
@@ -324,6 +455,7 @@ fn build(
             path.display()
         ),
     );
+    let mut rest_posture = rest_posture;
     let hand = if side == Side::Right {
         right
     } else {
@@ -336,11 +468,20 @@ fn build(
         for n in &mut mesh.normals {
             n.y = -n.y;
         }
+        for p in &mut mesh.bind_joints {
+            p.y = -p.y;
+        }
+        let flip = Mat3::from_diagonal(Vec3::new(1.0, -1.0, 1.0));
+        for r in &mut mesh.bind_to_flat {
+            *r = flip * *r * flip;
+        }
+        rest_posture = crate::hand::posture::mirror(&rest_posture);
         left
     };
     Ok(GltfHand {
         hand,
         skin: mesh,
+        rest_posture,
         to_hand_frame,
     })
 }
@@ -348,8 +489,9 @@ fn build(
 impl SkinnedMesh {
     /// Each skin joint's matrix from the bind pose (hand frame) to the posed hand in
     /// the object's frame: a joint that follows posture joint `j` moves as the segment
-    /// after `j` does (`p_j + R_j (x - rest_j)`); the wrist and the finger metacarpals
-    /// move with the palm.
+    /// after `j` does, from bind to flat and then by the posture
+    /// (`p_j + R_j F_j (x - bind_j)`, `F_j` = [`Self::bind_to_flat`]); the wrist and
+    /// the finger metacarpals move with the palm.
     pub fn joint_matrices(
         &self,
         hand: &Hand,
@@ -363,8 +505,8 @@ impl SkinnedMesh {
             .map(|f| match f {
                 Some(j) => {
                     let m = Mat4::from_translation(pose.positions[*j])
-                        * Mat4::from_mat3(pose.rotations[*j])
-                        * Mat4::from_translation(-hand.joints[*j].rest);
+                        * Mat4::from_mat3(pose.rotations[*j] * self.bind_to_flat[*j])
+                        * Mat4::from_translation(-self.bind_joints[*j]);
                     w * m
                 }
                 None => w,

@@ -100,6 +100,16 @@ pub enum Side {
     Left,
 }
 
+impl Side {
+    /// The other side.
+    pub fn mirrored(self) -> Side {
+        match self {
+            Side::Right => Side::Left,
+            Side::Left => Side::Right,
+        }
+    }
+}
+
 /// The opposition groups of the paper: sensors of different groups can push against
 /// each other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -192,10 +202,7 @@ impl Hand {
         let point = |v: Vec3| Vec3::new(v.x, -v.y, v.z);
         let axis = |v: Vec3| Vec3::new(-v.x, v.y, -v.z);
         let mut out = self.clone();
-        out.side = match self.side {
-            Side::Right => Side::Left,
-            Side::Left => Side::Right,
-        };
+        out.side = self.side.mirrored();
         out.id = match (self.id.strip_suffix("-right"), self.id.strip_suffix("-left")) {
             (Some(stem), _) => format!("{stem}-left"),
             (_, Some(stem)) => format!("{stem}-right"),

@@ -53,6 +53,11 @@ pub struct ObjectOutcome {
     pub mesh: crate::mesh::Mesh,
     pub result: SynthResult,
     pub hand: Hand,
+    /// The model's postures were mirrored for the hand (see
+    /// [`crate::space::GraspSpace::for_hand`]).
+    pub model_mirrored: bool,
+    /// The model's joint rotations were carried onto the hand's own axes.
+    pub model_retargeted: bool,
     pub grasp_type: String,
     pub triangles: usize,
     pub proxy_triangles: Option<usize>,
@@ -68,6 +73,10 @@ pub fn synthesize_object(
         .get(job.grasp_type.as_deref(), Path::new(&settings.model_name))?;
     let hand_spec = settings.hand.as_deref().unwrap_or(&space.hand);
     let hand = Hand::resolve(hand_spec, None)?;
+    // The one rule: a model is mirrored for a hand of the other side.
+    let model = space.for_hand(&hand);
+    let (model_mirrored, model_retargeted) = (model.mirrored, model.retargeted);
+    let space = model.space.as_ref();
     let skin = crate::hand::gltf_hand::skin_of(hand_spec);
     let options = LoadOptions {
         units: job.units,
@@ -93,6 +102,15 @@ pub fn synthesize_object(
         Some(n) if n < triangles => Some(proxy::simplify(&mesh, n)).map(|(m, r)| (m, 2.0 * r.error_m)),
         _ => None,
     };
+    if let Some((m, _)) = &proxy_mesh {
+        if m.triangles.len() < 4 {
+            anyhow::bail!(
+                "--proxy-triangles {} simplifies this mesh to {} triangles, too few to stand for it: ask for more",
+                settings.proxy_triangles.unwrap_or(0),
+                m.triangles.len()
+            );
+        }
+    }
     let surface = Surface::new(mesh);
     let approach = approach_mesh.map(Surface::new);
     let proxy = proxy_mesh.map(|(m, e)| (Surface::new(m), e));
@@ -120,6 +138,9 @@ pub fn synthesize_object(
         let mut r = GraspRecord::new(hand_spec, &g.posture, g.wrist);
         let e = &mut r.extra;
         e.insert("hand_id".into(), hand.id.clone().into());
+        e.insert("side".into(), serde_json::to_value(hand.side)?);
+        e.insert("model_mirrored".into(), model_mirrored.into());
+        e.insert("model_retargeted".into(), model_retargeted.into());
         e.insert("schema_version".into(), SCHEMA_VERSION.into());
         e.insert("rank".into(), (rank + 1).into());
         e.insert("metric".into(), serde_json::to_value(g.metric)?);
@@ -155,6 +176,8 @@ pub fn synthesize_object(
         mesh: surface.mesh.clone(),
         result,
         hand,
+        model_mirrored,
+        model_retargeted,
         grasp_type: space.label.clone(),
         triangles,
         proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),

@@ -6,11 +6,12 @@
 //! interest) gives the approach point, its closest point on the surface (on the part
 //! inside the area of interest when there is one); the palm faces it along the
 //! surface normal tilted by up to 30 degrees about two tangent axes, at a stand-off,
-//! turned by a roll angle about the approach direction.
+//! turned by a roll angle about the approach direction (the other way for a left
+//! hand, so that the same roll is the mirror image of a right hand's).
 
 use glam::{Mat3, Vec3};
 
-use crate::hand::{Hand, WristPose};
+use crate::hand::{Hand, Side, WristPose};
 use crate::mesh::{AreaOfInterest, Surface};
 use crate::space::GraspSpace;
 
@@ -125,6 +126,12 @@ impl<'a> SearchSpace<'a> {
             .fixed
             .roll
             .unwrap_or_else(|| (next() as f32) * std::f32::consts::TAU);
+        // A left hand turns the other way: the same roll gives the mirror image of the
+        // right hand's wrist (a reflection reverses the sense of a rotation).
+        let roll = match self.hand.side {
+            Side::Right => roll,
+            Side::Left => -roll,
+        };
         let standoff = self
             .fixed
             .standoff

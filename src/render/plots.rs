@@ -182,8 +182,12 @@ pub fn posture_grid(
             let posture = space.pca.reproject(&x);
             let rendered = renderer.as_deref_mut().and_then(|r| {
                 let wrist = crate::hand::WristPose::default();
-                r.render(&crate::hand::shape::posed_hand(hand, &posture, &wrist), &wrist)
-                    .ok()
+                r.render(
+                    &crate::hand::shape::posed_hand(hand, &posture, &wrist),
+                    &wrist,
+                    hand.side,
+                )
+                .ok()
             });
             match rendered {
                 Some(t) => {

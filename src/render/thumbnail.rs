@@ -9,7 +9,7 @@ use wgpu::util::DeviceExt;
 
 use crate::gpu::structs::{ThumbnailCamera, ThumbnailJoints};
 use crate::gpu::{GpuContext, GpuError};
-use crate::hand::{Hand, WristPose};
+use crate::hand::{Hand, Side, WristPose};
 use crate::mesh::DisplayMesh;
 use crate::mesh::Mesh;
 
@@ -182,8 +182,9 @@ impl Thumbnailer {
     }
 
     /// The camera for a hand: it frames the hand and the object's part near it, seen
-    /// from the back of the hand, the thumb side and a little from the wrist.
-    fn camera(&self, hand: &DisplayMesh, wrist: &WristPose) -> ThumbnailCamera {
+    /// from the back of the hand, the thumb side and a little from the wrist (so that a
+    /// left hand's picture is the mirror image of a right hand's).
+    fn camera(&self, hand: &DisplayMesh, wrist: &WristPose, side: Side) -> ThumbnailCamera {
         let (mut lo, mut hi) = hand.positions.iter().fold(
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(a, b), p| (a.min(*p), b.max(*p)),
@@ -199,9 +200,13 @@ impl Thumbnailer {
         let centre = 0.5 * (lo + hi);
         let radius = (0.5 * (hi - lo).length()).max(0.02);
         let r = wrist.matrix();
+        let thumb_side = match side {
+            Side::Right => Vec3::Y,
+            Side::Left => Vec3::NEG_Y,
+        };
         let (dorsal, radial, distal) = (
             r.transform_vector3(Vec3::Z),
-            r.transform_vector3(Vec3::Y),
+            r.transform_vector3(thumb_side),
             r.transform_vector3(Vec3::X),
         );
         let dir = (dorsal + 0.8 * radial - 0.3 * distal).normalize_or(Vec3::Z);
@@ -238,6 +243,7 @@ impl Thumbnailer {
         matrices: &[glam::Mat4],
         bounds: &[Vec3],
         wrist: &WristPose,
+        side: Side,
     ) -> Result<RgbImage, GpuError> {
         if matrices.len() > 32 {
             return Err(GpuError::Validation(format!(
@@ -253,7 +259,7 @@ impl Thumbnailer {
             positions: bounds.to_vec(),
             ..Default::default()
         };
-        let camera = self.camera(&frame, wrist);
+        let camera = self.camera(&frame, wrist, side);
         self.ctx
             .queue
             .write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
@@ -327,9 +333,9 @@ impl Thumbnailer {
     }
 
     /// One thumbnail: the object and the posed hand.
-    pub fn render(&mut self, hand: &DisplayMesh, wrist: &WristPose) -> Result<RgbImage, GpuError> {
+    pub fn render(&mut self, hand: &DisplayMesh, wrist: &WristPose, side: Side) -> Result<RgbImage, GpuError> {
         let device = &self.ctx.device;
-        let camera = self.camera(hand, wrist);
+        let camera = self.camera(hand, wrist, side);
         self.ctx
             .queue
             .write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
@@ -539,8 +545,8 @@ pub fn grasp_thumbnail(
                 .chain(std::iter::once(&glam::Vec3::ZERO))
                 .map(|p| m.transform_point3(*p))
                 .collect();
-            t.render_skinned(s, &s.joint_matrices(hand, posture, wrist), &bounds, wrist)?
+            t.render_skinned(s, &s.joint_matrices(hand, posture, wrist), &bounds, wrist, hand.side)?
         }
-        None => t.render(&crate::hand::shape::posed_hand(hand, posture, wrist), wrist)?,
+        None => t.render(&crate::hand::shape::posed_hand(hand, posture, wrist), wrist, hand.side)?,
     })
 }

@@ -12,6 +12,7 @@ pub mod model;
 pub mod pca;
 pub mod synthetic;
 
+use crate::hand::Hand;
 use rand::SeedableRng;
 use rand::seq::index::sample;
 use serde::Serialize;
@@ -63,7 +64,9 @@ impl TrainConfig {
 }
 
 /// Trains one grasp space on demonstrations.
-pub fn train(demos: &Demonstrations, hand_id: &str, label: &str, config: &TrainConfig) -> Result<GraspSpace, String> {
+/// The hand's postures (its side; flat-referenced in MANO's order, as every hand's are)
+/// are what the model says it models.
+pub fn train(demos: &Demonstrations, hand: &Hand, label: &str, config: &TrainConfig) -> Result<GraspSpace, String> {
     config.validate()?;
     let n = demos.len();
     let needed = minimum_samples(config.dims);
@@ -96,7 +99,11 @@ pub fn train(demos: &Demonstrations, hand_id: &str, label: &str, config: &TrainC
         .collect();
     Ok(GraspSpace {
         label: label.to_string(),
-        hand: hand_id.to_string(),
+        hand: hand.id.clone(),
+        postures: model::PostureFrame {
+            side: hand.side,
+            ..Default::default()
+        },
         samples: n,
         pca,
         gmm,
@@ -132,11 +139,11 @@ pub fn minimum_samples(dims: usize) -> usize {
 /// the second value, with the reason.
 pub fn train_set(
     demos: &Demonstrations,
-    hand_id: &str,
+    hand: &Hand,
     config: &TrainConfig,
     description: &str,
 ) -> Result<(ModelSet, Vec<String>), String> {
-    let mut models = vec![train(demos, hand_id, GENERAL_LABEL, config)?];
+    let mut models = vec![train(demos, hand, GENERAL_LABEL, config)?];
     let mut skipped = Vec::new();
     for class in demos.classes() {
         if class == GENERAL_LABEL {
@@ -154,7 +161,7 @@ pub fn train_set(
             ));
             continue;
         }
-        models.push(train(&subset, hand_id, &class, config)?);
+        models.push(train(&subset, hand, &class, config)?);
     }
     Ok((ModelSet::new(description, models), skipped))
 }
@@ -162,9 +169,9 @@ pub fn train_set(
 /// The shipped default model set: the general model and one per Schlesinger type,
 /// trained from the synthetic demonstrations with the default settings.
 pub fn default_model_set() -> ModelSet {
-    let hand = crate::hand::Hand::embedded_default();
+    let hand = Hand::embedded_default();
     let demos = synthetic::generate(&hand, &synthetic::SyntheticConfig::default(), synthetic::DEFAULT_SEED);
-    train_set(&demos, &hand.id, &TrainConfig::default(), synthetic::DESCRIPTION)
+    train_set(&demos, &hand, &TrainConfig::default(), synthetic::DESCRIPTION)
         .expect("the synthetic demonstrations train")
         .0
 }

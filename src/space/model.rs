@@ -1,13 +1,15 @@
 //! Grasp-space models: PCA + GMM + tau for one class of grasps, and model sets (a
 //! general model and one per grasp type) in one versioned JSON file.
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
+use glam::Mat3;
 use serde::{Deserialize, Serialize};
 
 use super::gmm::{BicRow, Gmm};
 use super::pca::{MAX_DIMS, Pca};
-use crate::hand::{POSTURE_LEN, Posture};
+use crate::hand::{Hand, JOINT_COUNT, POSTURE_LEN, Posture, Side};
 
 pub const MODEL_FORMAT: &str = "graspforge-grasp-space";
 pub const MODEL_VERSION: u32 = 1;
@@ -45,6 +47,95 @@ pub struct Source {
     pub rows_kept: usize,
 }
 
+/// What a posture's zero is: the flat hand (every finger straight along its
+/// metacarpal, the thumb's phalanges leaving its metacarpal as the default hand's do;
+/// see [`crate::hand::gltf_hand`]), with each joint turning about the default hand's
+/// anatomical axes. It is the only reference graspforge's hands use: a model that says
+/// otherwise cannot be mapped onto a hand and does not load.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum PostureZero {
+    #[default]
+    Flat,
+}
+
+impl TryFrom<String> for PostureZero {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        match s.as_str() {
+            "flat" => Ok(PostureZero::Flat),
+            _ => Err(format!(
+                "its postures' zero is \"{s}\", and only flat-referenced postures (\"flat\") map onto a hand: train it from postures measured from the flat hand"
+            )),
+        }
+    }
+}
+
+impl From<PostureZero> for String {
+    fn from(_: PostureZero) -> String {
+        "flat".into()
+    }
+}
+
+/// The joint order of a posture's 45 numbers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum JointOrder {
+    /// MANO's: index, middle, pinky, ring, thumb; three joints each.
+    #[default]
+    Mano,
+}
+
+impl TryFrom<String> for JointOrder {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        match s.as_str() {
+            "mano" => Ok(JointOrder::Mano),
+            _ => Err(format!(
+                "its postures' joint order is \"{s}\", and only MANO's (\"mano\") maps onto a hand: import the postures with one of train's formats, which reorder them"
+            )),
+        }
+    }
+}
+
+impl From<JointOrder> for String {
+    fn from(_: JointOrder) -> String {
+        "mano".into()
+    }
+}
+
+/// Which postures a model was trained on: the side of the hand, what zero means, the
+/// joint order. Files without it hold flat right-hand postures in MANO order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PostureFrame {
+    pub side: Side,
+    #[serde(default)]
+    pub zero: PostureZero,
+    #[serde(default)]
+    pub joint_order: JointOrder,
+}
+
+impl Default for PostureFrame {
+    fn default() -> Self {
+        PostureFrame {
+            side: Side::Right,
+            zero: PostureZero::Flat,
+            joint_order: JointOrder::Mano,
+        }
+    }
+}
+
+/// A model made ready for one hand by [`GraspSpace::for_hand`].
+#[derive(Clone, Debug)]
+pub struct HandModel<'a> {
+    pub space: Cow<'a, GraspSpace>,
+    /// The model's postures were mirrored: the hand is of the other side.
+    pub mirrored: bool,
+    /// Each joint's rotation was carried onto the hand's own anatomical axes: its
+    /// bones point elsewhere than the default hand's.
+    pub retargeted: bool,
+}
+
 /// One grasp space.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GraspSpace {
@@ -52,6 +143,9 @@ pub struct GraspSpace {
     pub label: String,
     /// The hand whose postures it models.
     pub hand: String,
+    /// The side, zero and joint order of those postures.
+    #[serde(default)]
+    pub postures: PostureFrame,
     pub samples: usize,
     pub pca: Pca,
     pub gmm: Gmm,
@@ -87,6 +181,48 @@ impl GraspSpace {
 
     pub fn is_feasible(&self, coords: &[f64]) -> bool {
         self.log_density(coords) >= self.log_tau
+    }
+
+    /// The model of the mirrored postures: a left hand's from a right hand's and back.
+    /// Coordinates, the mixture and tau stay; a point means the mirror image posture.
+    pub fn mirrored(&self) -> GraspSpace {
+        let mut out = self.clone();
+        out.pca = self.pca.mirrored();
+        out.postures.side = self.postures.side.mirrored();
+        out
+    }
+
+    /// The model for `hand`, the one rule every command follows. A model's postures
+    /// are those of graspforge's default hand of its side (flat-referenced, MANO's
+    /// joint order, each joint's rotation about the default hand's anatomical axes; see
+    /// [`PostureFrame`]). For a hand of the other side they are mirrored; for a hand
+    /// whose joints' axes point elsewhere (another rig's bones) each joint's rotation
+    /// is carried from the default hand's axes onto the hand's own, so that a
+    /// grasp-space point flexes, spreads and twists every joint of any hand by the
+    /// same angles. Both maps are orthogonal, so coordinates, densities and tau stay.
+    pub fn for_hand(&self, hand: &Hand) -> HandModel<'_> {
+        let mirrored = hand.side != self.postures.side;
+        let mut space = if mirrored {
+            Cow::Owned(self.mirrored())
+        } else {
+            Cow::Borrowed(self)
+        };
+        let reference = match hand.side {
+            Side::Right => Hand::default_right(),
+            Side::Left => Hand::default_right().mirrored(),
+        };
+        let frame = |a: &crate::hand::JointAxes| Mat3::from_cols(a.flexion, a.abduction, a.twist);
+        let turns: [Mat3; JOINT_COUNT] =
+            std::array::from_fn(|j| frame(&hand.joints[j].axes) * frame(&reference.joints[j].axes).transpose());
+        let retargeted = turns.iter().any(|q| !q.abs_diff_eq(Mat3::IDENTITY, 1e-6));
+        if retargeted {
+            space.to_mut().pca = space.pca.rotated(&turns);
+        }
+        HandModel {
+            space,
+            mirrored,
+            retargeted,
+        }
     }
 
     fn check(&self) -> Result<(), String> {

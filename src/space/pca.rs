@@ -142,6 +142,45 @@ impl Pca {
             .collect()
     }
 
+    /// The PCA of the mirrored postures ([`crate::hand::posture::mirror`]): mirroring
+    /// is linear and orthogonal (it negates two numbers of each joint), so the mean and
+    /// components are mirrored and every coordinate, variance and density stays.
+    pub fn mirrored(&self) -> Pca {
+        let flip = |v: &Vec<f64>| -> Vec<f64> {
+            v.iter()
+                .enumerate()
+                .map(|(k, &x)| if k % 3 == 1 { x } else { -x })
+                .collect()
+        };
+        Pca {
+            mean: flip(&self.mean),
+            components: self.components.iter().map(flip).collect(),
+            variances: self.variances.clone(),
+            spectrum: self.spectrum.clone(),
+        }
+    }
+
+    /// The PCA of the postures with joint `j`'s rotation vector turned by `turns[j]`
+    /// (the same rotation in another frame): linear and orthogonal like
+    /// [`Pca::mirrored`], so every coordinate, variance and density stays.
+    pub fn rotated(&self, turns: &[glam::Mat3; JOINT_COUNT]) -> Pca {
+        let turn = |v: &Vec<f64>| -> Vec<f64> {
+            let mut out = v.clone();
+            for (j, q) in turns.iter().enumerate() {
+                let q = q.as_dmat3();
+                let r = q * glam::DVec3::from_slice(&v[3 * j..3 * j + 3]);
+                out[3 * j..3 * j + 3].copy_from_slice(&r.to_array());
+            }
+            out
+        };
+        Pca {
+            mean: turn(&self.mean),
+            components: self.components.iter().map(turn).collect(),
+            variances: self.variances.clone(),
+            spectrum: self.spectrum.clone(),
+        }
+    }
+
     /// Grasp-space coordinates of a posture.
     pub fn project(&self, p: &Posture) -> Vec<f64> {
         self.components

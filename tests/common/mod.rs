@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 use glam::Vec3;
 use graspforge::mesh::Mesh;
@@ -18,6 +19,67 @@ pub fn shared(rel: &str) -> PathBuf {
         root.display()
     );
     root.join(rel)
+}
+
+/// The real binary, on Vulkan (lavapipe in CI) unless the caller says otherwise.
+pub fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
+    c.env("WGPU_BACKEND", "vulkan");
+    c
+}
+
+/// A fresh, empty folder for one test: the test file's name, this process and `tag`.
+pub fn tempdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "graspforge-{}-{}-{tag}",
+        env!("CARGO_CRATE_NAME"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The GPU tests' adapter (lavapipe in CI). The one skip rule: a machine without
+/// any Vulkan driver may set `GRASPFORGE_SKIP_GPU_TESTS=1` (CI never does); without
+/// it a missing adapter FAILS the test.
+pub fn gpu_tests_skipped() -> bool {
+    let skip = std::env::var("GRASPFORGE_SKIP_GPU_TESTS").is_ok_and(|v| v == "1");
+    if skip {
+        eprintln!("GRASPFORGE_SKIP_GPU_TESTS=1: GPU test skipped on request");
+    }
+    skip
+}
+
+/// The adapter, or None when GPU tests are skipped on request; panics without one.
+pub fn gpu_context() -> Option<graspforge::gpu::GpuContext> {
+    if gpu_tests_skipped() {
+        return None;
+    }
+    Some(graspforge::gpu::GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}")))
+}
+
+/// Whether an evaluation has a sensor or collision primitive within 10 um of a
+/// threshold (the surface, the contact tolerance, the penetration allowance, the
+/// reach of a proximity query): rounding may put a moved or mirrored copy of the
+/// grasp on the other side of it, so comparisons skip such grasps.
+pub fn near_threshold(e: &graspforge::metric::Evaluation, c: &graspforge::metric::MetricConfig) -> bool {
+    let allowance = |depth: f32| (depth - c.penetration_allowance_m).abs() < 1e-5;
+    e.sensors.iter().any(|s| {
+        s.signed_distance.abs() < 1e-5
+            || (s.gap - c.contact_tolerance_m).abs() < 1e-5
+            || allowance(s.radius - s.signed_distance)
+    }) || e.collisions.iter().any(|k| {
+        allowance(k.radius - k.signed_distance) || (k.found && (k.signed_distance.abs() - k.radius).abs() < 1e-5)
+    })
+}
+
+/// The lines of a file.
+pub fn line_count(path: &Path) -> usize {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .count()
 }
 
 /// An axis-aligned box centred on the origin, faces outward.
