@@ -1,22 +1,9 @@
 //! The real binary: inspect, info, and every kind of bad input (exit 2, one line).
 
 mod common;
-use common::shared;
+use common::{bin, shared, tempdir};
 
-use std::path::PathBuf;
 use std::process::Command;
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
-    c.env("WGPU_BACKEND", "vulkan");
-    c
-}
-
-fn tempdir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("graspforge-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 #[test]
 fn inspect_reports_the_big_bunny() {
@@ -69,18 +56,182 @@ fn inspect_without_a_mesh_uses_the_embedded_demo() {
     assert!((v["size"][2].as_f64().unwrap() - 0.2).abs() < 1e-6, "{v}");
 }
 
+/// A command on crafted input, killed (and failed) if it runs past `limit`.
+fn run_limited(mut command: Command, limit: std::time::Duration) -> (Option<i32>, String, String) {
+    use std::io::Read;
+    let mut child = command
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let (mut out, mut err) = (String::new(), String::new());
+            child.stdout.take().unwrap().read_to_string(&mut out).unwrap();
+            child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+            return (status.code(), out, err);
+        }
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("{command:?} ran past {limit:?}: a hang on crafted input");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Files crafted to hang, exhaust memory or panic a reader: each is refused with one
+/// line and exit 2 (or read, when it is a valid file), never a hang or exit 101.
+#[test]
+fn crafted_files_are_refused_quickly() {
+    let dir = tempdir("crafted");
+    let limit = std::time::Duration::from_secs(20);
+    let mut tri = Vec::new();
+    for v in [[0f32, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]] {
+        for x in v {
+            tri.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    tri.push(3);
+    for i in [0i32, 1, 2] {
+        tri.extend_from_slice(&i.to_le_bytes());
+    }
+    let ply = |extra: &str| {
+        let mut b = format!(
+            "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n{extra}element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        )
+        .into_bytes();
+        b.extend_from_slice(&tri);
+        b
+    };
+    // A tree of glTF nodes that is a DAG: each level's two nodes both have the next
+    // level's two as children, 2^40 paths through 80 nodes.
+    let nodes: Vec<String> = (0..80)
+        .map(|i| {
+            let level = i / 2;
+            if level < 39 {
+                format!("{{\"children\": [{}, {}]}}", 2 * level + 2, 2 * level + 3)
+            } else {
+                "{}".to_string()
+            }
+        })
+        .collect();
+    let dag = format!(
+        "{{\"asset\": {{\"version\": \"2.0\"}}, \"scene\": 0, \"scenes\": [{{\"nodes\": [0, 1]}}], \"nodes\": [{}]}}",
+        nodes.join(", ")
+    );
+    let bvh = |frames: &str| {
+        format!(
+            "HIERARCHY\nROOT RightHand\n{{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\nEnd Site\n{{\nOFFSET 0 1 0\n}}\n}}\nMOTION\nFrames: {frames}\nFrame Time: 0.03\n0 0 0\n"
+        )
+    };
+    let record = |n: usize| {
+        format!(
+            "{{\"hand\": \"default-right\", \"posture\": [{}], \"wrist\": {{\"rotation\": [0, 0, 0], \"translation\": [0, 0, 0]}}}}\n",
+            vec!["0"; n].join(", ")
+        )
+    };
+    // (file, its bytes, the command's arguments before the file, what the line says;
+    // None: the file is valid and is read.)
+    let cases: Vec<(&str, Vec<u8>, Vec<&str>, Option<&str>)> = vec![
+        ("junk.ply", ply("element junk 1000000000000\n"), vec!["inspect"], None),
+        (
+            "huge.ply",
+            ply("element junk 1000000000000\nproperty uchar a\n"),
+            vec!["inspect"],
+            Some("ends early"),
+        ),
+        ("dag.gltf", dag.into_bytes(), vec!["inspect"], Some("reached twice")),
+        (
+            "frames.bvh",
+            bvh("1e18").into_bytes(),
+            vec!["train", "--format", "bvh"],
+            Some("frame 1 has fewer than 3 numbers"),
+        ),
+        (
+            "negative.bvh",
+            bvh("-3").into_bytes(),
+            vec!["train", "--format", "bvh"],
+            Some("whole number"),
+        ),
+        (
+            "short.jsonl",
+            record(44).into_bytes(),
+            vec!["eval", "--grasps"],
+            Some("posture has 44 numbers"),
+        ),
+    ];
+    for (name, bytes, args, says) in &cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let mut c = bin();
+        c.args(args).arg(&path);
+        if args[0] == "train" {
+            c.arg("-o").arg(dir.join("model.json"));
+        }
+        let (code, _, err) = run_limited(c, limit);
+        match says {
+            None => assert_eq!(code, Some(0), "{name}: {err}"),
+            Some(says) => {
+                assert_eq!(code, Some(2), "{name}: {err}");
+                assert_eq!(err.lines().count(), 1, "{name}: {err}");
+                assert!(err.starts_with("error: ") && err.contains(says), "{name}: {err}");
+            }
+        }
+    }
+    // A proxy simplified to nothing is an error, not a panic.
+    let mut c = bin();
+    c.args([
+        "synth",
+        "--proxy-triangles",
+        "1",
+        "--grasps",
+        "1",
+        "--backend",
+        "cpu",
+        "-o",
+    ])
+    .arg(dir.join("synth"));
+    let (code, _, err) = run_limited(c, limit);
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("too few to stand for it"), "{err}");
+}
+
+/// Without XDG_RUNTIME_DIR the Vulkan drivers' complaints do not reach the user.
+#[test]
+fn no_runtime_dir_no_noise() {
+    let out = bin()
+        .env_remove("XDG_RUNTIME_DIR")
+        .args(["info", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        v["adapter"].is_object(),
+        "lavapipe is found without XDG_RUNTIME_DIR too: {v}"
+    );
+}
+
 #[test]
 fn info_always_answers() {
     let out = bin().args(["info", "--json"]).output().unwrap();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(v["adapter"].is_object() || v["fallback"] == "cpu", "{v}");
+    // CI has lavapipe: the adapter is found and named (a machine without any Vulkan
+    // driver skips GPU tests with GRASPFORGE_SKIP_GPU_TESTS=1).
+    if !common::gpu_tests_skipped() {
+        assert!(v["adapter"]["name"].as_str().is_some_and(|n| !n.is_empty()), "{v}");
+    }
 }
 
 /// Each bad file gives exit code 2 and one line naming the file and the problem.
 #[test]
 fn bad_input_is_one_clear_line_and_exit_2() {
-    let dir = tempdir();
+    let dir = tempdir("bad-input");
     let bunny = std::fs::read(shared("meshes/stanford/bunny_453.ply")).unwrap();
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![
         ("empty.obj", vec![], "empty"),
@@ -106,7 +257,7 @@ fn bad_input_is_one_clear_line_and_exit_2() {
         let out = bin().arg("inspect").arg(&path).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name}: {err}");
-        let lines: Vec<&str> = err.lines().filter(|l| !l.contains("XDG_RUNTIME_DIR")).collect();
+        let lines: Vec<&str> = err.lines().collect();
         assert_eq!(lines.len(), 1, "{name}: expected one line, got {err}");
         assert!(lines[0].starts_with("error: cannot load mesh"), "{name}: {err}");
         assert!(lines[0].contains(name), "{name}: the message must name the file: {err}");

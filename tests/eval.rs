@@ -2,10 +2,9 @@
 //! recomputed independently from the printed sensor centres; bad records rejected.
 
 mod common;
-use common::shared;
+use common::{bin, shared, tempdir};
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use glam::Vec3;
 use graspforge::eval::throughput::random_candidates;
@@ -14,18 +13,6 @@ use graspforge::io::GraspRecord;
 use graspforge::mesh::{self, LoadOptions, Surface};
 use rand::SeedableRng;
 use serde_json::Value;
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
-    c.env("WGPU_BACKEND", "vulkan");
-    c
-}
-
-fn tempdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("graspforge-eval-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn v3(v: &Value) -> Vec3 {
     Vec3::new(
@@ -291,7 +278,7 @@ fn backends_agree_and_auto_falls_back_with_a_message() {
     };
     let cpu = run("cpu", false);
     assert!(cpu.status.success());
-    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_none() {
+    if !common::gpu_tests_skipped() {
         let gpu = run("gpu", false);
         assert!(gpu.status.success(), "{}", String::from_utf8_lossy(&gpu.stderr));
         for (a, b) in metrics(&gpu).iter().zip(metrics(&cpu)) {

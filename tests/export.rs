@@ -1,7 +1,8 @@
 //! glTF scenes of grasps: they round-trip through the gltf crate and graspforge's own
 //! loader, and the posed hand's surface faces outward.
 
-use std::process::Command;
+mod common;
+use common::{bin, tempdir};
 
 use glam::Vec3;
 use graspforge::hand::shape::{capsule, posed_hand};
@@ -70,8 +71,8 @@ fn a_scene_round_trips_through_the_gltf_crate_and_the_mesh_loader() {
 
 #[test]
 fn export_writes_a_scene_per_record() {
-    let dir = std::env::temp_dir().join(format!("graspforge-export-cli-{}", std::process::id()));
-    let out = Command::new(env!("CARGO_BIN_EXE_graspforge"))
+    let dir = tempdir("cli");
+    let out = bin()
         .args(["synth", "--grasps", "3", "--budget", "100", "--backend", "cpu", "-o"])
         .arg(&dir)
         .output()
@@ -80,7 +81,7 @@ fn export_writes_a_scene_per_record() {
     for k in 1..=3 {
         assert!(dir.join(format!("scenes/grasp-{k:02}.glb")).is_file());
     }
-    let out = Command::new(env!("CARGO_BIN_EXE_graspforge"))
+    let out = bin()
         .arg("export")
         .arg(dir.join("grasps.jsonl"))
         .arg("-o")

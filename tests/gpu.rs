@@ -11,11 +11,7 @@ use graspforge::mesh::{self, closest_point, sample};
 use rand::SeedableRng;
 
 fn context() -> Option<GpuContext> {
-    if std::env::var("GRASPFORGE_SKIP_GPU_TESTS").is_ok_and(|v| v == "1") {
-        eprintln!("GRASPFORGE_SKIP_GPU_TESTS=1: GPU test skipped on request");
-        return None;
-    }
-    Some(GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}")))
+    common::gpu_context()
 }
 
 #[test]

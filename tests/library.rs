@@ -2,24 +2,10 @@
 //! kill -9 and resume, NumPy export.
 
 mod common;
-use common::shared;
+use common::{bin, shared, tempdir};
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
-    c.env("WGPU_BACKEND", "vulkan");
-    c
-}
-
-fn tempdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("graspforge-library-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// A folder with three shared meshes and one that cannot be read.
 fn input(name: &str) -> PathBuf {
@@ -79,13 +65,7 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
         "{failures}"
     );
     // library.jsonl holds every record; the .npy arrays have matching shapes.
-    assert_eq!(
-        std::fs::read_to_string(out.join("library.jsonl"))
-            .unwrap()
-            .lines()
-            .count(),
-        12
-    );
+    assert_eq!(common::line_count(&out.join("library.jsonl")), 12);
     for (name, shape) in [
         ("postures.npy", "(12, 45)"),
         ("wrists.npy", "(12, 6)"),
@@ -140,12 +120,7 @@ fn shards_cover_every_object_once_and_merge_into_the_same_library() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let count = |p: &Path| {
-        std::fs::read_to_string(p.join("library.jsonl"))
-            .unwrap()
-            .lines()
-            .count()
-    };
+    let count = |p: &Path| common::line_count(&p.join("library.jsonl"));
     assert_eq!(count(&merged), count(&whole));
     // The same objects' records, byte for byte: seeds follow the object, not the shard.
     let sorted = |p: &Path| {
@@ -158,6 +133,12 @@ fn shards_cover_every_object_once_and_merge_into_the_same_library() {
         l
     };
     assert_eq!(sorted(&merged), sorted(&whole));
+    // Scenes and thumbnails come along with the records.
+    for d in std::fs::read_dir(merged.join("objects")).unwrap() {
+        let d = d.unwrap().path();
+        assert!(d.join("scenes/grasp-01.glb").is_file(), "{}", d.display());
+        assert!(d.join("thumbnails/contact-sheet.png").is_file(), "{}", d.display());
+    }
     assert!(
         bin()
             .args(["library", "x", "-o", "y", "--shard", "3/3"])
@@ -217,4 +198,65 @@ fn kill_nine_then_resume_loses_and_duplicates_nothing() {
         std::fs::read(reference.join("library.jsonl")).unwrap(),
         "the resumed library differs from the uninterrupted one"
     );
+}
+
+/// A folder with a symbolic link loop and a path holding '#', an object whose output
+/// cannot be written, and a resume with other settings.
+#[test]
+fn a_library_survives_loops_unwritable_outputs_and_refuses_a_changed_resume() {
+    let inp = tempdir("survive-input");
+    std::fs::create_dir_all(inp.join("set#1")).unwrap();
+    std::fs::copy(shared("meshes/ycb/banana.obj"), inp.join("set#1/banana.obj")).unwrap();
+    std::fs::copy(shared("meshes/stanford/bunny_1000.ply"), inp.join("bunny_1000.ply")).unwrap();
+    std::os::unix::fs::symlink(&inp, inp.join("set#1/loop")).unwrap();
+    // The loop is walked once: two objects, not a walk without end.
+    let first = tempdir("survive-first");
+    let o = library(&inp, &first, &["--no-thumbnails"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (v["objects"].as_u64(), v["synthesized"].as_u64()),
+        (Some(2), Some(2)),
+        "{v}"
+    );
+    // An object whose scenes folder cannot be made fails alone, logged.
+    let slugs: Vec<String> = std::fs::read_dir(first.join("objects"))
+        .unwrap()
+        .map(|d| d.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let banana = slugs.iter().find(|s| s.contains("banana")).unwrap();
+    let out = tempdir("survive-out");
+    std::fs::create_dir_all(out.join("objects").join(banana)).unwrap();
+    std::fs::write(
+        out.join("objects").join(banana).join("scenes"),
+        "a file where a folder goes",
+    )
+    .unwrap();
+    let o = library(&inp, &out, &["--no-thumbnails"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (v["synthesized"].as_u64(), v["failed"].as_u64()),
+        (Some(1), Some(1)),
+        "{v}"
+    );
+    let failures = std::fs::read_to_string(out.join("failures.jsonl")).unwrap();
+    assert!(
+        failures.contains("set#1/banana.obj") && failures.contains("scenes"),
+        "{failures}"
+    );
+    assert_eq!(common::line_count(&out.join("library.jsonl")), 3);
+    // A manifest path may hold '#'; a comment starts after a space.
+    let manifest = inp.join("objects.txt");
+    std::fs::write(&manifest, "# the banana\nset#1/banana.obj units=m # metres\n").unwrap();
+    let m = tempdir("survive-manifest");
+    let o = library(&manifest, &m, &["--no-scenes", "--no-thumbnails"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // --resume with another seed is refused, naming it; with the same settings it
+    // goes on.
+    let o = library(&inp, &first, &["--no-thumbnails", "--resume", "--seed", "12345"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("seed = ") && err.contains("asks for 12345"), "{err}");
+    assert!(library(&inp, &first, &["--no-thumbnails", "--resume"]).status.success());
 }

@@ -1,9 +1,9 @@
 //! Mesh loading and the geometry core against brute force and analytic cases.
 
 mod common;
-use common::shared;
+use common::{shared, tempdir};
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::Vec3;
 use graspforge::mesh::{self, AreaOfInterest, Feature, LoadOptions, Mesh, Surface, Units, proxy, sample};
@@ -508,10 +508,4 @@ fn random_rotations_leave_distances_unchanged() {
         let db = b.signed_distance(rot * p + Vec3::new(0.3, -0.2, 0.1)).distance;
         assert!((da - db).abs() < 1e-6, "{da} vs {db}");
     }
-}
-
-fn tempdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("graspforge-test-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }

@@ -16,17 +16,7 @@ use graspforge::space::ModelSet;
 use rand::{Rng, SeedableRng};
 
 fn context() -> Option<GpuContext> {
-    if std::env::var_os("GRASPFORGE_SKIP_GPU_TESTS").is_some() {
-        eprintln!("GRASPFORGE_SKIP_GPU_TESTS is set: skipping the GPU parity test");
-        return None;
-    }
-    unsafe {
-        std::env::set_var(
-            "WGPU_BACKEND",
-            std::env::var("WGPU_BACKEND").unwrap_or_else(|_| "vulkan".into()),
-        )
-    };
-    Some(GpuContext::new_primary().unwrap_or_else(|e| panic!("GPU tests need an adapter: {e}")))
+    common::gpu_context()
 }
 
 struct Comparison {

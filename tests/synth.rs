@@ -1,26 +1,13 @@
 //! `graspforge synth`, the real binary.
 
 mod common;
-use common::shared;
+use common::{bin, shared, tempdir};
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use glam::Vec3;
 use graspforge::hand::Hand;
 use serde_json::Value;
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_graspforge"));
-    c.env("WGPU_BACKEND", "vulkan");
-    c
-}
-
-fn tempdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("graspforge-synth-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn synth(args: &[&str], out: &Path) -> Vec<Value> {
     let o = bin().arg("synth").args(args).arg("-o").arg(out).output().unwrap();

@@ -1,22 +1,11 @@
 //! `graspforge train` and `graspforge space`, the real binary.
 
 mod common;
-use common::shared;
+use common::{bin, shared, tempdir};
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use serde_json::Value;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_graspforge"))
-}
-
-fn tempdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("graspforge-train-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn run_json(args: &[&str], extra: &[&Path]) -> Value {
     let out = bin().args(args).args(extra).arg("--json").output().unwrap();
@@ -48,7 +37,16 @@ fn train_on_the_cyberglove_recordings_prints_its_summary() {
     let best = (0..bic.len()).min_by(|&a, &b| bic[a].total_cmp(&bic[b])).unwrap();
     assert_eq!(best as u64 + 1, k);
     assert!(v["mean_log_likelihood"].as_f64().unwrap().is_finite());
-    assert!(v["tau"].as_f64().unwrap() > 0.0);
+    // tau is the 1st percentile of the training samples' densities: below their mean
+    // log-likelihood, and not so far below that nothing is ruled out.
+    let (log_tau, mean) = (
+        v["tau"].as_f64().unwrap().ln(),
+        v["mean_log_likelihood"].as_f64().unwrap(),
+    );
+    assert!(
+        log_tau < mean && log_tau > mean - 20.0,
+        "log tau {log_tau}, mean {mean}"
+    );
     let evr: f64 = v["explained_variance_ratio"]
         .as_array()
         .unwrap()

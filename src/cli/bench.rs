@@ -14,6 +14,10 @@ pub struct BenchArgs {
     /// Batch sizes to time on the GPU.
     #[arg(long, value_delimiter = ',', default_values_t = evaluator::DEFAULT_BATCHES.to_vec())]
     batches: Vec<usize>,
+    /// Timed runs per figure, after one warm-up: the median is reported, with the
+    /// slowest and the fastest.
+    #[arg(long, default_value_t = 3)]
+    runs: usize,
     #[arg(long)]
     json: bool,
 }
@@ -22,7 +26,10 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     if args.batches.is_empty() || args.batches.contains(&0) {
         anyhow::bail!("--batches needs sizes of at least 1");
     }
-    let r = evaluator::run_mesh(&args.mesh, &args.batches)?;
+    if !(1..=1000).contains(&args.runs) {
+        anyhow::bail!("--runs must be 1 to 1000, not {}", args.runs);
+    }
+    let r = evaluator::run_mesh(&args.mesh, &args.batches, args.runs)?;
     if args.json {
         println!("{}", serde_json::to_string(&r)?);
     } else {

@@ -78,7 +78,11 @@ pub const DEFAULT_BATCHES: &[usize] = &[1024, 4096, 16384, 65536];
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BatchResult {
     pub batch: usize,
+    /// The median run's rate.
     pub gpu_candidates_per_s: f64,
+    /// The slowest and the fastest run's rates.
+    pub gpu_spread: [f64; 2],
+    /// Per run.
     pub upload_s: f64,
     pub dispatch_s: f64,
     pub readback_s: f64,
@@ -93,18 +97,32 @@ pub struct EvaluatorReport {
     /// At the largest batch.
     pub gpu_candidates_per_s: f64,
     pub cpu_candidates_per_s: f64,
+    /// The slowest and the fastest run's rates.
+    pub cpu_spread: [f64; 2],
     /// GPU over CPU.
     pub ratio: f64,
     pub cpu_threads: usize,
+    /// Timed runs per figure (after one warm-up), medians reported.
+    pub runs: usize,
     /// Mesh, BVH and hand upload, pipelines included.
     pub setup_s: f64,
     pub batches: Vec<BatchResult>,
     pub program_version: &'static str,
 }
 
-/// Measures one mesh: each batch size on the GPU (after one warm-up batch), then the
-/// CPU on the largest batch's candidates.
-pub fn run_mesh(path: &Path, batches: &[usize]) -> anyhow::Result<EvaluatorReport> {
+/// The median and the spread (fastest, slowest) of timings, as rates of `n` per second.
+fn rates(n: usize, seconds: &mut [f64]) -> (f64, [f64; 2]) {
+    seconds.sort_by(f64::total_cmp);
+    let median = seconds[seconds.len() / 2];
+    let rate = |s: f64| n as f64 / s;
+    (rate(median), [rate(seconds[seconds.len() - 1]), rate(seconds[0])])
+}
+
+/// Measures one mesh: each batch size on the GPU, then the CPU on the largest batch's
+/// candidates, each warmed up once and then timed `runs` times (the median is the
+/// figure, the slowest and fastest its spread).
+pub fn run_mesh(path: &Path, batches: &[usize], runs: usize) -> anyhow::Result<EvaluatorReport> {
+    let runs = runs.max(1);
     let (m, _) = mesh::load(path, &LoadOptions::default())?;
     let surface = Surface::new(m);
     let hand = Hand::embedded_default();
@@ -123,26 +141,37 @@ pub fn run_mesh(path: &Path, batches: &[usize]) -> anyhow::Result<EvaluatorRepor
     let t = Instant::now();
     let mut gpu = GpuEvaluator::new(scene)?;
     let setup_s = t.elapsed().as_secs_f64();
-    gpu.evaluate(&batch(batches[0].min(largest)), false)?;
     let mut results = Vec::new();
     for &n in batches {
+        gpu.evaluate(&batch(n), false)?; // warm-up
         let before = gpu.stats();
-        let t = Instant::now();
-        gpu.evaluate(&batch(n), false)?;
-        let s = t.elapsed().as_secs_f64();
+        let mut seconds = Vec::with_capacity(runs);
+        for _ in 0..runs {
+            let t = Instant::now();
+            gpu.evaluate(&batch(n), false)?;
+            seconds.push(t.elapsed().as_secs_f64());
+        }
         let after = gpu.stats();
+        let (rate, spread) = rates(n, &mut seconds);
+        let per_run = |a: f64, b: f64| (a - b) / runs as f64;
         results.push(BatchResult {
             batch: n,
-            gpu_candidates_per_s: n as f64 / s,
-            upload_s: after.upload_s - before.upload_s,
-            dispatch_s: after.dispatch_s - before.dispatch_s,
-            readback_s: after.readback_s - before.readback_s,
+            gpu_candidates_per_s: rate,
+            gpu_spread: spread,
+            upload_s: per_run(after.upload_s, before.upload_s),
+            dispatch_s: per_run(after.dispatch_s, before.dispatch_s),
+            readback_s: per_run(after.readback_s, before.readback_s),
         });
     }
     let mut cpu = CpuEvaluator::new(scene);
-    let t = Instant::now();
-    cpu.evaluate(&batch(largest), false)?;
-    let cpu_rate = largest as f64 / t.elapsed().as_secs_f64();
+    cpu.evaluate(&batch(largest.min(1024)), false)?; // warm-up
+    let mut seconds = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let t = Instant::now();
+        cpu.evaluate(&batch(largest), false)?;
+        seconds.push(t.elapsed().as_secs_f64());
+    }
+    let (cpu_rate, cpu_spread) = rates(largest, &mut seconds);
     let gpu_rate = results.last().map_or(0.0, |r| r.gpu_candidates_per_s);
     Ok(EvaluatorReport {
         mesh: display_name(path),
@@ -151,8 +180,10 @@ pub fn run_mesh(path: &Path, batches: &[usize]) -> anyhow::Result<EvaluatorRepor
         sensors_per_candidate: hand.sensors.len(),
         gpu_candidates_per_s: gpu_rate,
         cpu_candidates_per_s: cpu_rate,
+        cpu_spread,
         ratio: gpu_rate / cpu_rate,
         cpu_threads: rayon::current_num_threads(),
+        runs,
         setup_s,
         batches: results,
         program_version: crate::PROGRAM_VERSION,
@@ -166,21 +197,34 @@ pub fn table(reports: &[EvaluatorReport]) -> String {
     if let Some(r) = reports.first() {
         let _ = writeln!(
             out,
-            "grasp evaluation, candidates/s: GPU {} vs CPU ({} threads)",
-            r.adapter, r.cpu_threads
+            "grasp evaluation, candidates/s (median of {} runs after a warm-up, slowest..fastest): GPU {} vs CPU ({} threads)",
+            r.runs, r.adapter, r.cpu_threads
         );
     }
     for r in reports {
         let _ = writeln!(
             out,
-            "{:<18} {:>7} tris  GPU {:>9.0}/s  CPU {:>9.0}/s  ratio {:>5.2}  (setup {:.2} s)",
-            r.mesh, r.triangles, r.gpu_candidates_per_s, r.cpu_candidates_per_s, r.ratio, r.setup_s
+            "{:<18} {:>7} tris  GPU {:>9.0}/s  CPU {:>9.0}/s ({:.0}..{:.0})  ratio {:>5.2}  (setup {:.2} s)",
+            r.mesh,
+            r.triangles,
+            r.gpu_candidates_per_s,
+            r.cpu_candidates_per_s,
+            r.cpu_spread[0],
+            r.cpu_spread[1],
+            r.ratio,
+            r.setup_s
         );
         for b in &r.batches {
             let _ = writeln!(
                 out,
-                "    batch {:>6}: {:>9.0}/s  upload {:.4} s  dispatch {:.4} s  readback {:.4} s",
-                b.batch, b.gpu_candidates_per_s, b.upload_s, b.dispatch_s, b.readback_s
+                "    batch {:>6}: {:>9.0}/s ({:.0}..{:.0})  upload {:.4} s  dispatch {:.4} s  readback {:.4} s",
+                b.batch,
+                b.gpu_candidates_per_s,
+                b.gpu_spread[0],
+                b.gpu_spread[1],
+                b.upload_s,
+                b.dispatch_s,
+                b.readback_s
             );
         }
     }

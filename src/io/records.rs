@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::hand::{POSTURE_LEN, Posture, WristPose};
+use crate::hand::{Posture, WristPose};
 
 /// The schema version written into records.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -18,12 +18,36 @@ pub struct GraspRecord {
     /// `default-right`, `default-left`, or the path of a hand file (relative to the
     /// records file's folder, or to the working directory).
     pub hand: String,
-    /// 45 numbers: an exponential map (radians) per joint, MANO joint order.
-    pub posture: Vec<f32>,
+    /// 45 numbers: an exponential map (radians) per joint, MANO joint order. Any
+    /// other count is refused when a record is read.
+    #[serde(with = "posture_field")]
+    pub posture: Posture,
     pub wrist: WristPose,
     /// Every other field, kept as it was.
     #[serde(flatten)]
     pub extra: serde_json::Map<String, serde_json::Value>,
+}
+
+/// A posture as a JSON array of exactly 45 numbers.
+mod posture_field {
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::hand::{POSTURE_LEN, Posture};
+
+    pub fn serialize<S: Serializer>(p: &Posture, s: S) -> Result<S::Ok, S::Error> {
+        p.as_slice().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Posture, D::Error> {
+        let v = Vec::<f32>::deserialize(d)?;
+        let n = v.len();
+        v.try_into().map_err(|_| {
+            D::Error::custom(format!(
+                "posture has {n} numbers; a posture is {POSTURE_LEN} (15 joints x 3, MANO order)"
+            ))
+        })
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -44,17 +68,15 @@ impl GraspRecord {
     pub fn new(hand: &str, posture: &Posture, wrist: WristPose) -> GraspRecord {
         GraspRecord {
             hand: hand.to_string(),
-            posture: posture.to_vec(),
+            posture: *posture,
             wrist,
             extra: Default::default(),
         }
     }
 
-    /// The posture as a fixed array (records are checked when read).
+    /// The posture.
     pub fn posture(&self) -> Posture {
-        let mut p = [0.0; POSTURE_LEN];
-        p.copy_from_slice(&self.posture);
-        p
+        self.posture
     }
 
     /// Parses and checks one line.
@@ -73,12 +95,6 @@ impl GraspRecord {
 
     /// Checks lengths and finiteness.
     pub fn check(&self) -> Result<(), String> {
-        if self.posture.len() != POSTURE_LEN {
-            return Err(format!(
-                "posture has {} numbers; a posture is {POSTURE_LEN} (15 joints x 3, MANO order)",
-                self.posture.len()
-            ));
-        }
         if let Some(i) = self.posture.iter().position(|v| !v.is_finite()) {
             return Err(format!("posture number {i} is {}", self.posture[i]));
         }

@@ -12,6 +12,9 @@
 //! - `failures.jsonl`: objects that failed in the last run, with their reason;
 //! - `library.jsonl` and `postures.npy`, `wrists.npy`, `metrics.npy`: every done
 //!   object's records, in object order, rewritten at the end of a run;
+//! - `run.json`: the settings that decide the grasps (model, hand, grasps, budget,
+//!   optimizer, seed, fixed wrist parameters, proxy, metric, program version);
+//!   `--resume` refuses to continue with any of them different, and names it;
 //! - `summary.json`.
 //!
 //! Shards: `--shard i/n` takes the objects whose index in the sorted object list is
@@ -55,14 +58,22 @@ pub fn slug(id: &str) -> String {
 
 /// The objects of an input: every mesh file under a folder (recursively, sorted by
 /// path), or the lines of a manifest file: `path [units=mm|cm|m|in] [scale=F]
-/// [type=T] [aoi=x,y,z,r]`, `#` starting a comment, paths relative to the manifest.
+/// [type=T] [aoi=x,y,z,r]`, `#` at the start of a line or after a space starting a
+/// comment, paths relative to the manifest.
 pub fn entries(input: &Path, units: Units, scale: f64) -> anyhow::Result<Vec<Entry>> {
     let meta = std::fs::metadata(input).with_context(|| format!("cannot read {}", input.display()))?;
     let mut out = Vec::new();
     if meta.is_dir() {
         let mut stack = vec![input.to_path_buf()];
         let mut files = Vec::new();
+        // Folders by their real path: a symbolic link back up the tree (a loop) or to
+        // a folder already walked is walked once.
+        let mut walked = std::collections::HashSet::new();
         while let Some(dir) = stack.pop() {
+            let real = std::fs::canonicalize(&dir).with_context(|| format!("cannot read {}", dir.display()))?;
+            if !walked.insert(real) {
+                continue;
+            }
             for e in std::fs::read_dir(&dir).with_context(|| format!("cannot list {}", dir.display()))? {
                 let p = e?.path();
                 if p.is_dir() {
@@ -98,7 +109,16 @@ pub fn entries(input: &Path, units: Units, scale: f64) -> anyhow::Result<Vec<Ent
     let text = std::fs::read_to_string(input).with_context(|| format!("cannot read manifest {}", input.display()))?;
     let base = input.parent().unwrap_or(Path::new("."));
     for (i, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("").trim();
+        // A comment starts with '#' at the start of a line or after a space: a '#'
+        // inside a path is part of it.
+        let line = match line
+            .char_indices()
+            .find(|&(k, c)| c == '#' && (k == 0 || line[..k].ends_with(char::is_whitespace)))
+        {
+            Some((k, _)) => &line[..k],
+            None => line,
+        }
+        .trim();
         if line.is_empty() {
             continue;
         }
@@ -201,6 +221,25 @@ pub struct Summary {
     pub failures: Vec<(String, String)>,
 }
 
+/// The settings that decide a library's grasps (not the backend, which gives the same
+/// grasps to within rounding), stored in `run.json` and checked by `--resume`.
+fn run_settings(settings: &Settings) -> serde_json::Value {
+    let s = &settings.synth;
+    serde_json::json!({
+        "model": settings.model_name,
+        "hand": settings.hand,
+        "grasps": s.grasps,
+        "budget": s.budget,
+        "optimizer": format!("{:?}", s.optimizer),
+        "seed": s.seed,
+        "fixed": format!("{:?}", s.fixed),
+        "keep_unsound": s.keep_unsound,
+        "proxy_triangles": settings.proxy_triangles,
+        "metric": serde_json::to_value(settings.metric).unwrap_or_default(),
+        "program_version": env!("CARGO_PKG_VERSION"),
+    })
+}
+
 /// Runs a library over `entries` into `out`.
 pub fn run(
     entries: &[Entry],
@@ -220,6 +259,30 @@ pub fn run(
         );
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    // What makes the grasps: a resumed run must make them as the run it continues did.
+    let wanted = run_settings(settings);
+    let settings_file = out.join("run.json");
+    if resume && let Ok(text) = std::fs::read_to_string(&settings_file) {
+        let before: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("{}: a broken run settings file", settings_file.display()))?;
+        for (key, value) in wanted.as_object().expect("an object") {
+            if before.get(key) != Some(value) {
+                anyhow::bail!(
+                    "--resume continues a run made with {key} = {}, and this one asks for {value}: give the same settings, or choose another folder",
+                    before.get(key).map_or("nothing".to_string(), |v| v.to_string())
+                );
+            }
+        }
+    } else if any_done {
+        anyhow::bail!(
+            "{} holds a library without its run settings (run.json): it cannot be resumed safely; choose another folder",
+            out.display()
+        );
+    }
+    write_atomically(
+        &settings_file,
+        (serde_json::to_string_pretty(&wanted)? + "\n").as_bytes(),
+    )?;
     let start = Instant::now();
     let mut summary = Summary {
         objects: entries.len(),
@@ -250,37 +313,49 @@ pub fn run(
             metric: settings.metric,
             proxy_triangles: settings.proxy_triangles,
         };
-        match synthesize_object(&e.job, &s, |_, _| {}) {
-            Ok(o) => {
-                let dir = out.join("objects").join(slug(&e.id));
-                if scenes {
-                    super::object::write_scenes(&dir.join("scenes"), &o)?;
-                }
-                if thumbnails {
-                    super::object::write_thumbnails(
-                        &dir.join("thumbnails"),
-                        &o,
-                        crate::render::thumbnail::DEFAULT_SIZE,
-                    )?;
-                }
-                let mut records = o.records;
-                for r in &mut records {
-                    r.extra.insert("object_id".into(), e.id.clone().into());
-                    r.extra.insert("seed".into(), s.synth.seed.into());
-                }
-                write_records_atomically(&dir.join("grasps.jsonl"), &records)?;
-                let bytes = std::fs::read(dir.join("grasps.jsonl"))?;
-                let marker = Done {
-                    id: e.id.clone(),
-                    grasps: records.len(),
-                    sha256: format!("{:x}", Sha256::digest(&bytes)),
-                };
-                write_atomically(
-                    &dir.join("done.json"),
-                    serde_json::to_string_pretty(&marker)?.as_bytes(),
-                )?;
+        // One object's whole work: a failure of any of it (or, as a last resort, a
+        // panic) fails that object, logged, and the run goes on.
+        let one = || -> anyhow::Result<usize> {
+            let o = synthesize_object(&e.job, &s, |_, _| {})?;
+            let dir = out.join("objects").join(slug(&e.id));
+            if scenes {
+                super::object::write_scenes(&dir.join("scenes"), &o)?;
+            }
+            if thumbnails {
+                super::object::write_thumbnails(&dir.join("thumbnails"), &o, crate::render::thumbnail::DEFAULT_SIZE)?;
+            }
+            let mut records = o.records;
+            for r in &mut records {
+                r.extra.insert("object_id".into(), e.id.clone().into());
+                r.extra.insert("seed".into(), s.synth.seed.into());
+            }
+            write_records_atomically(&dir.join("grasps.jsonl"), &records)?;
+            let bytes = std::fs::read(dir.join("grasps.jsonl"))?;
+            let marker = Done {
+                id: e.id.clone(),
+                grasps: records.len(),
+                sha256: format!("{:x}", Sha256::digest(&bytes)),
+            };
+            write_atomically(
+                &dir.join("done.json"),
+                serde_json::to_string_pretty(&marker)?.as_bytes(),
+            )?;
+            Ok(records.len())
+        };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(one)).unwrap_or_else(|panic| {
+            let why = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("no message");
+            Err(anyhow::anyhow!(
+                "graspforge failed on it (a bug, please report it): {why}"
+            ))
+        });
+        match outcome {
+            Ok(n) => {
                 summary.synthesized += 1;
-                made += records.len();
+                made += n;
             }
             Err(err) => {
                 bar.suspend(|| eprintln!("warning: {}: skipped: {err:#}", e.id));
@@ -357,7 +432,8 @@ fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow:
 }
 
 /// Joins shard folders into one library in `out`: every done object once (the same
-/// object done in two shards must be byte-identical), in id order.
+/// object done in two shards must be byte-identical), in id order, with its scenes
+/// and thumbnails.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
     let mut objects: std::collections::BTreeMap<String, (PathBuf, Vec<u8>)> = Default::default();
     for input in inputs {
@@ -388,8 +464,25 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
             objects.insert(marker.id, (input.clone(), bytes));
         }
     }
-    for (id, (_, bytes)) in &objects {
+    for (id, (input, bytes)) in &objects {
         let d = out.join("objects").join(slug(id));
+        // Scenes and thumbnails come along, each file whole or absent.
+        let from = input.join("objects").join(slug(id));
+        for sub in ["scenes", "thumbnails"] {
+            let Ok(list) = std::fs::read_dir(from.join(sub)) else {
+                continue;
+            };
+            for f in list {
+                let f = f?.path();
+                if f.is_file() && !f.file_name().is_some_and(|n| n.to_string_lossy().starts_with('.')) {
+                    let to = d.join(sub).join(f.file_name().expect("a file has a name"));
+                    if std::fs::canonicalize(&f).ok() != std::fs::canonicalize(&to).ok() {
+                        let data = std::fs::read(&f).with_context(|| format!("cannot read {}", f.display()))?;
+                        write_atomically(&to, &data)?;
+                    }
+                }
+            }
+        }
         write_atomically(&d.join("grasps.jsonl"), bytes)?;
         let marker = Done {
             id: id.clone(),

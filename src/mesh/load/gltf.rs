@@ -26,10 +26,14 @@ fn collect(document: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<
         .or_else(|| document.scenes().next())
         .ok_or_else(|| malformed("glTF", "the file has no scene"))?;
     let mut raw = RawMesh::default();
-    let mut skipped_modes = 0usize;
+    let mut walk = Walk {
+        skipped_modes: 0,
+        visited: vec![false; document.nodes().len()],
+    };
     for node in scene.nodes() {
-        visit(&node, Mat4::IDENTITY, buffers, &mut raw, &mut skipped_modes, 0)?;
+        visit(&node, Mat4::IDENTITY, buffers, &mut raw, &mut walk, 0)?;
     }
+    let skipped_modes = walk.skipped_modes;
     if skipped_modes > 0 {
         raw.warnings
             .push(format!("{skipped_modes} primitive(s) of points or lines were ignored"));
@@ -37,12 +41,23 @@ fn collect(document: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<
     Ok(raw)
 }
 
+/// The most vertices (and triangles) a glTF file may give: a node tree may place one
+/// mesh many times, so the output is bounded here, not by the file's size.
+pub const MAX_VERTICES: usize = 20_000_000;
+
+struct Walk {
+    skipped_modes: usize,
+    /// Nodes already placed: in glTF each node has at most one parent, so a node
+    /// reached twice (a DAG, which would multiply the work without end) is an error.
+    visited: Vec<bool>,
+}
+
 fn visit(
     node: &gltf::Node,
     parent: Mat4,
     buffers: &[gltf::buffer::Data],
     raw: &mut RawMesh,
-    skipped_modes: &mut usize,
+    walk: &mut Walk,
     depth: usize,
 ) -> Result<(), MeshErrorKind> {
     if depth > 64 {
@@ -51,13 +66,25 @@ fn visit(
             "the node hierarchy is deeper than 64 levels (a cycle?)",
         ));
     }
+    match walk.visited.get_mut(node.index()) {
+        Some(seen) if !*seen => *seen = true,
+        _ => {
+            return Err(malformed(
+                "glTF",
+                format!(
+                    "node {} is reached twice: a glTF node has at most one parent and a scene lists each root once",
+                    node.index()
+                ),
+            ));
+        }
+    }
     let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
     if let Some(mesh) = node.mesh() {
         for primitive in mesh.primitives() {
             use gltf::mesh::Mode;
             let mode = primitive.mode();
             if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
-                *skipped_modes += 1;
+                walk.skipped_modes += 1;
                 continue;
             }
             let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
@@ -68,6 +95,12 @@ fn visit(
                 ));
             };
             let base = raw.positions.len() as u64;
+            if raw.positions.len() + positions.len() > MAX_VERTICES {
+                return Err(malformed(
+                    "glTF",
+                    format!("the scene places more than {MAX_VERTICES} vertices"),
+                ));
+            }
             raw.positions
                 .extend(positions.map(|p| world.transform_point3(Vec3::from_array(p))));
             let count = raw.positions.len() as u64 - base;
@@ -75,6 +108,12 @@ fn visit(
                 Some(ix) => ix.into_u32().map(|i| i as u64).collect(),
                 None => (0..count).collect(),
             };
+            if raw.triangles.len() + indices.len() > MAX_VERTICES {
+                return Err(malformed(
+                    "glTF",
+                    format!("the scene places more than {MAX_VERTICES} triangles"),
+                ));
+            }
             let tris: Vec<[u64; 3]> = match mode {
                 Mode::Triangles => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
                 Mode::TriangleStrip => (2..indices.len())
@@ -112,7 +151,7 @@ fn visit(
         }
     }
     for child in node.children() {
-        visit(&child, world, buffers, raw, skipped_modes, depth + 1)?;
+        visit(&child, world, buffers, raw, walk, depth + 1)?;
     }
     Ok(())
 }

@@ -246,16 +246,33 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
         if is_face && face_list.is_none() {
             return Err(bad("the face element has no vertex index list"));
         }
-        // Never trust a count in the header beyond what the body could hold.
-        let min_size = if encoding == Encoding::Ascii { 2 } else { 1 };
-        if element.count.saturating_mul(min_size) > body.remaining() && (is_vertex || is_face) {
+        // An entry without properties holds nothing: there is nothing to read, however
+        // many the header claims.
+        if element.properties.is_empty() {
+            continue;
+        }
+        // Never trust a count in the header beyond what the body could hold: each
+        // entry takes at least its scalars and list lengths (binary), or a character
+        // and a separator per property (ASCII).
+        let min_size: usize = element
+            .properties
+            .iter()
+            .map(|p| match (encoding, p) {
+                (Encoding::Ascii, _) => 2,
+                (_, Property::Scalar { ty, .. }) => ty.size(),
+                (_, Property::List { count, .. }) => count.size(),
+            })
+            .sum();
+        if element.count.saturating_mul(min_size) > body.remaining().saturating_add(1) {
             return Err(truncated(element, 0));
         }
+        // Reserve what the body could hold: a vertex takes at least 6 bytes, a face
+        // with three corners at least 8 (ASCII "3 a b c\n"), and 12 and 24 to store.
         if is_vertex {
-            raw.positions.reserve(element.count);
+            raw.positions.reserve(element.count.min(body.remaining() / 6));
         }
         if is_face {
-            raw.triangles.reserve(element.count);
+            raw.triangles.reserve(element.count.min(body.remaining() / 8));
         }
         let mut values = [0f64; 3];
         for instance in 0..element.count {

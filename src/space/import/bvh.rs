@@ -188,14 +188,25 @@ impl Bvh {
         if t != "Frames:" {
             return Err(err(line, "expected \"Frames:\" after MOTION".into()));
         }
-        let n = num(&mut i)? as usize;
+        let frames_line = toks.get(i).map_or(0, |t| t.0);
+        let n = num(&mut i)?;
+        if !(n >= 0.0 && n.fract() == 0.0) {
+            return Err(err(frames_line, format!("\"Frames:\" must be a whole number, not {n}")));
+        }
+        if channel_count == 0 {
+            return Err(file_error(path, "the HIERARCHY declares no CHANNELS"));
+        }
         let (line, t) = next(&mut i)?;
         let (_, t2) = next(&mut i)?;
         if t != "Frame" || t2 != "Time:" {
             return Err(err(line, "expected \"Frame Time:\"".into()));
         }
         num(&mut i)?;
-        let mut frames = Vec::with_capacity(n);
+        // Never reserve beyond the numbers the file holds: a frame the file lacks is
+        // an error when it is reached.
+        let n = n as usize;
+        let left = toks.len().saturating_sub(i);
+        let mut frames = Vec::with_capacity(n.min(left / channel_count));
         for f in 0..n {
             let line = toks.get(i).map_or(0, |t| t.0);
             let mut values = Vec::with_capacity(channel_count);
