@@ -260,3 +260,65 @@ fn a_library_survives_loops_unwritable_outputs_and_refuses_a_changed_resume() {
     assert!(err.contains("seed = ") && err.contains("asks for 12345"), "{err}");
     assert!(library(&inp, &first, &["--no-thumbnails", "--resume"]).status.success());
 }
+
+/// The acceptance's folder in one run: a corrupt mesh, a mesh whose proxy simplifies
+/// to nothing, a symbolic link loop and an object whose output folder cannot be
+/// written. The run finishes, logs each failure and writes everything else.
+#[test]
+fn one_run_over_every_kind_of_failure_finishes() {
+    let inp = tempdir("every-failure");
+    std::fs::copy(shared("meshes/ycb/banana.obj"), inp.join("banana.obj")).unwrap();
+    std::fs::write(
+        inp.join("broken.ply"),
+        "ply\nformat ascii 1.0\nelement vertex 3\nend_header\n0 0\n",
+    )
+    .unwrap();
+    // Single triangles are not simplified (a proxy is only made of larger meshes).
+    for name in ["tri_a.obj", "tri_b.obj"] {
+        std::fs::write(inp.join(name), "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nf 1 2 3\n").unwrap();
+    }
+    std::os::unix::fs::symlink(&inp, inp.join("loop")).unwrap();
+    // Learn the slugs, then put a file where tri_b's output folder goes.
+    let probe = tempdir("every-failure-probe");
+    library(
+        &inp,
+        &probe,
+        &["--no-thumbnails", "--no-scenes", "--proxy-triangles", "1"],
+    );
+    let slug = std::fs::read_dir(probe.join("objects"))
+        .unwrap()
+        .map(|d| d.unwrap().file_name().to_string_lossy().into_owned())
+        .find(|s| s.contains("tri_b"))
+        .unwrap();
+    let out = tempdir("every-failure-out");
+    std::fs::create_dir_all(out.join("objects")).unwrap();
+    std::fs::write(out.join("objects").join(&slug), "not a folder").unwrap();
+    let o = library(&inp, &out, &["--no-thumbnails", "--proxy-triangles", "1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (v["objects"].as_u64(), v["synthesized"].as_u64(), v["failed"].as_u64()),
+        (Some(4), Some(1), Some(3)),
+        "{v}"
+    );
+    let failures = std::fs::read_to_string(out.join("failures.jsonl")).unwrap();
+    for (object, why) in [
+        ("banana.obj", "too few to stand for it"),
+        ("broken.ply", "PLY"),
+        ("tri_b.obj", "cannot"),
+    ] {
+        assert!(
+            failures.lines().any(|l| l.contains(object) && l.contains(why)),
+            "{object}: {failures}"
+        );
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    let done = std::fs::read_dir(out.join("objects"))
+        .unwrap()
+        .filter(|d| d.as_ref().unwrap().path().join("done.json").is_file())
+        .count();
+    // The summary and the library's files are written too.
+    assert!(out.join("summary.json").is_file() && out.join("library.jsonl").is_file());
+    assert_eq!(done, 1, "tri_a is written");
+}

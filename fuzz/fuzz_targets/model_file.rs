@@ -1,0 +1,10 @@
+//! Grasp-space model files (JSON).
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(text) = std::str::from_utf8(data) {
+        let _ = graspforge::space::ModelSet::from_json(text, "model.json".as_ref());
+    }
+});
