@@ -3,6 +3,7 @@
 mod common;
 use common::{bin, shared, tempdir};
 
+use std::path::Path;
 use std::process::Command;
 
 #[test]
@@ -56,7 +57,8 @@ fn inspect_without_a_mesh_uses_the_embedded_demo() {
     assert!((v["size"][2].as_f64().unwrap() - 0.2).abs() < 1e-6, "{v}");
 }
 
-/// A command on crafted input, killed (and failed) if it runs past `limit`.
+/// A command on crafted input, killed (and failed) if it runs past `limit`. Its
+/// output is read as it comes, so a full pipe cannot pass for a hang.
 fn run_limited(mut command: Command, limit: std::time::Duration) -> (Option<i32>, String, String) {
     use std::io::Read;
     let mut child = command
@@ -64,20 +66,184 @@ fn run_limited(mut command: Command, limit: std::time::Duration) -> (Option<i32>
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
+    let reader = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            let _ = r.read_to_string(&mut s);
+            s
+        })
+    };
+    let out = reader(Box::new(child.stdout.take().unwrap()));
+    let err = reader(Box::new(child.stderr.take().unwrap()));
     let start = std::time::Instant::now();
     loop {
         if let Some(status) = child.try_wait().unwrap() {
-            let (mut out, mut err) = (String::new(), String::new());
-            child.stdout.take().unwrap().read_to_string(&mut out).unwrap();
-            child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
-            return (status.code(), out, err);
+            return (status.code(), out.join().unwrap(), err.join().unwrap());
         }
         if start.elapsed() > limit {
             child.kill().unwrap();
             panic!("{command:?} ran past {limit:?}: a hang on crafted input");
         }
-        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::thread::sleep(std::time::Duration::from_millis(5));
     }
+}
+
+/// The largest resident set of any finished child of this test process, bytes.
+fn children_max_rss() -> u64 {
+    // SAFETY: getrusage fills the struct it is given.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
+    usage.ru_maxrss as u64 * 1024
+}
+
+/// Families of crafted input, made from small valid files of each kind the binary
+/// reads: truncated at 24 points, numbers made NaN, infinite, huge or negative, JSON
+/// values of the wrong type, nesting 100,000 deep. Each run ends within 5 s with
+/// exit 0 (still a valid file) or 2 and one line, never 101 or a hang, and no child
+/// grows past 1 GiB.
+#[test]
+fn families_of_crafted_input_exit_2_with_one_line() {
+    let dir = tempdir("families");
+    let tetra_ascii = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n0.1 0 0\n0 0.1 0\n0 0 0.1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    let mut tetra_binary = b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n".to_vec();
+    let v = [[0f32, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]];
+    let f = [[0i32, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+    for p in v {
+        p.iter().for_each(|x| tetra_binary.extend_from_slice(&x.to_le_bytes()));
+    }
+    for t in f {
+        tetra_binary.push(3);
+        t.iter().for_each(|i| tetra_binary.extend_from_slice(&i.to_le_bytes()));
+    }
+    let mut stl = vec![b' '; 80];
+    stl.extend_from_slice(&4u32.to_le_bytes());
+    for t in f {
+        stl.extend_from_slice(&[0u8; 12]);
+        for &k in &t {
+            v[k as usize]
+                .iter()
+                .for_each(|x| stl.extend_from_slice(&x.to_le_bytes()));
+        }
+        stl.extend_from_slice(&[0, 0]);
+    }
+    let obj = "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    let bvh = "HIERARCHY\nROOT RightHand\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\nJOINT RightHandIndex1\n{\nOFFSET 9 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET 3 0 0\n}\n}\n}\nMOTION\nFrames: 8\nFrame Time: 0.033\n0 0 0 0.1 0 0\n0 0 0 0.2 0 0\n0 0 0 0.3 0 0\n0 0 0 0.4 0 0\n0 0 0 0.5 0 0\n0 0 0 0.6 0 0\n0 0 0 0.7 0 0\n0 0 0 0.8 0 0\n";
+    let csv: String = (0..3)
+        .map(|r| {
+            (0..45)
+                .map(|k| format!("{:.2}", 0.01 * (k + r) as f64))
+                .collect::<Vec<_>>()
+                .join(",")
+                + "\n"
+        })
+        .collect();
+    let record = format!(
+        "{{\"hand\": \"default-right\", \"posture\": [{}], \"wrist\": {{\"rotation\": [0.1, 0, 0], \"translation\": [0, 0, 0.1]}}}}\n",
+        vec!["0.1"; 45].join(", ")
+    );
+    let hand = std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/hands/default-right.json")).unwrap();
+    let model = graspforge::space::ModelSet::embedded_default().to_json();
+    // (file name, bytes, the command before the file)
+    let seeds: Vec<(&str, Vec<u8>, Vec<&str>)> = vec![
+        ("a.ply", tetra_ascii.as_bytes().to_vec(), vec!["inspect"]),
+        ("b.ply", tetra_binary, vec!["inspect"]),
+        ("c.stl", stl, vec!["inspect"]),
+        ("d.obj", obj.as_bytes().to_vec(), vec!["inspect"]),
+        (
+            "e.bvh",
+            bvh.as_bytes().to_vec(),
+            vec!["train", "--format", "bvh", "-o", "OUT"],
+        ),
+        (
+            "f.csv",
+            csv.into_bytes(),
+            vec!["train", "--format", "exp-map", "-o", "OUT"],
+        ),
+        (
+            "g.jsonl",
+            record.into_bytes(),
+            vec!["eval", "--backend", "cpu", "--grasps"],
+        ),
+        ("h.json", hand, vec!["hand"]),
+        ("i.json", model.into_bytes(), vec!["space", "--size", "64", "-o", "OUT"]),
+    ];
+    let mut cases: Vec<(String, Vec<u8>, Vec<&str>)> = Vec::new();
+    for (name, bytes, args) in &seeds {
+        for k in 0..24 {
+            let cut = bytes.len() * k / 24 + (k % 3);
+            cases.push((
+                format!("cut{k}-{name}"),
+                bytes[..cut.min(bytes.len() - 1)].to_vec(),
+                args.clone(),
+            ));
+        }
+        if let Ok(text) = std::str::from_utf8(bytes) {
+            for (tag, word) in [
+                ("nan", "nan"),
+                ("inf", "inf"),
+                ("huge", "1e999"),
+                ("big", "1e18"),
+                ("neg", "-1"),
+                ("text", "\"x\""),
+                ("null", "null"),
+            ] {
+                // The first number after the header (or the first one at all).
+                let at = text.find("end_header").map_or(0, |h| h + 10);
+                if let Some(p) = text[at..].find(|c: char| c.is_ascii_digit()).map(|p| p + at) {
+                    let end = p + text[p..].find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(0);
+                    let mutated = format!("{}{word}{}", &text[..p], &text[end..]);
+                    cases.push((format!("{tag}-{name}"), mutated.into_bytes(), args.clone()));
+                }
+            }
+        }
+    }
+    let deep = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
+    cases.push((
+        "deep.jsonl".into(),
+        deep.clone().into_bytes(),
+        vec!["eval", "--backend", "cpu", "--grasps"],
+    ));
+    cases.push(("deep-hand.json".into(), deep.clone().into_bytes(), vec!["hand"]));
+    cases.push((
+        "deep-model.json".into(),
+        deep.into_bytes(),
+        vec!["space", "--size", "64", "-o", "OUT"],
+    ));
+    let mut refused = 0;
+    for (name, bytes, args) in &cases {
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let mut c = bin();
+        let (before, after) = args.split_at(args.iter().position(|a| *a == "-o").unwrap_or(args.len()));
+        let out = dir.join(format!("{name}.out"));
+        c.args(before).arg(&path);
+        c.args(
+            after
+                .iter()
+                .map(|a| if *a == "OUT" { out.as_os_str() } else { a.as_ref() }),
+        );
+        let (code, _, err) = run_limited(c, std::time::Duration::from_secs(5));
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        match code {
+            Some(0) => {}
+            Some(2) => {
+                refused += 1;
+                // One error line, the last; train may report what it read before it.
+                let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+                assert_eq!(errors.len(), 1, "{name}: {err}");
+                assert!(err.trim_end().ends_with(errors[0]), "{name}: {err}");
+            }
+            other => panic!("{name}: exit {other:?}: {err}"),
+        }
+    }
+    assert!(refused > cases.len() / 2, "{refused} of {} refused", cases.len());
+    let rss = children_max_rss();
+    assert!(rss < 1 << 30, "a child grew to {} MiB", rss >> 20);
+    eprintln!(
+        "{} crafted files, {refused} refused, largest child {} MiB",
+        cases.len(),
+        rss >> 20
+    );
 }
 
 /// Files crafted to hang, exhaust memory or panic a reader: each is refused with one

@@ -79,7 +79,9 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
         .output()
         .unwrap();
     assert!(out.status.success());
-    for (line, r) in String::from_utf8(out.stdout).unwrap().lines().zip(&ra) {
+    let lines = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(lines.lines().count(), ra.len(), "eval answers every record");
+    for (line, r) in lines.lines().zip(&ra) {
         let v: Value = serde_json::from_str(line).unwrap();
         let (x, y) = (
             v["metric"]["total"].as_f64().unwrap(),
