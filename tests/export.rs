@@ -91,3 +91,86 @@ fn export_writes_a_scene_per_record() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read_dir(dir.join("exported")).unwrap().count(), 3);
 }
+
+/// `export --format mano` writes what the MANO importer reads back to the same
+/// postures, and global_orient and transl give back the wrist.
+#[test]
+fn mano_export_round_trips_through_the_importer() {
+    use graspforge::hand::mano::mano_to_hand;
+    use graspforge::hand::posture::exp_map;
+    let dir = tempdir("mano");
+    let out = bin()
+        .args([
+            "synth",
+            "--grasps",
+            "4",
+            "--budget",
+            "200",
+            "--backend",
+            "cpu",
+            "--no-scenes",
+            "--no-thumbnails",
+            "-o",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["export", "--format", "mano", "-o"])
+        .arg(dir.join("mano"))
+        .arg(dir.join("grasps.jsonl"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let records = graspforge::io::read_records(&dir.join("grasps.jsonl")).unwrap();
+    let imported = graspforge::space::import::mano::read(&dir.join("mano/mano.csv"), Some("grasp_type")).unwrap();
+    assert_eq!(imported.postures.len(), records.len());
+    let text = std::fs::read_to_string(dir.join("mano/mano.csv")).unwrap();
+    for (((_, r), p), row) in records.iter().zip(&imported.postures).zip(text.lines().skip(1)) {
+        for (a, b) in r.posture().iter().zip(p) {
+            assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        }
+        assert_eq!(Some(imported.labels[0].as_str()), r.extra["grasp_type"].as_str());
+        let v: Vec<f64> = row.split(',').take(51).map(|x| x.parse().unwrap()).collect();
+        let global = Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+        // MANO's canonical hand turned by global_orient is the hand frame turned by the wrist.
+        let wrist = exp_map(r.wrist.rotation);
+        assert!((exp_map(global) - wrist * mano_to_hand()).abs_diff_eq(glam::Mat3::ZERO, 1e-5));
+        let transl = Vec3::new(v[48] as f32, v[49] as f32, v[50] as f32);
+        assert!(transl.distance(r.wrist.translation) < 1e-6);
+    }
+    for (name, width) in [
+        ("mano_global_orient.npy", 3),
+        ("mano_hand_pose.npy", 45),
+        ("mano_transl.npy", 3),
+    ] {
+        let bytes = std::fs::read(dir.join("mano").join(name)).unwrap();
+        let header = String::from_utf8_lossy(&bytes[10..128]);
+        assert!(
+            header.contains(&format!("({}, {width})", records.len())),
+            "{name}: {header}"
+        );
+    }
+    // A left hand is refused, one line.
+    let left = dir.join("left.jsonl");
+    std::fs::write(&left, text_of_left(&records)).unwrap();
+    let out = bin()
+        .args(["export", "--format", "mano", "-o"])
+        .arg(dir.join("mano-left"))
+        .arg(&left)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("is a left hand, and MANO export is for right hands"),
+        "{err}"
+    );
+}
+
+fn text_of_left(records: &[(usize, graspforge::io::GraspRecord)]) -> String {
+    let mut r = records[0].1.clone();
+    r.hand = "default-left".into();
+    serde_json::to_string(&r).unwrap() + "\n"
+}

@@ -1,5 +1,5 @@
 //! `graspforge export`: a glTF scene (.glb) per grasp record, the object and the
-//! posed hand.
+//! posed hand; or (`--format mano`) the grasps' MANO parameters.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -25,10 +25,23 @@ pub struct ExportArgs {
     /// The object's file is Z-up: turn the scene so that it stands up in glTF (Y-up).
     #[arg(long)]
     up_z: bool,
+    /// What to write: a glTF scene per grasp, or the grasps' MANO parameters
+    /// (mano.csv and .npy arrays; right hands).
+    #[arg(long, value_enum, default_value_t = ExportFormat::Gltf)]
+    format: ExportFormat,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    Gltf,
+    Mano,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let records = read_records(&args.grasps)?;
+    if args.format == ExportFormat::Mano {
+        return mano(&args, &records);
+    }
     let (mesh, _) = args.mesh.load()?;
     let object = SceneObject::new(&mesh);
     let base = args.grasps.parent().map(|p| p.to_path_buf());
@@ -52,5 +65,37 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         )?;
     }
     println!("wrote {} scenes to {}", records.len(), args.output.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--format mano`: every record's MANO parameters (see [`graspforge::io::mano`]).
+fn mano(args: &ExportArgs, records: &[(usize, graspforge::io::GraspRecord)]) -> anyhow::Result<ExitCode> {
+    let base = args.grasps.parent().map(|p| p.to_path_buf());
+    let mut grasps = Vec::with_capacity(records.len());
+    for (line, r) in records {
+        let h = Hand::resolve(&r.hand, base.as_deref())
+            .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
+        if h.side != graspforge::hand::Side::Right {
+            anyhow::bail!(
+                "{} line {line}: {} is a left hand, and MANO export is for right hands (MANO's left model has a canonical frame of its own)",
+                args.grasps.display(),
+                h.id
+            );
+        }
+        let label = r
+            .extra
+            .get("grasp_type")
+            .and_then(|v| v.as_str())
+            .unwrap_or("")
+            .to_string();
+        grasps.push((graspforge::io::mano::ManoGrasp::of(&r.posture(), &r.wrist), label));
+    }
+    std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
+    graspforge::io::mano::write(&args.output, &grasps)?;
+    println!(
+        "wrote the MANO parameters of {} grasps to {} (mano.csv, mano_global_orient.npy, mano_hand_pose.npy, mano_transl.npy)",
+        grasps.len(),
+        args.output.display()
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -22,6 +22,7 @@ pub mod error;
 pub mod file;
 pub mod gltf_hand;
 pub mod kinematics;
+pub mod mano;
 pub mod pose;
 pub mod posture;
 pub mod shape;

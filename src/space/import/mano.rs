@@ -4,10 +4,8 @@
 //! them may be the class, e.g. `feix_taxonomy`). Without a header, rows are 51 numbers
 //! (global, pose, translation) and an optional last class field.
 //!
-//! Frames: MANO's canonical right hand has its fingers along +x, its palm facing +y
-//! and its thumb towards +z (finger flexion is a positive rotation about +z). Its pose
-//! vectors are turned into graspforge's hand frame (fingers +x, thumb +y, back of the
-//! hand +z) by `(x, y, z) -> (x, z, -y)`. Poses are taken relative to the flat hand
+//! Frames: MANO's pose vectors are turned into graspforge's hand frame by
+//! [`crate::hand::mano`] (`(x, y, z) -> (x, z, -y)`). Poses are taken relative to the flat hand
 //! (MANO's `flat_hand_mean`); the global rotation and translation place the hand and
 //! are not part of a posture: they are read past.
 
@@ -18,12 +16,7 @@ use super::{
     read_text, rows,
 };
 use crate::hand::POSTURE_LEN;
-
-/// A MANO axis-angle vector in graspforge's hand frame.
-#[inline]
-pub fn from_mano_frame(v: [f64; 3]) -> [f64; 3] {
-    [v[0], v[2], -v[1]]
-}
+use crate::hand::mano::from_mano_frame;
 
 pub fn read(path: &Path, class_column: Option<&str>) -> Result<Demonstrations, ImportError> {
     let text = read_text(path)?;
