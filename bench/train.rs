@@ -1,7 +1,8 @@
 //! `cargo bench --bench train [-- --runs N --out FILE --shared DIR]`
 //!
 //! Grasp-space training time on the shared CyberGlove recordings (55,069 rows, K up to
-//! 10), the fastest of N runs; prints a table and writes JSON (default `target/bench/train.json`).
+//! 10), the median of N timed runs after a warm-up, with the fastest and slowest; prints
+//! a table and writes JSON (default `target/bench/train.json`).
 //!
 //! Grasp-space training time on the shared CyberGlove recordings: import, then PCA +
 //! EM for K = 1..10 + tau, for 2 and 3 dimensions.
@@ -22,7 +23,10 @@ pub struct TrainResult {
     pub dims: usize,
     pub max_k: usize,
     pub k: usize,
+    /// The median run.
     pub train_s: f64,
+    /// The fastest and the slowest run.
+    pub train_spread_s: [f64; 2],
     pub explained_variance_ratio: Vec<f64>,
     pub cumulative_explained_variance: f64,
 }
@@ -36,7 +40,8 @@ pub struct TrainReport {
     pub runs: Vec<TrainResult>,
 }
 
-/// Trains `runs` times per dimension and keeps the fastest time.
+/// Trains once to warm up, then `runs` times per dimension: the median time and the
+/// spread.
 pub fn run(shared: &Path, runs: usize) -> anyhow::Result<TrainReport> {
     let hand = Hand::embedded_default();
     let mapping = GloveMapping::parse(glove::CYBERGLOVE_MAPPING, Path::new("cyberglove mapping"))?;
@@ -49,20 +54,22 @@ pub fn run(shared: &Path, runs: usize) -> anyhow::Result<TrainReport> {
             dims,
             ..Default::default()
         };
-        let mut train_s = f64::INFINITY;
-        let mut m = None;
+        let mut m = train(&demos, &hand, "all", &config).map_err(|e| anyhow::anyhow!(e))?; // warm-up
+        let mut times = Vec::new();
         for _ in 0..runs.max(1) {
             let t = Instant::now();
-            m = Some(train(&demos, &hand, "all", &config).map_err(|e| anyhow::anyhow!(e))?);
-            train_s = train_s.min(t.elapsed().as_secs_f64());
+            m = train(&demos, &hand, "all", &config).map_err(|e| anyhow::anyhow!(e))?;
+            times.push(t.elapsed().as_secs_f64());
         }
-        let m = m.expect("at least one run");
+        times.sort_by(f64::total_cmp);
+        let (train_s, train_spread_s) = (times[times.len() / 2], [times[0], times[times.len() - 1]]);
         let evr = m.pca.explained_variance_ratio();
         results.push(TrainResult {
             dims,
             max_k: config.max_k,
             k: m.gmm.k(),
             train_s,
+            train_spread_s,
             cumulative_explained_variance: evr.iter().sum(),
             explained_variance_ratio: evr,
         });

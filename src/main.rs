@@ -31,7 +31,7 @@ fn quiet_vulkan_loader() {
     #[cfg(unix)]
     {
         use std::os::unix::fs::{DirBuilderExt, MetadataExt};
-        if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|v| !v.is_empty()) {
             return;
         }
         // SAFETY: getuid has no preconditions.

@@ -71,7 +71,7 @@ fn a_left_grasp_on_the_mirrored_object_is_the_mirror_image_of_the_right_grasp() 
                 approach: Some(approach),
                 standoff: Some(rng_standoff(v)),
                 roll: Some((v.x * 977.0).rem_euclid(std::f32::consts::TAU)),
-                no_tilt: true,
+                no_tilt: false,
             };
             let rs = SearchSpace::new(&right, &rspace, &a, None, fixed(v));
             let ls = SearchSpace::new(&left, &lspace, &b, None, fixed(v * S));
@@ -151,11 +151,7 @@ fn flexion(hand: &Hand, posture: &Posture) -> [f32; 5] {
         points.push(pose.tips[d]);
         let first = hand.joints[j + 1].rest - hand.joints[j].rest;
         let segments: Vec<Vec3> = points.windows(2).map(|w| w[1] - w[0]).collect();
-        *f = if d == 4 {
-            first.angle_between(segments[0])
-        } else {
-            first.angle_between(segments[0]).max(0.0)
-        } + segments.windows(2).map(|w| w[0].angle_between(w[1])).sum::<f32>();
+        *f = first.angle_between(segments[0]) + segments.windows(2).map(|w| w[0].angle_between(w[1])).sum::<f32>();
         *f = f.to_degrees();
     }
     out
@@ -174,8 +170,10 @@ fn a_grasp_space_point_flexes_the_default_and_the_webxr_hand_alike() {
             // The WebXR bones point elsewhere than the default hand's: its joints'
             // rotations are carried onto its own axes.
             assert!(!a.retargeted && b.retargeted);
-            let mut n = 0;
+            let (mut n, mut tries) = (0, 0);
             while n < 100 {
+                tries += 1;
+                assert!(tries < 100_000, "{}: too few natural points drawn", space.label);
                 let coords: Vec<f64> = space
                     .pca
                     .variances
@@ -298,4 +296,58 @@ fn a_model_whose_postures_cannot_be_mapped_onto_a_hand_is_refused() {
         assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
         assert!(stderr.contains(says), "{stderr}");
     }
+}
+
+/// A model trained on a hand's postures gives them back on that hand: a WebXR hand's
+/// demonstrations are held on the default hand's axes and carried back onto its own.
+#[test]
+fn a_model_trained_on_a_rig_gives_its_postures_back_on_that_rig() {
+    use graspforge::space::{Demonstrations, TrainConfig, train};
+    let webxr = Hand::load(&shared("hands/webxr-generic-hand/left.glb")).unwrap();
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(9);
+    let mut demos = Demonstrations::default();
+    for i in 0..400 {
+        let p: Posture = std::array::from_fn(|_| rng.random_range(-0.4f32..0.6));
+        demos.postures.push(p);
+        demos.sequence.push(i);
+        demos.labels.push(String::new());
+    }
+    let space = train(&demos, &webxr, "all", &TrainConfig::default()).unwrap();
+    assert_eq!(space.postures.side, Side::Left);
+    let model = space.for_hand(&webxr);
+    assert!(model.retargeted && !model.mirrored);
+    for k in 0..45 {
+        let mean = demos.postures.iter().map(|p| p[k] as f64).sum::<f64>() / 400.0;
+        assert!(
+            (model.space.pca.mean[k] - mean).abs() < 1e-5,
+            "{k}: {} vs {mean}",
+            model.space.pca.mean[k]
+        );
+    }
+    // Held on the default hand's axes, the numbers differ from the rig's.
+    let differs = (0..45).any(|k| (space.pca.mean[k] - model.space.pca.mean[k]).abs() > 1e-3);
+    assert!(differs, "the rig's axes are not the default hand's");
+}
+
+/// Model files from before models recorded their postures' frame: a left hand's model
+/// stays left; a glTF hand's, rest-referenced then, is refused.
+#[test]
+fn older_model_files_keep_their_side_or_are_refused() {
+    let dir = tempdir("older");
+    let mut model: Value = serde_json::from_str(&ModelSet::embedded_default().to_json()).unwrap();
+    for m in model["models"].as_array_mut().unwrap() {
+        m.as_object_mut().unwrap().remove("postures");
+        m["hand"] = "default-left".into();
+    }
+    let path = dir.join("left.json");
+    std::fs::write(&path, serde_json::to_string(&model).unwrap()).unwrap();
+    let set = ModelSet::load(&path).unwrap();
+    assert!(set.models.iter().all(|m| m.postures.side == Side::Left));
+    model["models"][0]["hand"] = "hands/right.glb".into();
+    std::fs::write(&path, serde_json::to_string(&model).unwrap()).unwrap();
+    let err = ModelSet::load(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("before postures were flat-referenced: train it again"),
+        "{err}"
+    );
 }

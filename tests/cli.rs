@@ -57,9 +57,10 @@ fn inspect_without_a_mesh_uses_the_embedded_demo() {
     assert!((v["size"][2].as_f64().unwrap() - 0.2).abs() < 1e-6, "{v}");
 }
 
-/// A command on crafted input, killed (and failed) if it runs past `limit`. Its
-/// output is read as it comes, so a full pipe cannot pass for a hang.
-fn run_limited(mut command: Command, limit: std::time::Duration) -> (Option<i32>, String, String) {
+/// A command on crafted input, killed (and failed) if it runs past `limit`: its exit
+/// code, stdout, stderr and its own peak resident set (bytes). Its output is read as it
+/// comes, so a full pipe cannot pass for a hang.
+fn run_measured(mut command: Command, limit: std::time::Duration) -> (Option<i32>, String, String, u64) {
     use std::io::Read;
     let mut child = command
         .stdout(std::process::Stdio::piped())
@@ -75,10 +76,22 @@ fn run_limited(mut command: Command, limit: std::time::Duration) -> (Option<i32>
     };
     let out = reader(Box::new(child.stdout.take().unwrap()));
     let err = reader(Box::new(child.stderr.take().unwrap()));
+    let pid = child.id() as libc::pid_t;
     let start = std::time::Instant::now();
     loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return (status.code(), out.join().unwrap(), err.join().unwrap());
+        // wait4 reaps this child alone and gives its own resource usage.
+        let mut status = 0;
+        // SAFETY: wait4 fills the status and rusage it is given.
+        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        let done = unsafe { libc::wait4(pid, &mut status, libc::WNOHANG, &mut usage) };
+        if done == pid {
+            let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
+            return (
+                code,
+                out.join().unwrap(),
+                err.join().unwrap(),
+                usage.ru_maxrss as u64 * 1024,
+            );
         }
         if start.elapsed() > limit {
             child.kill().unwrap();
@@ -88,19 +101,16 @@ fn run_limited(mut command: Command, limit: std::time::Duration) -> (Option<i32>
     }
 }
 
-/// The largest resident set of any finished child of this test process, bytes.
-fn children_max_rss() -> u64 {
-    // SAFETY: getrusage fills the struct it is given.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, &mut usage) };
-    usage.ru_maxrss as u64 * 1024
+fn run_limited(command: Command, limit: std::time::Duration) -> (Option<i32>, String, String) {
+    let (code, out, err, _) = run_measured(command, limit);
+    (code, out, err)
 }
 
 /// Families of crafted input, made from small valid files of each kind the binary
 /// reads: truncated at 24 points, numbers made NaN, infinite, huge or negative, JSON
 /// values of the wrong type, nesting 100,000 deep. Each run ends within 5 s with
-/// exit 0 (still a valid file) or 2 and one line, never 101 or a hang, and no child
-/// grows past 1 GiB.
+/// exit 0 (still a valid file) or 2 and one line, never 101 or a hang, and none
+/// grows past 1 GiB (its own peak resident set, from wait4).
 #[test]
 fn families_of_crafted_input_exit_2_with_one_line() {
     let dir = tempdir("families");
@@ -187,12 +197,28 @@ fn families_of_crafted_input_exit_2_with_one_line() {
                 ("text", "\"x\""),
                 ("null", "null"),
             ] {
-                // The first number after the header (or the first one at all).
-                let at = text.find("end_header").map_or(0, |h| h + 10);
-                if let Some(p) = text[at..].find(|c: char| c.is_ascii_digit()).map(|p| p + at) {
-                    let end = p + text[p..].find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(0);
-                    let mutated = format!("{}{word}{}", &text[..p], &text[end..]);
-                    cases.push((format!("{tag}-{name}"), mutated.into_bytes(), args.clone()));
+                // A number just after the header, one in the middle and one near the
+                // end (so that a model's or hand's real numbers are reached, not only
+                // its version).
+                let body = text.find("end_header").map_or(0, |h| h + 10);
+                for (place, from) in [
+                    ("first", body),
+                    ("middle", text.len() / 2),
+                    ("late", text.len() * 9 / 10),
+                ] {
+                    let from = (from..=text.len())
+                        .find(|&i| text.is_char_boundary(i))
+                        .unwrap_or(text.len());
+                    if let Some(p) = text[from..].find(|c: char| c.is_ascii_digit()).map(|p| p + from) {
+                        let start = (0..=p)
+                            .rev()
+                            .take_while(|&i| text[i..].starts_with(|c: char| c.is_ascii_digit() || c == '.'))
+                            .last()
+                            .unwrap_or(p);
+                        let end = p + text[p..].find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(0);
+                        let mutated = format!("{}{word}{}", &text[..start], &text[end..]);
+                        cases.push((format!("{tag}-{place}-{name}"), mutated.into_bytes(), args.clone()));
+                    }
                 }
             }
         }
@@ -209,7 +235,7 @@ fn families_of_crafted_input_exit_2_with_one_line() {
         deep.into_bytes(),
         vec!["space", "--size", "64", "-o", "OUT"],
     ));
-    let mut refused = 0;
+    let (mut refused, mut largest) = (0, 0u64);
     for (name, bytes, args) in &cases {
         let path = dir.join(name);
         std::fs::write(&path, bytes).unwrap();
@@ -222,7 +248,9 @@ fn families_of_crafted_input_exit_2_with_one_line() {
                 .iter()
                 .map(|a| if *a == "OUT" { out.as_os_str() } else { a.as_ref() }),
         );
-        let (code, _, err) = run_limited(c, std::time::Duration::from_secs(5));
+        let (code, _, err, rss) = run_measured(c, std::time::Duration::from_secs(5));
+        assert!(rss < 1 << 30, "{name}: grew to {} MiB", rss >> 20);
+        largest = largest.max(rss);
         assert!(!err.contains("panicked"), "{name}: {err}");
         match code {
             Some(0) => {}
@@ -237,12 +265,10 @@ fn families_of_crafted_input_exit_2_with_one_line() {
         }
     }
     assert!(refused > cases.len() / 2, "{refused} of {} refused", cases.len());
-    let rss = children_max_rss();
-    assert!(rss < 1 << 30, "a child grew to {} MiB", rss >> 20);
     eprintln!(
-        "{} crafted files, {refused} refused, largest child {} MiB",
+        "{} crafted files, {refused} refused, largest {} MiB",
         cases.len(),
-        rss >> 20
+        largest >> 20
     );
 }
 

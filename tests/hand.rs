@@ -351,7 +351,7 @@ fn the_webxr_glb_hands_import() {
     let err = GltfHand::load(&shared("meshes/ycb/power_drill.glb"), None).unwrap_err();
     assert!(
         err.to_string()
-            .contains("21 of the 21 WebXR hand joints are missing: wrist, index-finger-phalanx-proximal,"),
+            .contains("21 of the 21 required WebXR hand joints are missing: wrist, index-finger-phalanx-proximal,"),
         "{err}"
     );
 }

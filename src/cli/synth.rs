@@ -35,7 +35,7 @@ pub struct SynthArgs {
     /// Fix the palm's stand-off from the surface (metres).
     #[arg(long)]
     standoff: Option<f32>,
-    /// Fix the roll about the approach direction (radians).
+    /// Fix the roll about the approach direction (radians; a left hand turns the other way, so that a roll gives the mirror image of a right hand's wrist).
     #[arg(long, allow_negative_numbers = true)]
     roll: Option<f32>,
     /// Approach along the surface normal, without tilt.

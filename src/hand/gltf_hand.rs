@@ -31,6 +31,9 @@ use super::anthropometry::HandGeometry;
 use super::error::HandError;
 use super::{Digit, Hand, JOINT_COUNT, Side};
 
+/// The most vertices (and indices) a glTF hand's skin may have.
+pub const MAX_SKIN_VERTICES: usize = 2_000_000;
+
 /// WebXR names of the fingers' metacarpal joints (posture order: index, middle, pinky,
 /// ring), where a finger's metacarpal bone starts.
 pub const WEBXR_METACARPALS: [&str; 4] = [
@@ -190,7 +193,7 @@ fn build(
         return Err(invalid(
             path,
             format!(
-                "{} of the {} WebXR hand joints are missing: {}",
+                "{} of the {} required WebXR hand joints are missing: {}",
                 missing.len(),
                 1 + WEBXR_JOINTS.len() + WEBXR_TIPS.len(),
                 missing.join(", ")
@@ -305,6 +308,15 @@ fn build(
             else {
                 continue;
             };
+            // What the accessors claim, bounded before anything is read (a skinned hand
+            // has tens of thousands of vertices, not millions).
+            let claimed = pos.len().max(primitive.indices().map_or(0, |a| a.count()));
+            if mesh.positions.len().saturating_add(claimed) > MAX_SKIN_VERTICES {
+                return Err(invalid(
+                    path,
+                    format!("the skin has more than {MAX_SKIN_VERTICES} vertices or indices"),
+                ));
+            }
             let base = mesh.positions.len() as u32;
             mesh.positions
                 .extend(pos.map(|p| to_right(m.transform_point3(Vec3::from(p)))));

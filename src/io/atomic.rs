@@ -22,7 +22,10 @@ pub fn write_records_atomically(path: &Path, records: &[GraspRecord]) -> anyhow:
 /// and syncs the folder.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     use std::io::Write;
-    let dir = path.parent().unwrap_or(Path::new("."));
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     // A name no other writer uses: this process's id and a number of its own.
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -43,8 +46,18 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     written?;
-    // The rename is durable once the folder is synced.
-    std::fs::File::open(dir)
-        .and_then(|d| d.sync_all())
-        .with_context(|| format!("cannot sync folder {}", dir.display()))
+    // The rename is durable once the folder is synced. Some filesystems (SMB/CIFS,
+    // some FUSE ones) cannot sync a folder at all: that is not an error of this write.
+    match std::fs::File::open(dir).and_then(|d| d.sync_all()) {
+        Err(e) if e.kind() == std::io::ErrorKind::Unsupported || e.raw_os_error() == Some(libc_einval()) => Ok(()),
+        other => other.with_context(|| format!("cannot sync folder {}", dir.display())),
+    }
+}
+
+/// EINVAL, what Linux answers for a folder whose filesystem cannot sync it.
+fn libc_einval() -> i32 {
+    #[cfg(unix)]
+    return libc::EINVAL;
+    #[cfg(not(unix))]
+    return i32::MIN;
 }

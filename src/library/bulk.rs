@@ -12,8 +12,9 @@
 //! - `failures.jsonl`: objects that failed in the last run, with their reason;
 //! - `library.jsonl` and `postures.npy`, `wrists.npy`, `metrics.npy`: every done
 //!   object's records, in object order, rewritten at the end of a run;
-//! - `run.json`: the settings that decide the grasps (model, hand, grasps, budget,
-//!   optimizer, seed, fixed wrist parameters, proxy, metric, program version);
+//! - `run.json`: the settings that decide the grasps (model and its SHA-256, hand,
+//!   grasps, budget, optimizer, seed, fixed wrist parameters, proxy, metric, program
+//!   version; `merge` keeps it when the shards agree);
 //!   `--resume` refuses to continue with any of them different, and names it;
 //! - `summary.json`.
 //!
@@ -235,7 +236,10 @@ fn run_settings(settings: &Settings) -> serde_json::Value {
         "fixed": format!("{:?}", s.fixed),
         "keep_unsound": s.keep_unsound,
         "proxy_triangles": settings.proxy_triangles,
-        "metric": serde_json::to_value(settings.metric).unwrap_or_default(),
+        // As text: f32 fields widened to JSON numbers may not read back bit for bit.
+        "metric": format!("{:?}", settings.metric),
+        // The models themselves, so that a model file edited in place is noticed.
+        "models_sha256": format!("{:x}", Sha256::digest(settings.models.to_json().as_bytes())),
         "program_version": env!("CARGO_PKG_VERSION"),
     })
 }
@@ -490,6 +494,17 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
             sha256: format!("{:x}", Sha256::digest(bytes)),
         };
         write_atomically(&d.join("done.json"), serde_json::to_string_pretty(&marker)?.as_bytes())?;
+    }
+    // The shards' run settings, when they agree, so that the merged library can be
+    // resumed like any other.
+    let settings: Vec<Option<String>> = inputs
+        .iter()
+        .map(|i| std::fs::read_to_string(i.join("run.json")).ok())
+        .collect();
+    if let Some(Some(first)) = settings.first()
+        && settings.iter().all(|s| s.as_ref() == Some(first))
+    {
+        write_atomically(&out.join("run.json"), first.as_bytes())?;
     }
     let records = collect(out, objects.keys().map(String::as_str))?;
     let mut summary = Summary {

@@ -6,8 +6,9 @@
 //! interest) gives the approach point, its closest point on the surface (on the part
 //! inside the area of interest when there is one); the palm faces it along the
 //! surface normal tilted by up to 30 degrees about two tangent axes, at a stand-off,
-//! turned by a roll angle about the approach direction (the other way for a left
-//! hand, so that the same roll is the mirror image of a right hand's).
+//! turned by a roll angle about the approach direction (a left hand's roll and second
+//! tilt turn the other way, so that the same parameters give the mirror image of a
+//! right hand's wrist on the mirrored object).
 
 use glam::{Mat3, Vec3};
 
@@ -120,6 +121,12 @@ impl<'a> SearchSpace<'a> {
                 ((2.0 * next() - 1.0) as f32) * MAX_TILT_DEG.to_radians(),
                 ((2.0 * next() - 1.0) as f32) * MAX_TILT_DEG.to_radians(),
             );
+            // On the mirrored object the tangents mirror as t1 -> -M t1, t2 -> M t2, so
+            // the same tilt of a left hand turns the other way about t2.
+            let b = match self.hand.side {
+                Side::Right => b,
+                Side::Left => -b,
+            };
             (Mat3::from_axis_angle(t1, a) * Mat3::from_axis_angle(t2, b) * n).normalize()
         };
         let roll = self

@@ -63,9 +63,11 @@ impl TrainConfig {
     }
 }
 
-/// Trains one grasp space on demonstrations.
-/// The hand's postures (its side; flat-referenced in MANO's order, as every hand's are)
-/// are what the model says it models.
+/// Trains one grasp space on demonstrations, which are postures of `hand`. The model
+/// holds them as the default hand's of that side (see [`GraspSpace::for_hand`]): a
+/// hand whose joints' axes are not the default hand's has each joint's rotation carried
+/// back onto the default hand's axes first, so that using the model with `hand` gives
+/// its demonstrations back.
 pub fn train(demos: &Demonstrations, hand: &Hand, label: &str, config: &TrainConfig) -> Result<GraspSpace, String> {
     config.validate()?;
     let n = demos.len();
@@ -77,6 +79,14 @@ pub fn train(demos: &Demonstrations, hand: &Hand, label: &str, config: &TrainCon
         ));
     }
     let mut postures = demos.postures.clone();
+    if let Some(turns) = model::joint_turns(hand) {
+        for p in &mut postures {
+            for (j, q) in turns.iter().enumerate() {
+                let r = q.transpose() * glam::Vec3::from_slice(&p[3 * j..3 * j + 3]);
+                p[3 * j..3 * j + 3].copy_from_slice(&r.to_array());
+            }
+        }
+    }
     pca::make_continuous(&mut postures, &demos.sequence);
     let pca = Pca::fit(&postures, config.dims);
     let coords: Vec<f64> = postures.iter().flat_map(|p| pca.project(p)).collect();

@@ -125,6 +125,24 @@ impl Default for PostureFrame {
     }
 }
 
+/// Each joint's turn from the default hand's anatomical axes (of `hand`'s side) to
+/// `hand`'s own, `A_hand A_defaultᵀ` with the axes (flexion, abduction, twist) as
+/// columns; `None` when every joint's axes are the default hand's. A rotation vector
+/// about the default hand's axes is `turn * r` about `hand`'s.
+pub fn joint_turns(hand: &Hand) -> Option<[Mat3; JOINT_COUNT]> {
+    let reference = match hand.side {
+        Side::Right => Hand::default_right(),
+        Side::Left => Hand::default_right().mirrored(),
+    };
+    let frame = |a: &crate::hand::JointAxes| Mat3::from_cols(a.flexion, a.abduction, a.twist);
+    let turns: [Mat3; JOINT_COUNT] =
+        std::array::from_fn(|j| frame(&hand.joints[j].axes) * frame(&reference.joints[j].axes).transpose());
+    turns
+        .iter()
+        .any(|q| !q.abs_diff_eq(Mat3::IDENTITY, 1e-6))
+        .then_some(turns)
+}
+
 /// A model made ready for one hand by [`GraspSpace::for_hand`].
 #[derive(Clone, Debug)]
 pub struct HandModel<'a> {
@@ -207,15 +225,9 @@ impl GraspSpace {
         } else {
             Cow::Borrowed(self)
         };
-        let reference = match hand.side {
-            Side::Right => Hand::default_right(),
-            Side::Left => Hand::default_right().mirrored(),
-        };
-        let frame = |a: &crate::hand::JointAxes| Mat3::from_cols(a.flexion, a.abduction, a.twist);
-        let turns: [Mat3; JOINT_COUNT] =
-            std::array::from_fn(|j| frame(&hand.joints[j].axes) * frame(&reference.joints[j].axes).transpose());
-        let retargeted = turns.iter().any(|q| !q.abs_diff_eq(Mat3::IDENTITY, 1e-6));
-        if retargeted {
+        let turns = joint_turns(hand);
+        let retargeted = turns.is_some();
+        if let Some(turns) = turns {
             space.to_mut().pca = space.pca.rotated(&turns);
         }
         HandModel {
@@ -331,9 +343,31 @@ impl ModelSet {
                 )));
             }
         }
+        // Files from before models recorded their postures' frame: the side is the
+        // hand's; a glTF hand's postures were then rest-referenced, which no longer maps.
+        let framed: Vec<bool> = v
+            .get("models")
+            .and_then(|m| m.as_array())
+            .map(|a| a.iter().map(|m| m.get("postures").is_some()).collect())
+            .unwrap_or_default();
         let mut set: ModelSet = serde_json::from_value(v).map_err(|e| invalid(e.to_string()))?;
         if set.models.is_empty() {
             return Err(invalid("it holds no models".into()));
+        }
+        for (m, framed) in set.models.iter_mut().zip(framed) {
+            if framed {
+                continue;
+            }
+            let hand = m.hand.to_ascii_lowercase();
+            if hand.ends_with(".glb") || hand.ends_with(".gltf") {
+                return Err(invalid(format!(
+                    "model \"{}\" was trained on the glTF hand {} before postures were flat-referenced: train it again",
+                    m.label, m.hand
+                )));
+            }
+            if hand.ends_with("left") || hand.ends_with("left.json") {
+                m.postures.side = Side::Left;
+            }
         }
         for m in &mut set.models {
             m.gmm = m

@@ -104,16 +104,18 @@ fn visit(
             raw.positions
                 .extend(positions.map(|p| world.transform_point3(Vec3::from_array(p))));
             let count = raw.positions.len() as u64 - base;
-            let indices: Vec<u64> = match reader.read_indices() {
-                Some(ix) => ix.into_u32().map(|i| i as u64).collect(),
-                None => (0..count).collect(),
-            };
-            if raw.triangles.len() + indices.len() > MAX_VERTICES {
+            // The index count the accessor claims, checked before anything is read.
+            let claimed = primitive.indices().map_or(count as usize, |a| a.count());
+            if raw.triangles.len().saturating_add(claimed) > MAX_VERTICES {
                 return Err(malformed(
                     "glTF",
                     format!("the scene places more than {MAX_VERTICES} triangles"),
                 ));
             }
+            let indices: Vec<u64> = match reader.read_indices() {
+                Some(ix) => ix.into_u32().map(|i| i as u64).collect(),
+                None => (0..count).collect(),
+            };
             let tris: Vec<[u64; 3]> = match mode {
                 Mode::Triangles => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
                 Mode::TriangleStrip => (2..indices.len())
