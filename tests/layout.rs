@@ -512,6 +512,25 @@ fn the_stages_import_one_way() {
             deps.iter().map(name).collect::<Vec<_>>().join(", ")
         );
     }
+    // The README's layout table says what each stage imports: it must be the graph.
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let mut rows = 0;
+    for line in readme.lines().filter(|l| l.starts_with("| `")) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let stage = cells[1].trim_matches('`');
+        let Some(deps) = stages.get(&vec![stage.to_string()]) else {
+            continue;
+        };
+        let said: BTreeSet<String> = cells[cells.len() - 2]
+            .split(',')
+            .map(|d| d.trim().to_string())
+            .filter(|d| !d.is_empty() && d != "—")
+            .collect();
+        let actual: BTreeSet<String> = deps.iter().map(name).collect();
+        assert_eq!(said, actual, "the README's layout table on {stage}");
+        rows += 1;
+    }
+    assert_eq!(rows, stages.len(), "the README's layout table lists every stage");
     let found = cycles(&stages);
     assert!(
         found.is_empty(),
