@@ -326,7 +326,13 @@ fn crafted_files_are_refused_quickly() {
     // (file, its bytes, the command's arguments before the file, what the line says;
     // None: the file is valid and is read.)
     let cases: Vec<(&str, Vec<u8>, Vec<&str>, Option<&str>)> = vec![
-        ("junk.ply", ply("element junk 1000000000000\n"), vec!["inspect"], None),
+        (
+            "junk.ply",
+            ply("element junk 1000000000000\n"),
+            vec!["inspect"],
+            Some("claims 1000000000000 entries without properties"),
+        ),
+        ("few.ply", ply("element junk 3\n"), vec!["inspect"], None),
         (
             "huge.ply",
             ply("element junk 1000000000000\nproperty uchar a\n"),

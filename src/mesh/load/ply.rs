@@ -246,9 +246,17 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
         if is_face && face_list.is_none() {
             return Err(bad("the face element has no vertex index list"));
         }
-        // An entry without properties holds nothing: there is nothing to read, however
-        // many the header claims.
+        // An entry without properties holds nothing: there is nothing to read, but a
+        // count beyond the bytes left says the header is not to be trusted.
         if element.properties.is_empty() {
+            if element.count > body.remaining() {
+                return Err(bad(format!(
+                    "element '{}' claims {} entries without properties, more than the {} bytes that follow the header",
+                    element.name,
+                    element.count,
+                    body.remaining()
+                )));
+            }
             continue;
         }
         // Never trust a count in the header beyond what the body could hold: each
