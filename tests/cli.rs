@@ -408,10 +408,12 @@ fn no_runtime_dir_no_noise() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(
-        v["adapter"].is_object(),
-        "lavapipe is found without XDG_RUNTIME_DIR too: {v}"
-    );
+    if !common::gpu_tests_skipped() {
+        assert!(
+            v["adapter"].is_object(),
+            "lavapipe is found without XDG_RUNTIME_DIR too: {v}"
+        );
+    }
 }
 
 #[test]
