@@ -323,6 +323,21 @@ fn crafted_files_are_refused_quickly() {
             vec!["0"; n].join(", ")
         )
     };
+    // Found by fuzzing (exp_map_csv): a class column named past a row's fields, and the
+    // class and the sequence named as one column, once panicked.
+    let wide_header: Vec<String> = (0..56).map(|k| format!("j{k}")).chain(["class".to_string()]).collect();
+    let row47 = vec!["0.1"; 47].join(",");
+    let past = format!("{}\n{row47}\n", wide_header.join(","));
+    let same_header: Vec<String> = (0..45).map(|k| format!("j{k}")).chain(["class".to_string()]).collect();
+    let same = format!("{}\n{},a\n", same_header.join(","), vec!["0.1"; 45].join(","));
+    let exp_map = vec![
+        "train",
+        "--format",
+        "exp-map",
+        "--class-column",
+        "class",
+        "--sequence-column",
+    ];
     // (file, its bytes, the command's arguments before the file, what the line says;
     // None: the file is valid and is read.)
     let cases: Vec<(&str, Vec<u8>, Vec<&str>, Option<&str>)> = vec![
@@ -357,6 +372,18 @@ fn crafted_files_are_refused_quickly() {
             record(44).into_bytes(),
             vec!["eval", "--grasps"],
             Some("posture has 44 numbers"),
+        ),
+        (
+            "past.csv",
+            past.into_bytes(),
+            [exp_map.clone(), vec!["1"]].concat(),
+            Some("is named for the class or sequence, but the row has 47 fields"),
+        ),
+        (
+            "same.csv",
+            same.into_bytes(),
+            [exp_map.clone(), vec!["class"]].concat(),
+            Some("the class and the sequence are the same column"),
         ),
     ];
     for (name, bytes, args, says) in &cases {

@@ -43,6 +43,12 @@ pub fn read(
     };
     let class = named(class_column, "class")?;
     let seq = named(sequence_column, "sequence")?;
+    if class.is_some() && class == seq {
+        return Err(super::file_error(
+            path,
+            "the class and the sequence are the same column: name two different ones",
+        ));
+    }
     let extra = class.is_some() as usize + seq.is_some() as usize;
     let mut out = Demonstrations::default();
     let mut report = ImportReport::new(path, "exp-map");
@@ -63,6 +69,17 @@ pub fn read(
                     } else {
                         ""
                     }
+                ),
+            ));
+        }
+        // A column named by number may lie past this row's fields.
+        if let Some(c) = [class, seq].into_iter().flatten().find(|&c| c >= record.len()) {
+            return Err(line_error(
+                path,
+                line,
+                format!(
+                    "column {c} is named for the class or sequence, but the row has {} fields",
+                    record.len()
                 ),
             ));
         }
