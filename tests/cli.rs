@@ -512,3 +512,41 @@ fn usage_errors_exit_2() {
     let out = bin().args(["inspect", "x.ply", "--units", "furlong"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Found by fuzzing (gltf_hand): a skin whose WEIGHTS_0 accessor has a component type
+/// glTF does not allow reached the gltf crate's `unreachable!`; the panic was caught,
+/// but its message reached stderr. Now the accessor is refused first, in one line.
+#[test]
+fn a_gltf_accessor_of_a_forbidden_type_is_one_line() {
+    let glb = std::fs::read(shared("hands/webxr-generic-hand/right.glb")).unwrap();
+    let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let mut json: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
+    let weights = json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"]
+        .as_u64()
+        .unwrap() as usize;
+    json["accessors"][weights]["componentType"] = 5125.into(); // UNSIGNED_INT
+    let mut text = serde_json::to_vec(&json).unwrap();
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let rest = &glb[20 + json_len..];
+    let mut out = Vec::new();
+    out.extend_from_slice(&glb[..8]);
+    out.extend_from_slice(&((12 + 8 + text.len() + rest.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    out.extend_from_slice(rest);
+    let path = tempdir("forbidden-type").join("hand.glb");
+    std::fs::write(&path, out).unwrap();
+    for args in [vec!["hand"], vec!["inspect"]] {
+        let o = bin().args(&args).arg(&path).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains("Weights(0) of accessor") && err.contains("which glTF does not allow"),
+            "{err}"
+        );
+    }
+}

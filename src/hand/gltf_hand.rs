@@ -302,6 +302,7 @@ fn build(
             if primitive.mode() != gltf::mesh::Mode::Triangles {
                 continue;
             }
+            crate::mesh::load::check_gltf_primitive(&primitive).map_err(|e| invalid(path, e))?;
             let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let (Some(pos), Some(joints), Some(weights)) =
                 (reader.read_positions(), reader.read_joints(0), reader.read_weights(0))

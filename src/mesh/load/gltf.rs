@@ -41,6 +41,44 @@ fn collect(document: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<
     Ok(raw)
 }
 
+/// Checks that a primitive's attributes and indices have the component types and
+/// shapes glTF 2.0 allows (POSITION and NORMAL: float VEC3; JOINTS_0: unsigned byte or
+/// short VEC4; WEIGHTS_0: float or normalized unsigned byte or short VEC4; indices:
+/// unsigned scalars), so that reading them cannot reach the gltf crate's
+/// `unreachable!` on a type it does not expect.
+pub fn check_primitive(primitive: &gltf::Primitive) -> Result<(), String> {
+    use gltf::accessor::{DataType as T, Dimensions as D};
+    use gltf::mesh::Semantic;
+    for (semantic, accessor) in primitive.attributes() {
+        let (ty, dims) = (accessor.data_type(), accessor.dimensions());
+        let ok = match &semantic {
+            Semantic::Positions | Semantic::Normals => ty == T::F32 && dims == D::Vec3,
+            Semantic::Joints(_) => matches!(ty, T::U8 | T::U16) && dims == D::Vec4,
+            Semantic::Weights(_) => matches!(ty, T::F32 | T::U8 | T::U16) && dims == D::Vec4,
+            Semantic::Tangents => ty == T::F32 && dims == D::Vec4,
+            Semantic::Colors(_) => matches!(ty, T::F32 | T::U8 | T::U16) && matches!(dims, D::Vec3 | D::Vec4),
+            Semantic::TexCoords(_) => matches!(ty, T::F32 | T::U8 | T::U16) && dims == D::Vec2,
+        };
+        if !ok {
+            return Err(format!(
+                "attribute {semantic:?} of accessor {} is {ty:?} {dims:?}, which glTF does not allow",
+                accessor.index()
+            ));
+        }
+    }
+    if let Some(a) = primitive.indices()
+        && !(matches!(a.data_type(), T::U8 | T::U16 | T::U32) && a.dimensions() == D::Scalar)
+    {
+        return Err(format!(
+            "the indices (accessor {}) are {:?} {:?}, not unsigned scalars",
+            a.index(),
+            a.data_type(),
+            a.dimensions()
+        ));
+    }
+    Ok(())
+}
+
 /// The most vertices (and triangles) a glTF file may give: a node tree may place one
 /// mesh many times, so the output is bounded here, not by the file's size.
 pub const MAX_VERTICES: usize = 20_000_000;
@@ -87,6 +125,7 @@ fn visit(
                 walk.skipped_modes += 1;
                 continue;
             }
+            check_primitive(&primitive).map_err(|e| malformed("glTF", e))?;
             let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
             let Some(positions) = reader.read_positions() else {
                 return Err(malformed(

@@ -11,6 +11,7 @@ mod stl;
 use std::path::Path;
 use std::time::Instant;
 
+pub use gltf::check_primitive as check_gltf_primitive;
 pub use options::{LoadOptions, LoadReport, Units};
 
 use super::{Mesh, MeshError, MeshErrorKind};
