@@ -518,13 +518,49 @@ fn usage_errors_exit_2() {
 /// but its message reached stderr. Now the accessor is refused first, in one line.
 #[test]
 fn a_gltf_accessor_of_a_forbidden_type_is_one_line() {
+    let glb = edited_webxr_hand(|json| {
+        let weights = json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"]
+            .as_u64()
+            .unwrap() as usize;
+        json["accessors"][weights]["componentType"] = 5125.into(); // UNSIGNED_INT
+    });
+    let path = tempdir("forbidden-type").join("hand.glb");
+    std::fs::write(&path, glb).unwrap();
+    for args in [vec!["hand"], vec!["inspect"]] {
+        let o = bin().args(&args).arg(&path).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains("Weights(0) of accessor") && err.contains("which glTF does not allow"),
+            "{err}"
+        );
+    }
+}
+
+/// Found by fuzzing (gltf_hand, mesh_gltf): attributes naming accessors that do not
+/// exist panicked inside the gltf crate's own validation; the panic is now caught
+/// silently and the file refused in one line.
+#[test]
+fn a_gltf_file_whose_accessors_are_gone_is_one_line() {
+    let glb = edited_webxr_hand(|json| json["accessors"] = serde_json::json!([]));
+    let path = tempdir("no-accessors").join("hand.glb");
+    std::fs::write(&path, glb).unwrap();
+    for args in [vec!["hand"], vec!["inspect"]] {
+        let o = bin().args(&args).arg(&path).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error: ") && !err.contains("panicked"), "{err}");
+    }
+}
+
+/// The WebXR hand's GLB with its JSON chunk edited.
+fn edited_webxr_hand(edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
     let glb = std::fs::read(shared("hands/webxr-generic-hand/right.glb")).unwrap();
     let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
     let mut json: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
-    let weights = json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"]
-        .as_u64()
-        .unwrap() as usize;
-    json["accessors"][weights]["componentType"] = 5125.into(); // UNSIGNED_INT
+    edit(&mut json);
     let mut text = serde_json::to_vec(&json).unwrap();
     while text.len() % 4 != 0 {
         text.push(b' ');
@@ -537,16 +573,5 @@ fn a_gltf_accessor_of_a_forbidden_type_is_one_line() {
     out.extend_from_slice(b"JSON");
     out.extend_from_slice(&text);
     out.extend_from_slice(rest);
-    let path = tempdir("forbidden-type").join("hand.glb");
-    std::fs::write(&path, out).unwrap();
-    for args in [vec!["hand"], vec!["inspect"]] {
-        let o = bin().args(&args).arg(&path).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
-        assert!(
-            err.contains("Weights(0) of accessor") && err.contains("which glTF does not allow"),
-            "{err}"
-        );
-    }
+    out
 }

@@ -117,12 +117,21 @@ impl GltfHand {
             path: path.to_path_buf(),
             source,
         })?;
-        let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| invalid(path, format!("not glTF: {e}")))?;
-        let base = path.parent().unwrap_or(Path::new("."));
-        let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
-            .map_err(|e| invalid(path, format!("glTF buffers: {e}")))?;
-        std::panic::catch_unwind(|| build(path, &gltf.document, &buffers, side))
-            .unwrap_or_else(|_| Err(invalid(path, "an accessor or buffer view lies outside its buffer")))
+        // As the mesh loader does: a panic of the gltf crate on a hostile file is caught,
+        // silently, and reported as the file's error.
+        crate::mesh::caught::caught(|| {
+            let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| invalid(path, format!("not glTF: {e}")))?;
+            let base = path.parent().unwrap_or(Path::new("."));
+            let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
+                .map_err(|e| invalid(path, format!("glTF buffers: {e}")))?;
+            build(path, &gltf.document, &buffers, side)
+        })
+        .unwrap_or_else(|| {
+            Err(invalid(
+                path,
+                "a reference or accessor range that does not fit the file (the glTF reader gave up on it)",
+            ))
+        })
     }
 }
 

@@ -10,14 +10,22 @@ use super::raw::RawMesh;
 use crate::mesh::{MeshErrorKind, malformed};
 
 pub(super) fn parse(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed("glTF", e.to_string()))?;
-    let base = path.parent().unwrap_or(Path::new("."));
-    let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
-        .map_err(|e| malformed("glTF", format!("buffers: {e}")))?;
-    // The gltf crate validates references but not every accessor range; a reader
-    // that panics on a hostile file is turned into an error instead.
-    std::panic::catch_unwind(|| collect(&gltf.document, &buffers))
-        .unwrap_or_else(|_| Err(malformed("glTF", "an accessor or buffer view lies outside its buffer")))
+    // The gltf crate validates references but panics on some hostile files (an
+    // attribute's accessor that does not exist, an accessor range past its buffer):
+    // such a panic is caught, silently, and reported as the file's error.
+    crate::mesh::caught::caught(|| {
+        let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| malformed("glTF", e.to_string()))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let buffers = gltf::import_buffers(&gltf.document, Some(base), gltf.blob.clone())
+            .map_err(|e| malformed("glTF", format!("buffers: {e}")))?;
+        collect(&gltf.document, &buffers)
+    })
+    .unwrap_or_else(|| {
+        Err(malformed(
+            "glTF",
+            "a reference or accessor range that does not fit the file (the glTF reader gave up on it)",
+        ))
+    })
 }
 
 fn collect(document: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<RawMesh, MeshErrorKind> {
