@@ -524,13 +524,7 @@ fn a_gltf_accessor_of_a_forbidden_type_is_one_line() {
             .unwrap() as usize;
         json["accessors"][weights]["componentType"] = 5125.into(); // UNSIGNED_INT
     });
-    let path = tempdir("forbidden-type").join("hand.glb");
-    std::fs::write(&path, glb).unwrap();
-    for args in [vec!["hand"], vec!["inspect"]] {
-        let o = bin().args(&args).arg(&path).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    for err in refused_by_hand_and_inspect("forbidden-type", glb) {
         assert!(
             err.contains("Weights(0) of accessor") && err.contains("which glTF does not allow"),
             "{err}"
@@ -544,15 +538,25 @@ fn a_gltf_accessor_of_a_forbidden_type_is_one_line() {
 #[test]
 fn a_gltf_file_whose_accessors_are_gone_is_one_line() {
     let glb = edited_webxr_hand(|json| json["accessors"] = serde_json::json!([]));
-    let path = tempdir("no-accessors").join("hand.glb");
-    std::fs::write(&path, glb).unwrap();
-    for args in [vec!["hand"], vec!["inspect"]] {
-        let o = bin().args(&args).arg(&path).output().unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    for err in refused_by_hand_and_inspect("no-accessors", glb) {
         assert!(err.starts_with("error: ") && !err.contains("panicked"), "{err}");
     }
+}
+
+/// Runs `hand` and `inspect` on a GLB: each must exit 2 with one line, returned.
+fn refused_by_hand_and_inspect(tag: &str, glb: Vec<u8>) -> Vec<String> {
+    let path = tempdir(tag).join("hand.glb");
+    std::fs::write(&path, glb).unwrap();
+    ["hand", "inspect"]
+        .into_iter()
+        .map(|command| {
+            let o = bin().arg(command).arg(&path).output().unwrap();
+            let err = String::from_utf8_lossy(&o.stderr).into_owned();
+            assert_eq!(o.status.code(), Some(2), "{command}: {err}");
+            assert_eq!(err.lines().count(), 1, "{command}: {err}");
+            err
+        })
+        .collect()
 }
 
 /// The WebXR hand's GLB with its JSON chunk edited.
