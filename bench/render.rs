@@ -24,7 +24,7 @@ use graspforge::mesh::{self, LoadOptions, Units};
 use graspforge::metric::MetricConfig;
 use graspforge::optimize::OptimizerKind;
 use graspforge::optimize::params::Fixed;
-use graspforge::optimize::synth::SynthConfig;
+use graspforge::optimize::synth::{Require, SynthConfig};
 use graspforge::render::thumbnail::Thumbnailer;
 use graspforge::space::ModelSet;
 
@@ -80,6 +80,7 @@ pub fn run(shared: &Path, thumbnails: usize) -> anyhow::Result<RenderReport> {
             seed: 1,
             backend: Backend::Auto,
             fixed: Fixed::default(),
+            require: Require::default(),
             keep_unsound: false,
         },
         metric: MetricConfig::default(),

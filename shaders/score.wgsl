@@ -106,7 +106,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if params.has_model != 0u && params.dims > 0u {
         rec.log_density = terms.z;
         if !(terms.z >= params.log_tau) {
-            rec.feasibility = params.infeasible_penalty;
+            var excess = params.log_tau - terms.z;
+            if !(excess <= MAX_INFEASIBLE_EXCESS) {
+                excess = MAX_INFEASIBLE_EXCESS;
+            }
+            rec.feasibility = params.infeasible_penalty + params.feasibility_slope * excess;
         }
     }
     rec.total = rec.distance + rec.angle + rec.penetration + rec.depth + rec.joint_limit + rec.feasibility;

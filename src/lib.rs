@@ -2,11 +2,13 @@
 //! or on none, through software Vulkan.
 //!
 //! The pipeline, one module a stage: [`mesh`] (loading, validation, BVH, exact
-//! closest-point and signed-distance queries), [`hand`] (skeleton, postures, sensors),
-//! [`space`] (PCA + GMM grasp spaces from demonstrations),
-//! [`metric`] (the grasp metric M, CPU reference), [`library`] (grasp records),
-//! [`gpu`] (device context and kernels), [`bench`] (throughput measurements) and
-//! [`cli`] (the `graspforge` commands).
+//! closest-point and signed-distance queries), [`hand`] (skeleton, postures, sensors,
+//! collision geometry), [`space`] (PCA + GMM grasp spaces from demonstrations),
+//! [`metric`] (the grasp metric M and force closure), [`gpu`] (device context, shaders
+//! and their Rust twins), [`eval`] (batches of candidates on the GPU or the CPU),
+//! [`optimize`] (search and closing), [`quality`] (the field's measures), [`io`]
+//! (records, scenes, arrays), [`render`] (pictures) and [`library`] (one object's
+//! grasps and bulk libraries). The command line is the binary's, not the library's.
 
 pub mod eval;
 pub mod gpu;
@@ -16,6 +18,7 @@ pub mod library;
 pub mod mesh;
 pub mod metric;
 pub mod optimize;
+pub mod quality;
 pub mod render;
 pub mod space;
 

@@ -6,7 +6,7 @@ use graspforge::eval::cpu::evaluate;
 use graspforge::hand::{Hand, POSTURE_LEN, WristPose};
 use graspforge::mesh::{Mesh, Surface};
 use graspforge::metric::MetricConfig;
-use graspforge::optimize::close::{TOUCH_M, close};
+use graspforge::optimize::close::{Start, TOUCH_M, close};
 
 /// A 3 cm bar 40 cm long along the hand frame's y axis, 6 cm along x from the wrist.
 fn bar() -> Surface {
@@ -53,7 +53,7 @@ fn a_flat_hand_over_a_bar_closes_around_it() {
     let flat = [0.0; POSTURE_LEN];
     let before = evaluate(&s, &hand, &flat, &wrist, &c, None);
     assert_eq!(before.metric.contacts, 0);
-    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c);
+    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c, Start::AsFound);
     // It approached about the 4 cm gap (the palm or a finger touching first).
     assert!(closing.approach_m > 0.02 && closing.approach_m < 0.045, "{closing:?}");
     assert_eq!(closing.retreat_m, 0.0);
@@ -81,8 +81,40 @@ fn a_hand_inside_an_object_backs_out_first() {
     };
     let flat = [0.0; POSTURE_LEN];
     assert!(evaluate(&s, &hand, &flat, &wrist, &c, None).metric.colliding > 0);
-    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c);
+    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c, Start::AsFound);
     assert!(closing.retreat_m >= 0.008 - TOUCH_M, "{closing:?}");
     let m = evaluate(&s, &hand, &posture, &wrist2, &c, None).metric;
     assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
+}
+
+#[test]
+fn open_fingers_straightens_them_before_the_approach() {
+    // Fingers curled (flexion about each joint's own axis), 4 cm above the bar: opened
+    // first, the four fingers straighten (the thumb starts as it was), the hand comes
+    // down and they wrap the bar from straight.
+    let s = bar();
+    let hand = Hand::default_right();
+    let c = MetricConfig::default();
+    let wrist = WristPose {
+        rotation: Vec3::ZERO,
+        translation: Vec3::new(0.0, 0.0, 0.015 + hand.collision.palm.radius + 0.04),
+    };
+    let mut curled = [0.0; POSTURE_LEN];
+    for j in 0..12 {
+        let a = hand.joints[j].axes.flexion * 0.8;
+        curled[3 * j..3 * j + 3].copy_from_slice(&a.to_array());
+    }
+    let (_, _, as_found) = close(&s, &hand, &curled, &wrist, &c, Start::AsFound);
+    let (posture, opened_wrist, opened) = close(&s, &hand, &curled, &wrist, &c, Start::OpenFingers);
+    assert_eq!((as_found.start, opened.start), (Start::AsFound, Start::OpenFingers));
+    // Every finger gave up flexion before closing again; as found, at most the one
+    // that had to clear the bar did.
+    assert_eq!(opened.opened, 4, "{opened:?}");
+    assert!(as_found.opened <= 1, "{as_found:?}");
+    let m = evaluate(&s, &hand, &posture, &opened_wrist, &c, None).metric;
+    assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
+    assert!(
+        opened.touching >= 4 && m.contacts >= 3 && m.contact_groups >= 2,
+        "{opened:?} {m:?}"
+    );
 }

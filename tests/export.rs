@@ -2,7 +2,7 @@
 //! loader, and the posed hand's surface faces outward.
 
 mod common;
-use common::{bin, tempdir};
+use common::{bin, synth_command, tempdir};
 
 use glam::Vec3;
 use graspforge::hand::shape::{capsule, posed_hand};
@@ -99,22 +99,7 @@ fn mano_export_round_trips_through_the_importer() {
     use graspforge::hand::mano::mano_to_hand;
     use graspforge::hand::posture::exp_map;
     let dir = tempdir("mano");
-    let out = bin()
-        .args([
-            "synth",
-            "--grasps",
-            "4",
-            "--budget",
-            "200",
-            "--backend",
-            "cpu",
-            "--no-scenes",
-            "--no-thumbnails",
-            "-o",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let out = synth_command(4, 200, &dir).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let out = bin()
         .args(["export", "--format", "mano", "-o"])

@@ -27,24 +27,26 @@ fn input(name: &str) -> PathBuf {
     d
 }
 
+/// `library INPUT -o OUT` with the tests' settings: 3 grasps per object at a small
+/// budget, and only soundness asked for (the library's workings are tested here, not
+/// force closure), so that every object gives its 3.
+fn library_command(input: &Path, out: &Path) -> std::process::Command {
+    let mut c = bin();
+    c.arg("library").arg(input).arg("-o").arg(out).args([
+        "--grasps-per-object",
+        "3",
+        "--budget",
+        "200",
+        "--backend",
+        "cpu",
+        "--require",
+        "sound",
+    ]);
+    c
+}
+
 fn library(input: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    bin()
-        .arg("library")
-        .arg(input)
-        .arg("-o")
-        .arg(out)
-        .args([
-            "--grasps-per-object",
-            "3",
-            "--budget",
-            "200",
-            "--backend",
-            "cpu",
-            "--json",
-        ])
-        .args(extra)
-        .output()
-        .unwrap()
+    library_command(input, out).arg("--json").args(extra).output().unwrap()
 }
 
 #[test]
@@ -156,14 +158,7 @@ fn kill_nine_then_resume_loses_and_duplicates_nothing() {
     let reference = tempdir("uninterrupted");
     assert!(library(&inp, &reference, &[]).status.success());
     let out = tempdir("killed");
-    let mut child = bin()
-        .arg("library")
-        .arg(&inp)
-        .arg("-o")
-        .arg(&out)
-        .args(["--grasps-per-object", "3", "--budget", "200", "--backend", "cpu"])
-        .spawn()
-        .unwrap();
+    let mut child = library_command(&inp, &out).spawn().unwrap();
     // Kill it as soon as the first object is committed.
     let start = Instant::now();
     loop {

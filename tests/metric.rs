@@ -188,36 +188,19 @@ fn the_feasibility_and_joint_limit_hooks() {
         joints_out_of_range: 2,
         density,
     };
-    let m = score(
-        &[a, b],
-        &[],
-        &[Group::Thumb, Group::Palm],
-        &[[0, 1]],
-        &c,
-        &terms(Some((-3.0, -2.0))),
-    );
-    assert_eq!((m.feasibility, m.joint_limit, m.joints_out_of_range), (1000.0, 5.0, 2));
+    let with_density = |d| score(&[a, b], &[], &[Group::Thumb, Group::Palm], &[[0, 1]], &c, &terms(d));
+    let m = with_density(Some((-3.0, -2.0)));
+    // One nat below tau: the penalty and the slope's 10 per nat.
+    assert_eq!((m.feasibility, m.joint_limit, m.joints_out_of_range), (1010.0, 5.0, 2));
     assert_eq!(m.log_density, Some(-3.0));
-    assert!((m.total - (base.total + 1005.0)).abs() < 1e-3);
-    let m = score(
-        &[a, b],
-        &[],
-        &[Group::Thumb, Group::Palm],
-        &[[0, 1]],
-        &c,
-        &terms(Some((-1.0, -2.0))),
-    );
-    assert_eq!(m.feasibility, 0.0);
-    // A NaN density is infeasible, never silently fine.
-    let m = score(
-        &[a, b],
-        &[],
-        &[Group::Thumb, Group::Palm],
-        &[[0, 1]],
-        &c,
-        &terms(Some((f32::NAN, -2.0))),
-    );
-    assert_eq!(m.feasibility, 1000.0);
+    assert!((m.total - (base.total + 1015.0)).abs() < 1e-3);
+    // The slope counts 100 nats at most; a NaN density is infeasible, never silently
+    // fine, and counts as many.
+    for far in [-1e9, f32::NAN] {
+        let m = with_density(Some((far, -2.0)));
+        assert_eq!(m.feasibility, 1000.0 + 10.0 * graspforge::metric::MAX_INFEASIBLE_EXCESS);
+    }
+    assert_eq!(with_density(Some((-1.0, -2.0))).feasibility, 0.0);
     assert!(
         MetricConfig {
             friction: f32::NAN,

@@ -318,7 +318,14 @@ fn gpu_matches_cpu_in_the_grasp_space() {
         let (lg, lc) = (mg.log_density.unwrap(), mc.log_density.unwrap());
         assert!((lg - lc).abs() <= 1e-3 * lc.abs().max(1.0), "log-density {lg} vs {lc}");
         if (lc - space.log_tau as f32).abs() > 1e-3 {
-            assert_eq!(mg.feasibility, mc.feasibility);
+            // The slope carries the log-densities' own difference.
+            let slope = scene.config.feasibility_slope * (lg - lc).abs();
+            assert!(
+                (mg.feasibility - mc.feasibility).abs() <= slope + 1e-4 * mc.feasibility.abs(),
+                "feasibility {} vs {}",
+                mg.feasibility,
+                mc.feasibility
+            );
         }
         if mc.feasibility == 0.0 {
             feasible += 1

@@ -1,7 +1,7 @@
 //! `graspforge synth`, the real binary.
 
 mod common;
-use common::{bin, shared, tempdir};
+use common::{bin, shared, synth_command, tempdir};
 
 use std::path::Path;
 
@@ -106,6 +106,9 @@ fn with_an_area_of_interest_every_contact_lies_inside_it() {
             "0,0,0.17,0.04",
             "--backend",
             "cpu",
+            // Few grasps of the neck are in force closure at this budget.
+            "--require",
+            "sound",
         ],
         &dir,
     );
@@ -159,6 +162,9 @@ fn a_type_model_yields_postures_of_that_type() {
                 t,
                 "--backend",
                 "cpu",
+                // A hook holds against one direction: it is not in force closure.
+                "--require",
+                "sound",
             ],
             &tempdir(t),
         );
@@ -197,36 +203,25 @@ fn synth_on_the_big_bunny_with_a_proxy() {
 }
 
 /// Too small a search finds fewer sound grasps than asked for: the run says so and
-/// writes only the sound ones; --keep-unsound fills up with the others, marked.
+/// writes only the sound ones in force closure; --keep-unsound fills up with the
+/// others, marked.
 #[test]
 fn a_run_short_of_sound_grasps_says_so() {
     let dir = tempdir("short");
-    let out = bin()
-        .args([
-            "synth",
-            "--grasps",
-            "12",
-            "--budget",
-            "6",
-            "--backend",
-            "cpu",
-            "--no-scenes",
-            "--no-thumbnails",
-            "-o",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let out = synth_command(12, 6, &dir).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("sound grasps found of the 12 asked for"), "{err}");
+    assert!(
+        err.contains("sound, force-closure grasps found of the 12 asked for"),
+        "{err}"
+    );
     let kept: Vec<Value> = std::fs::read_to_string(dir.join("grasps.jsonl"))
         .unwrap()
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert!(
-        kept.len() < 12 && kept.iter().all(|r| r["sound"] == true),
+        kept.len() < 12 && kept.iter().all(|r| r["sound"] == true && r["force_closure"] == true),
         "{}",
         kept.len()
     );
@@ -235,10 +230,17 @@ fn a_run_short_of_sound_grasps_says_so() {
         &tempdir("short-all"),
     );
     assert_eq!(all.len(), 12);
-    let sound: Vec<bool> = all.iter().map(|r| r["sound"] == true).collect();
-    assert!(sound.iter().any(|s| !s));
-    // Sound ones first.
-    assert!(sound.windows(2).all(|w| w[0] || !w[1]), "{sound:?}");
+    // Sound grasps in force closure first, then the other sound ones, then the rest.
+    let class: Vec<u8> = all
+        .iter()
+        .map(|r| match (r["sound"] == true, r["force_closure"] == true) {
+            (true, true) => 0,
+            (true, false) => 1,
+            (false, _) => 2,
+        })
+        .collect();
+    assert!(class.iter().any(|&c| c > 0), "{class:?}");
+    assert!(class.windows(2).all(|w| w[0] <= w[1]), "{class:?}");
 }
 
 #[test]

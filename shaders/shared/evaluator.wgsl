@@ -9,6 +9,8 @@ const MAX_DIMS: u32 = 10u;
 const MAX_COMPONENTS: u32 = 16u;
 // Collision primitives: 15 capsules, then the palm.
 const PRIMITIVES: u32 = 16u;
+// The most nats below log tau the feasibility slope counts.
+const MAX_INFEASIBLE_EXCESS: f32 = 100.0;
 
 // Flags of a reading and of a record. A sensor's centre is inside the object.
 const FLAG_INSIDE: u32 = 1u;
@@ -44,7 +46,8 @@ struct Params {
     penetration_allowance_m: f32,
     depth_weight: f32,
     primitives: u32,
-    _pad: u32,
+    // Added to the infeasible penalty per nat the log-density is below log tau.
+    feasibility_slope: f32,
 }
 
 // Twin: GpuHand. Axes per joint: flexion, abduction, twist. Ranges in radians:

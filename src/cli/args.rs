@@ -1,13 +1,15 @@
 //! Options that several commands share: how to read a mesh, the metric's settings,
 //! what `synth` and `library` write, and how to synthesize.
 
-use std::path::PathBuf;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 
 use graspforge::eval::Backend;
 use graspforge::mesh::{LoadOptions, Units};
 use graspforge::optimize::OptimizerKind;
+use graspforge::optimize::synth::Require;
 
 /// Parses one of a library enum's values (by its `FromStr`), listing them all in help
 /// and in errors.
@@ -130,8 +132,14 @@ pub struct SynthesisArgs {
     /// results are closed and re-evaluated on the full mesh.
     #[arg(long)]
     pub proxy_triangles: Option<usize>,
-    /// When fewer sound grasps than asked for are found, fill up with unsound ones
-    /// (ranked after the sound; their records say "sound": false), for study.
+    /// What a grasp must be to be kept: sound (no penetration, 3 contacts from 2
+    /// groups, a natural posture), or sound and in force closure (Ferrari-Canny
+    /// epsilon > 0 at the sensors' contacts; more rounds of search find them).
+    #[arg(long, value_parser = one_of(&Require::ALL, Require::name), default_value_t = Require::ForceClosure)]
+    pub require: Require,
+    /// When fewer grasps than asked for meet --require, fill up with the others
+    /// (ranked after those that meet it; their records say "sound" and
+    /// "force_closure"), for study.
     #[arg(long)]
     pub keep_unsound: bool,
     #[command(flatten)]
@@ -172,10 +180,29 @@ impl SynthesisArgs {
                 seed: self.seed,
                 backend: self.backend,
                 fixed,
+                require: self.require,
                 keep_unsound: self.keep_unsound,
             },
             metric: self.metric.config()?,
             proxy_triangles: self.proxy_triangles,
         })
     }
+}
+
+/// The hand of every record, by its spec (an id, or a file found beside the records):
+/// each resolved once. A hand that cannot be resolved names its record's line.
+pub fn record_hands(
+    records: &[(usize, graspforge::io::GraspRecord)],
+    grasps: &Path,
+) -> anyhow::Result<HashMap<String, graspforge::hand::Hand>> {
+    let base = grasps.parent();
+    let mut hands = HashMap::new();
+    for (line, r) in records {
+        if !hands.contains_key(&r.hand) {
+            let hand = graspforge::hand::Hand::resolve(&r.hand, base)
+                .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", grasps.display()))?;
+            hands.insert(r.hand.clone(), hand);
+        }
+    }
+    Ok(hands)
 }

@@ -1,7 +1,6 @@
 //! `graspforge eval`: every component of the grasp metric for each grasp record on a
 //! mesh, and each sensor's reading on request, on the chosen backend.
 
-use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -9,7 +8,7 @@ use clap::Args;
 
 use super::args::{MeshArgs, MetricArgs};
 use graspforge::eval::{self, Backend, Batch, Intrinsics, Scene};
-use graspforge::hand::{Group, Hand};
+use graspforge::hand::Group;
 use graspforge::io::read_records;
 use graspforge::mesh::Surface;
 use graspforge::metric::{Evaluation, pair_angles};
@@ -66,15 +65,7 @@ struct CollisionOut {
 pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
     let config = args.metric.config()?;
     let records = read_records(&args.grasps)?;
-    let base = args.grasps.parent().map(|p| p.to_path_buf());
-    let mut hands: HashMap<String, Hand> = HashMap::new();
-    for (line, r) in &records {
-        if !hands.contains_key(&r.hand) {
-            let hand = Hand::resolve(&r.hand, base.as_deref())
-                .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
-            hands.insert(r.hand.clone(), hand);
-        }
-    }
+    let hands = super::args::record_hands(&records, &args.grasps)?;
     let (mesh, _) = args.mesh.load()?;
     let surface = Surface::new(mesh);
     // One evaluator per hand, each over all of that hand's records.

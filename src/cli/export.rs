@@ -44,15 +44,9 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     }
     let (mesh, _) = args.mesh.load()?;
     let object = SceneObject::new(&mesh);
-    let base = args.grasps.parent().map(|p| p.to_path_buf());
-    let mut hands: std::collections::HashMap<String, Hand> = Default::default();
+    let hands = super::args::record_hands(&records, &args.grasps)?;
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     for (line, r) in &records {
-        if !hands.contains_key(&r.hand) {
-            let h = Hand::resolve(&r.hand, base.as_deref())
-                .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
-            hands.insert(r.hand.clone(), h);
-        }
         let h = &hands[&r.hand];
         let hand = posed_hand(h, &r.posture(), &r.wrist);
         let path = args.output.join(format!("grasp-{line:04}.glb"));

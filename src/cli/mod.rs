@@ -9,6 +9,7 @@ mod hand;
 mod info;
 mod inspect;
 mod library;
+mod quality;
 mod render;
 mod space;
 mod synth;
@@ -49,6 +50,9 @@ enum Command {
     Hand(hand::HandArgs),
     /// Evaluate grasp records on a mesh: every component of the grasp metric M.
     Eval(eval::EvalArgs),
+    /// The field's quality measures of grasp records on a mesh: penetration depth and
+    /// volume, contact, force closure (epsilon), diversity.
+    Quality(quality::QualityArgs),
     /// Train grasp-space models (PCA + Gaussian mixture) from demonstrations.
     Train(train::TrainArgs),
     /// Draw a grasp space: the density over the PCA plane and a grid of its postures.
@@ -72,6 +76,7 @@ pub fn run() -> anyhow::Result<ExitCode> {
         Command::Inspect(args) => inspect::run(args),
         Command::Hand(args) => hand::run(args),
         Command::Eval(args) => eval::run(args),
+        Command::Quality(args) => quality::run(args),
         Command::Train(args) => train::run(args),
         Command::Space(args) => space::run(args),
         Command::Bench(args) => bench::run(args),

@@ -9,7 +9,6 @@ use anyhow::Context;
 use clap::Args;
 
 use super::args::MeshArgs;
-use graspforge::hand::Hand;
 use graspforge::hand::gltf_hand::skin_of;
 use graspforge::io::read_records;
 use graspforge::render::thumbnail::grasp_thumbnail;
@@ -35,21 +34,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
     let records = read_records(&args.grasps)?;
     let (mesh, _) = args.mesh.load()?;
-    let base = args.grasps.parent().map(|p| p.to_path_buf());
+    let hands = super::args::record_hands(&records, &args.grasps)?;
     let mut thumbnailer =
         Thumbnailer::new(&mesh, args.size).context("thumbnails are rendered on a GPU adapter (lavapipe counts)")?;
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
-    let mut hands: std::collections::HashMap<String, Hand> = Default::default();
     let mut skins: std::collections::HashMap<String, Option<graspforge::hand::gltf_hand::SkinnedMesh>> =
         Default::default();
     let mut images = Vec::new();
     let start = Instant::now();
     for (line, r) in &records {
-        if !hands.contains_key(&r.hand) {
-            let h = Hand::resolve(&r.hand, base.as_deref())
-                .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
-            hands.insert(r.hand.clone(), h);
-        }
         let skin = skins.entry(r.hand.clone()).or_insert_with(|| skin_of(&r.hand));
         let img = grasp_thumbnail(&mut thumbnailer, &hands[&r.hand], skin.as_ref(), &r.posture(), &r.wrist)?;
         img.save(args.output.join(format!("grasp-{line:04}.png")))?;

@@ -12,6 +12,7 @@ use graspforge::io::write_records_atomically;
 use graspforge::library::object::{ObjectJob, synthesize_object, write_scenes, write_thumbnails};
 use graspforge::mesh::AreaOfInterest;
 use graspforge::optimize::params::Fixed;
+use graspforge::optimize::synth::Require;
 
 #[derive(Args)]
 pub struct SynthArgs {
@@ -66,14 +67,20 @@ struct Summary<'a> {
     grasps: usize,
     requested: usize,
     runs: usize,
-    /// Rounds of runs: another round runs while fewer sound grasps than asked for are found.
+    /// Rounds of runs: another round runs while fewer grasps that meet `require` than
+    /// asked for are found.
     rounds: usize,
     evaluations: usize,
     optima: usize,
-    /// Optima that were sound once closed.
+    /// Optima that were sound once closed, and those of them in force closure.
     sound_optima: usize,
-    /// Grasps written that are sound (all of them unless --keep-unsound).
+    force_closure_optima: usize,
+    /// What a grasp had to be: sound, or sound and in force closure.
+    require: &'static str,
+    /// Grasps written that are sound (all of them unless --keep-unsound), and those in
+    /// force closure.
     sound: usize,
+    force_closure: usize,
     outside_aoi: usize,
     evaluator: &'a str,
     search_seconds: f64,
@@ -152,7 +159,14 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         evaluations: result.evaluations,
         optima: result.optima,
         sound_optima: result.sound_optima,
+        force_closure_optima: result.force_closure_optima,
+        require: settings.synth.require.name(),
         sound: result.grasps.iter().filter(|g| g.metric.is_sound()).count(),
+        force_closure: result
+            .grasps
+            .iter()
+            .filter(|g| g.metric.is_sound() && g.epsilon > 0.0)
+            .count(),
         outside_aoi: result.outside_aoi,
         evaluator: &result.evaluator,
         search_seconds: result.search_s,
@@ -178,22 +192,31 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             }
         );
     }
-    if summary.sound < args.grasps {
+    let met = match settings.synth.require {
+        Require::Sound => summary.sound,
+        Require::ForceClosure => summary.force_closure,
+    };
+    if met < args.grasps {
         eprintln!(
-            "warning: {} distinct sound grasps found of the {} asked for ({} of {} optima were sound once closed{}){}",
-            summary.sound,
+            "warning: {} distinct {} grasps found of the {} asked for ({} of {} optima were sound once closed, {} of them in force closure{}){}",
+            met,
+            match settings.synth.require {
+                Require::Sound => "sound",
+                Require::ForceClosure => "sound, force-closure",
+            },
             args.grasps,
             result.sound_optima,
             result.optima,
+            result.force_closure_optima,
             if result.outside_aoi > 0 {
                 format!("; {} had a contact outside the area of interest", result.outside_aoi)
             } else {
                 String::new()
             },
             if args.synthesis.keep_unsound {
-                format!("; {} unsound ones kept", result.grasps.len() - summary.sound)
+                format!("; {} that fall short kept", result.grasps.len() - met)
             } else {
-                "; a larger --budget or --grasps finds more, --keep-unsound keeps the others".to_string()
+                "; a larger --budget finds more, --keep-unsound keeps the others".to_string()
             }
         );
     }
@@ -202,7 +225,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "{} grasps of {} ({} model \"{}\") in {:.2} s on {}: {} evaluations, {:.1} grasps/s",
+        "{} grasps of {} ({} model \"{}\") in {:.2} s on {}: {} evaluations, {:.1} grasps/s; {} sound, {} in force closure",
         summary.grasps,
         args.mesh.name(),
         model_name,
@@ -210,16 +233,18 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         summary.seconds,
         summary.evaluator,
         summary.evaluations,
-        summary.grasps_per_second
+        summary.grasps_per_second,
+        summary.sound,
+        summary.force_closure
     );
     println!(
-        "{:>4}  {:>9} {:>9} {:>8} {:>5} {:>8} {:>7} {:>6} {:>6} {:>8}",
-        "rank", "M", "distance", "angle", "pen.", "contacts", "groups", "cone", "stable", "log p"
+        "{:>4}  {:>9} {:>9} {:>8} {:>5} {:>8} {:>7} {:>6} {:>6} {:>8} {:>8}",
+        "rank", "M", "distance", "angle", "pen.", "contacts", "groups", "cone", "stable", "log p", "epsilon"
     );
     for (rank, g) in result.grasps.iter().enumerate() {
         let m = &g.metric;
         println!(
-            "{:>4}  {:>9.3} {:>9.3} {:>8.3} {:>5} {:>8} {:>7} {:>3}/{:<2} {:>6} {:>8.3}",
+            "{:>4}  {:>9.3} {:>9.3} {:>8.3} {:>5} {:>8} {:>7} {:>3}/{:<2} {:>6} {:>8.3} {:>8.4}",
             rank + 1,
             m.total,
             m.distance,
@@ -230,7 +255,8 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             m.pairs_in_cone,
             hand.pairs.len(),
             m.stable_pairs,
-            m.log_density.unwrap_or(f32::NAN)
+            m.log_density.unwrap_or(f32::NAN),
+            g.epsilon
         );
     }
     println!("wrote {}", summary.output);

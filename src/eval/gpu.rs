@@ -353,7 +353,7 @@ impl<'a> GpuEvaluator<'a> {
             penetration_allowance_m: c.penetration_allowance_m,
             depth_weight: c.depth_weight,
             primitives: PRIMITIVES as u32,
-            _pad: 0,
+            feasibility_slope: c.feasibility_slope,
         }
     }
 

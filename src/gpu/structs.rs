@@ -49,6 +49,11 @@ pub fn constants() -> Vec<(&'static str, &'static str, f64)> {
         ("evaluator", "MAX_DIMS", MAX_DIMS as f64),
         ("evaluator", "MAX_COMPONENTS", MAX_COMPONENTS as f64),
         ("evaluator", "PRIMITIVES", PRIMITIVES as f64),
+        (
+            "evaluator",
+            "MAX_INFEASIBLE_EXCESS",
+            crate::metric::MAX_INFEASIBLE_EXCESS as f64,
+        ),
         ("evaluator", "FLAG_INSIDE", FLAG_INSIDE as f64),
         ("evaluator", "FLAG_FOUND", FLAG_FOUND as f64),
         ("evaluator", "FLAG_STACK_OVERFLOW", FLAG_STACK_OVERFLOW as f64),
@@ -117,7 +122,7 @@ pub struct EvalParams {
     pub penetration_allowance_m: f32,
     pub depth_weight: f32,
     pub primitives: u32,
-    pub _pad: u32,
+    pub feasibility_slope: f32,
 }
 
 /// `Hand` in shaders/shared/evaluator.wgsl.
@@ -263,7 +268,7 @@ pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
                 offset_of!(EvalParams, penetration_allowance_m),
                 offset_of!(EvalParams, depth_weight),
                 offset_of!(EvalParams, primitives),
-                offset_of!(EvalParams, _pad),
+                offset_of!(EvalParams, feasibility_slope),
             ],
         ),
         (

@@ -234,6 +234,7 @@ fn run_settings(settings: &Settings) -> serde_json::Value {
         "optimizer": format!("{:?}", s.optimizer),
         "seed": s.seed,
         "fixed": format!("{:?}", s.fixed),
+        "require": s.require.name(),
         "keep_unsound": s.keep_unsound,
         "proxy_triangles": settings.proxy_triangles,
         // As text: f32 fields widened to JSON numbers may not read back bit for bit.

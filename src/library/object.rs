@@ -154,6 +154,8 @@ pub fn synthesize_object(
         e.insert("intrinsic".into(), serde_json::to_value(&g.coords)?);
         e.insert("closing".into(), serde_json::to_value(g.closing)?);
         e.insert("closed_log_density".into(), g.closed_log_density.into());
+        e.insert("epsilon".into(), g.epsilon.into());
+        e.insert("force_closure".into(), (g.epsilon > 0.0).into());
         e.insert("grasp_type".into(), space.label.clone().into());
         e.insert("model".into(), settings.model_name.clone().into());
         e.insert("optimizer".into(), settings.synth.optimizer.name().into());

@@ -7,6 +7,7 @@ pub mod aoi;
 pub mod bvh;
 pub mod bvh4;
 pub mod caught;
+pub mod centre;
 pub mod closest_point;
 pub mod display;
 pub mod load;

@@ -44,6 +44,8 @@
 //! penetrates, at least 3 sensors touch (gap within the contact tolerance) from at
 //! least 2 opposition groups, and the posture is natural (density above tau).
 
+pub mod epsilon;
+
 use glam::Vec3;
 use serde::Serialize;
 
@@ -68,6 +70,10 @@ pub struct MetricConfig {
     pub friction: f32,
     /// Added when the posture's log-density is below log tau.
     pub infeasible_penalty: f32,
+    /// Added besides, per nat the log-density is below log tau (at most
+    /// [`MAX_INFEASIBLE_EXCESS`] nats): a slope that leads a search out of unnatural
+    /// postures, where a flat penalty leaves it wandering.
+    pub feasibility_slope: f32,
     /// Added per radian a posture leaves the ranges of motion.
     pub joint_limit_weight: f32,
     /// Added to every depth before it is compared with the allowance (metres; 0 on
@@ -86,11 +92,16 @@ impl Default for MetricConfig {
             contact_tolerance_m: 0.002,
             friction: 0.5,
             infeasible_penalty: 1000.0,
+            feasibility_slope: 10.0,
             joint_limit_weight: 10.0,
             penetration_margin_m: 0.0,
         }
     }
 }
+
+/// The most nats below log tau the feasibility slope counts (the score shader's
+/// `MAX_INFEASIBLE_EXCESS`).
+pub const MAX_INFEASIBLE_EXCESS: f32 = 100.0;
 
 /// The largest allowance: a part may not sink more than this before it counts (the
 /// collision queries' bounds stay larger than the anchors' offsets).
@@ -100,6 +111,23 @@ impl MetricConfig {
     /// The friction cone's half-angle, radians.
     pub fn cone_angle(&self) -> f32 {
         self.friction.atan()
+    }
+
+    /// The feasibility penalty of a posture's log-density: 0 at or above log tau, else
+    /// the infeasible penalty and the slope times the shortfall (capped at
+    /// [`MAX_INFEASIBLE_EXCESS`] nats; a NaN density counts as the cap).
+    #[inline]
+    pub fn feasibility(&self, log_density: f32, log_tau: f32) -> f32 {
+        if log_density >= log_tau {
+            return 0.0;
+        }
+        let excess = log_tau - log_density;
+        let excess = if excess <= MAX_INFEASIBLE_EXCESS {
+            excess
+        } else {
+            MAX_INFEASIBLE_EXCESS
+        };
+        self.infeasible_penalty + self.feasibility_slope * excess
     }
 
     /// Whether a part that reaches `depth` metres into the object penetrates.
@@ -126,6 +154,7 @@ impl MetricConfig {
             ("contact tolerance", self.contact_tolerance_m),
             ("friction coefficient", self.friction),
             ("infeasible penalty", self.infeasible_penalty),
+            ("feasibility slope", self.feasibility_slope),
             ("joint-limit weight", self.joint_limit_weight),
             ("penetration margin", self.penetration_margin_m),
         ];
@@ -313,11 +342,7 @@ impl Metric {
     pub fn with_density(mut self, log_density: f32, log_tau: f32, config: &MetricConfig) -> Metric {
         self.total -= self.feasibility;
         self.log_density = Some(log_density);
-        self.feasibility = if log_density >= log_tau {
-            0.0
-        } else {
-            config.infeasible_penalty
-        };
+        self.feasibility = config.feasibility(log_density, log_tau);
         self.total += self.feasibility;
         self
     }
@@ -396,9 +421,7 @@ pub fn score(
     m.joints_out_of_range = terms.joints_out_of_range;
     if let Some((log_density, log_tau)) = terms.density {
         m.log_density = Some(log_density);
-        if !(log_density >= log_tau) {
-            m.feasibility = config.infeasible_penalty;
-        }
+        m.feasibility = config.feasibility(log_density, log_tau);
     }
     m.total = m.distance + m.angle + m.penetration + m.depth + m.joint_limit + m.feasibility;
     m

@@ -68,6 +68,8 @@ pub struct Closing {
     pub touching: u32,
     /// The sum over joints of how far flexion moved (radians).
     pub flexion_change_rad: f32,
+    /// Where the fingers started from.
+    pub start: Start,
 }
 
 struct Closer<'a> {
@@ -352,23 +354,57 @@ impl Closer<'_> {
     }
 }
 
-/// Clears and closes a grasp on the object (see the module notes): the closed
-/// posture, the wrist (backed away if it had to be) and what was done.
+/// Where the fingers start closing from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Start {
+    /// The posture the search found.
+    #[default]
+    AsFound,
+    /// The four fingers straightened first (no flexion; abduction and the thumb as
+    /// found), so that the hand approaches with the palm open and the fingers then
+    /// wrap: GraspIt!'s open, approach, close.
+    OpenFingers,
+}
+
+/// `posture` with the four fingers' flexion taken out.
+fn open_fingers(hand: &Hand, posture: &Posture) -> Posture {
+    let mut p = *posture;
+    for j in 0..12 {
+        let a = hand.joints[j].axes.flexion;
+        let c = joint_rotation(&p, j).dot(a);
+        for i in 0..3 {
+            p[3 * j + i] -= a[i] * c;
+        }
+    }
+    p
+}
+
+/// Clears and closes a grasp on the object (see the module notes), starting from the
+/// posture found or with the fingers open ([`Start`]): the closed posture, the wrist
+/// (backed away if it had to be) and what was done.
 pub fn close(
     surface: &Surface,
     hand: &Hand,
     posture: &Posture,
     wrist: &WristPose,
     config: &MetricConfig,
+    start: Start,
 ) -> (Posture, WristPose, Closing) {
     let c = Closer {
         surface,
         hand,
         press: PRESS_SHARE * config.penetration_allowance_m,
     };
-    let mut p = *posture;
+    let mut p = match start {
+        Start::AsFound => *posture,
+        Start::OpenFingers => open_fingers(hand, posture),
+    };
     let mut w = *wrist;
-    let mut out = Closing::default();
+    let mut out = Closing {
+        start,
+        ..Closing::default()
+    };
     // 1. Clear: extend digits, then back the wrist away while anything reaches in.
     let mut clear = [false; 5];
     for _ in 0..=MAX_RETREATS {

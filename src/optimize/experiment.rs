@@ -8,7 +8,7 @@ use glam::Vec3;
 
 use super::params::{Fixed, SearchSpace};
 use super::population::run_lockstep;
-use super::synth::{SynthConfig, SynthInput, evaluate_points, run_seed, synthesize};
+use super::synth::{Require, SynthConfig, SynthInput, evaluate_points, run_seed, synthesize};
 use super::{Optimizer, OptimizerKind};
 use crate::eval::{self, Backend, EvalError, Scene};
 use crate::hand::Hand;
@@ -189,7 +189,8 @@ pub fn scaling_row(
         seed: 1,
         backend,
         fixed: Fixed::default(),
-        // Timing N grasps: keep N, sound first.
+        // Timing N grasps of the paper's method: keep N, sound first.
+        require: Require::Sound,
         keep_unsound: true,
     };
     let t = Instant::now();

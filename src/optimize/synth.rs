@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::close::{Closing, close};
+use super::close::{Closing, Start, close};
 use super::distinct::best_distinct;
 use super::params::{Fixed, SearchSpace};
 use super::population::run_lockstep;
@@ -16,9 +16,51 @@ use super::{Optimizer, OptimizerKind};
 use crate::eval::{self, Backend, Batch, EvalError, Evaluator, Intrinsics, Scene};
 use crate::hand::collision::PRIMITIVE_COUNT;
 use crate::hand::{Hand, Posture, WristPose};
+use crate::mesh::centre::Extent;
 use crate::mesh::{AreaOfInterest, Surface};
+use crate::metric::epsilon::{CONE_EDGES, epsilon, sensor_contacts};
 use crate::metric::{CollisionReading, Metric, MetricConfig, SensorReading};
 use crate::space::GraspSpace;
+
+/// What a grasp must be to be kept.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Require {
+    /// Sound ([`Metric::is_sound`]); those in force closure are ranked first.
+    Sound,
+    /// Sound and in force closure (Ferrari–Canny epsilon > 0 at the sensors'
+    /// contacts): rounds go on until that many are found.
+    #[default]
+    ForceClosure,
+}
+
+impl Require {
+    pub const ALL: [Require; 2] = [Require::Sound, Require::ForceClosure];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Require::Sound => "sound",
+            Require::ForceClosure => "force-closure",
+        }
+    }
+}
+
+impl std::str::FromStr for Require {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Require, String> {
+        Require::ALL
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| format!("unknown requirement '{s}' (expected sound or force-closure)"))
+    }
+}
+
+impl std::fmt::Display for Require {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 #[derive(Clone, Copy, Debug)]
 pub struct SynthConfig {
@@ -31,8 +73,11 @@ pub struct SynthConfig {
     pub seed: u64,
     pub backend: Backend,
     pub fixed: Fixed,
-    /// Fill up to `grasps` with unsound grasps (ranked after the sound ones) when too
-    /// few sound ones were found; by default only sound grasps are kept.
+    /// What a grasp must be to be kept.
+    pub require: Require,
+    /// Fill up to `grasps` with grasps that fall short of `require` (ranked after
+    /// those that meet it: sound ones first) when too few meet it; by default only
+    /// those that meet it are kept.
     pub keep_unsound: bool,
 }
 
@@ -64,6 +109,9 @@ pub struct Synthesized {
     pub closing: Closing,
     /// The log-density of the closed posture's projection into the grasp space.
     pub closed_log_density: f32,
+    /// The Ferrari–Canny epsilon of the sensors' contacts ([`crate::metric::epsilon`]):
+    /// force closure when positive.
+    pub epsilon: f64,
     /// Evaluations of the run that found it.
     pub evaluations: usize,
     pub run: usize,
@@ -81,6 +129,8 @@ pub struct SynthResult {
     pub optima: usize,
     /// Optima that are sound once closed.
     pub sound_optima: usize,
+    /// Of those, the ones in force closure.
+    pub force_closure_optima: usize,
     /// Optima dropped because a contact lay outside the area of interest.
     pub outside_aoi: usize,
     pub evaluator: String,
@@ -91,6 +141,9 @@ pub struct SynthResult {
 /// Added to the ranking value of a grasp that is not sound, when unsound grasps are
 /// kept: they come after every sound one.
 pub const UNSOUND: f64 = 1e6;
+/// Added to the ranking value of a sound grasp that is not in force closure: they come
+/// after every sound grasp that is.
+pub const NO_FORCE_CLOSURE: f64 = 1e5;
 
 /// The seed of run `r`.
 pub fn run_seed(seed: u64, r: usize) -> u64 {
@@ -151,6 +204,7 @@ struct Pool {
     wrists: Vec<WristPose>,
     closings: Vec<Closing>,
     closed_density: Vec<f32>,
+    epsilons: Vec<f64>,
     metrics: Vec<Metric>,
     sensors: Vec<SensorReading>,
     collisions: Vec<CollisionReading>,
@@ -159,20 +213,50 @@ struct Pool {
     outside_aoi: Vec<bool>,
 }
 
-/// Closes each optimum on the full object (see [`super::close`]) and scores the closed
-/// grasps there with every reading. The posture counts as natural when the
-/// grasp-space point the search found is; the closed posture's own log-density (of
-/// its projection into the grasp space) is kept beside it.
-fn close_and_score(
+/// One closed grasp, scored on the full object.
+struct Closed {
+    posture: Posture,
+    wrist: WristPose,
+    closing: Closing,
+    metric: Metric,
+    sensors: Vec<SensorReading>,
+    collisions: Vec<CollisionReading>,
+    epsilon: f64,
+}
+
+impl Closed {
+    /// Sound and in force closure.
+    fn holds(&self) -> bool {
+        self.metric.is_sound() && self.epsilon > 0.0
+    }
+}
+
+/// The Ferrari–Canny epsilon of a grasp's sensor contacts on the object.
+fn grasp_epsilon(input: &SynthInput, extent: &Extent, sensors: &[SensorReading]) -> f64 {
+    let contacts = sensor_contacts(sensors, input.metric.contact_tolerance_m);
+    epsilon(
+        &contacts,
+        extent.centre,
+        extent.radius,
+        input.metric.friction,
+        CONE_EDGES,
+    )
+}
+
+/// Closes the optima `which` of `decoded` from `start` and scores them: the metric
+/// (natural when the searched point is), every reading and the epsilon.
+fn close_batch(
     input: &SynthInput,
+    extent: &Extent,
     evaluator: &mut dyn Evaluator,
-    decoded: Vec<(Vec<f32>, WristPose)>,
-    runs: Vec<(usize, usize)>,
-    pool: &mut Pool,
-) -> Result<(), EvalError> {
-    let closed: Vec<(Posture, WristPose, Closing)> = decoded
+    decoded: &[(Vec<f32>, WristPose)],
+    which: &[usize],
+    start: Start,
+) -> Result<Vec<Closed>, EvalError> {
+    let closed: Vec<(Posture, WristPose, Closing)> = which
         .par_iter()
-        .map(|(c, w)| {
+        .map(|&i| {
+            let (c, w) = &decoded[i];
             let x: Vec<f64> = c.iter().map(|&v| v as f64).collect();
             close(
                 input.surface,
@@ -180,61 +264,126 @@ fn close_and_score(
                 &input.space.pca.reproject(&x),
                 w,
                 &input.metric,
+                start,
             )
         })
         .collect();
+    if closed.is_empty() {
+        return Ok(Vec::new());
+    }
     let postures: Vec<Posture> = closed.iter().map(|c| c.0).collect();
     let wrists: Vec<WristPose> = closed.iter().map(|c| c.1).collect();
     let out = evaluator.evaluate(&Batch::new(Intrinsics::Postures(&postures), &wrists), true)?;
-
     let readings = out.sensors.expect("sensors were asked for");
     let collisions = out.collisions.expect("collisions come with the sensors");
     let s = input.hand.sensors.len();
     let log_tau = input.space.log_tau as f32;
-    for (i, ((coords, _), (posture, wrist, closing))) in decoded.into_iter().zip(closed).enumerate() {
-        let x: Vec<f64> = coords.iter().map(|&v| v as f64).collect();
-        let m = out.metrics[i].with_density(input.space.log_density(&x) as f32, log_tau, &input.metric);
-        let sensors = &readings[i * s..(i + 1) * s];
-        let tol = input.metric.contact_tolerance_m;
+    Ok(closed
+        .into_par_iter()
+        .enumerate()
+        .map(|(k, (posture, wrist, closing))| {
+            let x: Vec<f64> = decoded[which[k]].0.iter().map(|&v| v as f64).collect();
+            let metric = out.metrics[k].with_density(input.space.log_density(&x) as f32, log_tau, &input.metric);
+            let sensors = readings[k * s..(k + 1) * s].to_vec();
+            // Force closure matters only for a sound grasp; an unsound one kept gets
+            // its epsilon at the end (see `synthesize`).
+            let epsilon = if metric.is_sound() {
+                grasp_epsilon(input, extent, &sensors)
+            } else {
+                f64::NAN
+            };
+            Closed {
+                posture,
+                wrist,
+                closing,
+                metric,
+                epsilon,
+                sensors,
+                collisions: collisions[k * PRIMITIVE_COUNT..(k + 1) * PRIMITIVE_COUNT].to_vec(),
+            }
+        })
+        .collect())
+}
+
+/// Closes each optimum on the full object (see [`super::close`]) and scores the closed
+/// grasps there with every reading. An optimum that, closed as found, is not sound or
+/// not in force closure is closed again with its fingers opened first
+/// ([`Start::OpenFingers`]); the second closing is kept when its closed posture is
+/// natural itself (its projection's density above tau: opening the fingers throws
+/// away the model's flexion, and the grasp type must survive) and it is sound and in
+/// force closure, or sound where the first is not. The posture counts as natural when the
+/// grasp-space point the search found is; the closed posture's own log-density (of
+/// its projection into the grasp space) is kept beside it.
+fn close_and_score(
+    input: &SynthInput,
+    extent: &Extent,
+    evaluator: &mut dyn Evaluator,
+    decoded: Vec<(Vec<f32>, WristPose)>,
+    runs: Vec<(usize, usize)>,
+    pool: &mut Pool,
+) -> Result<(), EvalError> {
+    let all: Vec<usize> = (0..decoded.len()).collect();
+    let mut closed = close_batch(input, extent, evaluator, &decoded, &all, Start::AsFound)?;
+    let again: Vec<usize> = all.into_iter().filter(|&i| !closed[i].holds()).collect();
+    let reclosed = close_batch(input, extent, evaluator, &decoded, &again, Start::OpenFingers)?;
+    let natural = |p: &Posture| input.space.log_density(&input.space.pca.project(p)) >= input.space.log_tau;
+    for (i, r) in again.into_iter().zip(reclosed) {
+        if natural(&r.posture) && (r.holds() || (r.metric.is_sound() && !closed[i].metric.is_sound())) {
+            closed[i] = r;
+        }
+    }
+    let tol = input.metric.contact_tolerance_m;
+    for ((coords, _), c) in decoded.into_iter().zip(closed) {
         pool.outside_aoi.push(input.aoi.as_ref().is_some_and(|aoi| {
-            sensors
+            c.sensors
                 .iter()
                 .any(|r| r.gap <= tol && r.closest_point.distance(aoi.center) > aoi.radius)
         }));
         pool.closed_density
-            .push(input.space.log_density(&input.space.pca.project(&posture)) as f32);
+            .push(input.space.log_density(&input.space.pca.project(&c.posture)) as f32);
         pool.coords.push(coords);
-        pool.postures.push(posture);
-        pool.wrists.push(wrist);
-        pool.closings.push(closing);
-        pool.metrics.push(m);
-        pool.sensors.extend_from_slice(sensors);
-        pool.collisions
-            .extend_from_slice(&collisions[i * PRIMITIVE_COUNT..(i + 1) * PRIMITIVE_COUNT]);
+        pool.postures.push(c.posture);
+        pool.wrists.push(c.wrist);
+        pool.closings.push(c.closing);
+        pool.metrics.push(c.metric);
+        pool.epsilons.push(c.epsilon);
+        pool.sensors.extend_from_slice(&c.sensors);
+        pool.collisions.extend_from_slice(&c.collisions);
     }
     pool.runs.extend(runs);
     Ok(())
 }
 
-/// The ranking value of every pooled grasp: M, after every sound one when unsound
-/// ones are kept, infinite (never chosen) when not or when a contact lies outside
-/// the area of interest.
-fn ranking(pool: &Pool, keep_unsound: bool) -> Vec<f64> {
-    pool.metrics
-        .iter()
-        .zip(&pool.outside_aoi)
-        .map(|(m, &outside)| match (outside, m.is_sound()) {
-            (true, _) => f64::INFINITY,
-            (false, true) => m.total as f64,
-            (false, false) if keep_unsound => m.total as f64 + UNSOUND,
-            (false, false) => f64::INFINITY,
+/// Whether pooled grasp `i` meets `require`.
+fn meets(pool: &Pool, i: usize, require: Require) -> bool {
+    pool.metrics[i].is_sound() && (require == Require::Sound || pool.epsilons[i] > 0.0)
+}
+
+/// The ranking value of every pooled grasp: M; sound grasps in force closure first,
+/// then the other sound ones, then the unsound ones; infinite (never chosen) for
+/// those that fall short of `require` unless they are kept, and for those with a
+/// contact outside the area of interest.
+fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<f64> {
+    (0..pool.metrics.len())
+        .map(|i| {
+            let (m, eps) = (&pool.metrics[i], pool.epsilons[i]);
+            let value = match (m.is_sound(), eps > 0.0) {
+                (true, true) => m.total as f64,
+                (true, false) => m.total as f64 + NO_FORCE_CLOSURE,
+                (false, _) => m.total as f64 + UNSOUND,
+            };
+            if pool.outside_aoi[i] || !(keep_unsound || meets(pool, i, require)) {
+                f64::INFINITY
+            } else {
+                value
+            }
         })
         .collect()
 }
 
 /// The best distinct grasps of the pool, by [`ranking`], at most `n`.
-fn select(pool: &Pool, keep_unsound: bool, sigmas: &[f64], n: usize) -> Vec<usize> {
-    let values = ranking(pool, keep_unsound);
+fn select(pool: &Pool, require: Require, keep_unsound: bool, sigmas: &[f64], n: usize) -> Vec<usize> {
+    let values = ranking(pool, require, keep_unsound);
     let identities: Vec<(Vec<f32>, WristPose)> = pool.coords.iter().cloned().zip(pool.wrists.iter().copied()).collect();
     best_distinct(&values, &identities, sigmas, n)
         .into_iter()
@@ -277,6 +426,10 @@ pub fn synthesize(
         )?),
         None => None,
     };
+    let extent = crate::mesh::centre::extent(&input.surface.mesh).unwrap_or(Extent {
+        centre: glam::Vec3::ZERO,
+        radius: 1.0,
+    });
     let sigmas: Vec<f64> = input.space.pca.variances.iter().map(|v| v.sqrt()).collect();
     let mut pool = Pool {
         coords: Vec::new(),
@@ -284,6 +437,7 @@ pub fn synthesize(
         wrists: Vec::new(),
         closings: Vec::new(),
         closed_density: Vec::new(),
+        epsilons: Vec::new(),
         metrics: Vec::new(),
         sensors: Vec::new(),
         collisions: Vec::new(),
@@ -342,8 +496,8 @@ pub fn synthesize(
             })
             .unzip();
         let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
-        close_and_score(input, scorer, decoded, which, &mut pool)?;
-        keep = select(&pool, false, &sigmas, cfg.grasps);
+        close_and_score(input, &extent, scorer, decoded, which, &mut pool)?;
+        keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
         if keep.len() >= cfg.grasps {
             break;
         }
@@ -351,9 +505,14 @@ pub fn synthesize(
         count = next_round_runs(cfg.grasps, keep.len(), first);
     }
     if cfg.keep_unsound && keep.len() < cfg.grasps {
-        keep = select(&pool, true, &sigmas, cfg.grasps);
+        keep = select(&pool, cfg.require, true, &sigmas, cfg.grasps);
     }
     let (s, np) = (input.hand.sensors.len(), PRIMITIVE_COUNT);
+    for &i in &keep {
+        if pool.epsilons[i].is_nan() {
+            pool.epsilons[i] = grasp_epsilon(input, &extent, &pool.sensors[i * s..(i + 1) * s]);
+        }
+    }
     let grasps = keep
         .into_iter()
         .map(|i| Synthesized {
@@ -365,6 +524,7 @@ pub fn synthesize(
             collisions: pool.collisions[i * np..(i + 1) * np].to_vec(),
             closing: pool.closings[i],
             closed_log_density: pool.closed_density[i],
+            epsilon: pool.epsilons[i],
             evaluations: pool.runs[i].1,
             run: pool.runs[i].0,
         })
@@ -376,6 +536,9 @@ pub fn synthesize(
         evaluations,
         optima,
         sound_optima: pool.metrics.iter().filter(|m| m.is_sound()).count(),
+        force_closure_optima: (0..pool.metrics.len())
+            .filter(|&i| meets(&pool, i, Require::ForceClosure))
+            .count(),
         outside_aoi: pool.outside_aoi.iter().filter(|&&o| o).count(),
         evaluator: evaluator.describe(),
         search_s,

@@ -74,6 +74,17 @@ pub fn near_threshold(e: &graspforge::metric::Evaluation, c: &graspforge::metric
     })
 }
 
+/// `synth` of `grasps` grasps at `budget` on the CPU into `dir`, without scenes or
+/// thumbnails; the caller adds a mesh or options.
+pub fn synth_command(grasps: usize, budget: usize, dir: &Path) -> Command {
+    let mut c = bin();
+    c.arg("synth")
+        .args(["--grasps", &grasps.to_string(), "--budget", &budget.to_string()])
+        .args(["--backend", "cpu", "--no-scenes", "--no-thumbnails", "-o"])
+        .arg(dir);
+    c
+}
+
 /// The lines of a file.
 pub fn line_count(path: &Path) -> usize {
     std::fs::read_to_string(path)

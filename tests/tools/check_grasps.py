@@ -22,9 +22,13 @@ trimesh (metres; --scale for other units). Per grasp:
 - overlap volume: 1 mm voxels (their centres) inside both the hand and the object,
   by libigl's fast winding numbers (exact ones near the threshold), in cm^3;
 - force closure: the Ferrari-Canny epsilon (Q1, L1 norm: unit normal forces) of the
-  contact sensors' closest points, friction 0.5, 8-edge cones, torques divided by the
-  object's radius (the largest distance from its centroid to a vertex), from the
+  contact sensors' closest points, friction 0.5, 8-edge cones, torques about the
+  object's centre of mass (of the solid when the mesh, its coincident vertices
+  merged, is watertight; else the area centroid of its surface) divided by its radius
+  (the largest distance from that centre to a vertex), from the
   convex hull of the primitive wrenches (scipy's qhull); force closure when epsilon > 0.
+  Set beside the `epsilon` graspforge wrote in SYNTH_DIR/grasps.jsonl (its own
+  quickhull): the table's last column is the largest difference.
 
 --table prints one row per checked run (object) from the JSON files, and the totals.
 Needs numpy, scipy, trimesh and libigl (pip install numpy scipy trimesh libigl).
@@ -212,13 +216,20 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
     import igl
     obj, tm = load_object(object_path, scale)
     try:
-        centre = np.asarray(tm.center_mass if tm.is_watertight else tm.centroid, float) * scale
+        # Watertight once coincident vertices are one (texture seams split them).
+        welded = tm.copy()
+        welded.merge_vertices(merge_tex=True, merge_norm=True)
+        centre = np.asarray(welded.center_mass if welded.is_watertight else tm.centroid, float) * scale
     except Exception:
         centre = obj.V.mean(axis=0)
     radius = float(np.linalg.norm(obj.V - centre, axis=1).max())
     rng = np.random.default_rng(seed)
     rows = []
+    # graspforge's own epsilon per rank, to set beside this one.
+    records = os.path.join(synth_dir, "grasps.jsonl")
+    theirs = [json.loads(l).get("epsilon") for l in open(records)] if os.path.exists(records) else []
     for scene in sorted(glob.glob(os.path.join(synth_dir, "scenes", "*.glb"))):
+        rank = int(os.path.basename(scene).split("-")[1].split(".")[0])
         (HV, HF), sensors = read_glb(scene)
         pts = np.concatenate([HV, surface_samples(HV, HF, samples, rng)])
         # Only points in the object's box can be inside it.
@@ -263,7 +274,8 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
             "overlap_cm3": volume,
             "epsilon": eps,
             "force_closure": eps > 0,
-            "valid": depth <= TOL and touching.sum() >= 3 and len(groups) >= 2,
+            "graspforge_epsilon": theirs[rank - 1] if rank <= len(theirs) else None,
+            "valid": bool(depth <= TOL and touching.sum() >= 3 and len(groups) >= 2),
         })
     return {"object": object_path, "dir": synth_dir, "grasps": rows}
 
@@ -281,22 +293,25 @@ def summary(run):
         "median_overlap_cm3": float(np.median([r["overlap_cm3"] for r in g])),
         "force_closure": sum(r["force_closure"] for r in g),
         "median_contacts": float(np.median([r["contacts"] for r in g])),
+        "max_epsilon_difference": max((abs(r["epsilon"] - r["graspforge_epsilon"]) for r in g
+                                       if r.get("graspforge_epsilon") is not None), default=None),
     }
 
 
 def table(runs):
-    lines = ["| object | grasps | valid | max depth (mm) | median overlap (cm^3) | force closure | median contacts |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| object | grasps | valid | max depth (mm) | median overlap (cm^3) | force closure | median contacts | max epsilon difference |",
+             "|---|---|---|---|---|---|---|---|"]
     tot = {"grasps": 0, "valid": 0, "fc": 0, "overlaps": []}
     for run in runs:
         s = summary(run)
         if s["grasps"] == 0:
-            lines.append(f"| {s['object']} | 0 | - | - | - | - | - |")
+            lines.append(f"| {s['object']} | 0 | - | - | - | - | - | - |")
             continue
         lines.append(
             f"| {s['object']} | {s['grasps']} | {s['valid']} ({100 * s['valid'] / s['grasps']:.0f}%) | "
             f"{s['max_depth_mm']:.2f} | {s['median_overlap_cm3']:.3f} | {s['force_closure']} "
-            f"({100 * s['force_closure'] / s['grasps']:.0f}%) | {s['median_contacts']:.0f} |")
+            f"({100 * s['force_closure'] / s['grasps']:.0f}%) | {s['median_contacts']:.0f} | "
+            f"{'-' if s['max_epsilon_difference'] is None else format(s['max_epsilon_difference'], '.1e')} |")
         tot["grasps"] += s["grasps"]
         tot["valid"] += s["valid"]
         tot["fc"] += s["force_closure"]
@@ -304,7 +319,7 @@ def table(runs):
     if tot["grasps"]:
         lines.append(
             f"| **all** | {tot['grasps']} | {tot['valid']} ({100 * tot['valid'] / tot['grasps']:.1f}%) | | "
-            f"{np.median(tot['overlaps']):.3f} | {tot['fc']} ({100 * tot['fc'] / tot['grasps']:.1f}%) | |")
+            f"{np.median(tot['overlaps']):.3f} | {tot['fc']} ({100 * tot['fc'] / tot['grasps']:.1f}%) | | |")
     return "\n".join(lines)
 
 

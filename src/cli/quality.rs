@@ -1,0 +1,162 @@
+//! `graspforge quality`: the field's measures of each grasp record on a mesh (how deep
+//! and how much of the hand is inside the object, contact, the Ferrari–Canny epsilon),
+//! and of the set (contact ratio, means and medians, the share in force closure,
+//! diversity). Conventions: [`graspforge::quality`].
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Args;
+use rayon::prelude::*;
+
+use super::args::MeshArgs;
+use graspforge::io::read_records;
+use graspforge::mesh::Surface;
+use graspforge::metric::MetricConfig;
+use graspforge::quality::diversity::{Diversity, diversity, joint_positions};
+use graspforge::quality::{Object, Quality, measure};
+
+#[derive(Args)]
+pub struct QualityArgs {
+    /// The grasp records (JSON Lines, one grasp per line; see docs/records.md).
+    grasps: PathBuf,
+    #[command(flatten)]
+    mesh: MeshArgs,
+    /// Coefficient of friction at the contacts.
+    #[arg(long, default_value_t = 0.5)]
+    friction: f32,
+    /// One JSON object: every grasp's measures and the set's.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Mean and median of a measure over the set.
+#[derive(serde::Serialize)]
+struct Stat {
+    mean: f64,
+    median: f64,
+}
+
+fn stat(mut v: Vec<f64>) -> Option<Stat> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let median = if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    };
+    Some(Stat {
+        mean: v.iter().sum::<f64>() / n as f64,
+        median,
+    })
+}
+
+#[derive(serde::Serialize)]
+struct Summary {
+    grasps: usize,
+    /// The share of grasps in contact.
+    contact_ratio: f64,
+    penetration_depth_m: Option<Stat>,
+    penetration_volume_cm3: Option<Stat>,
+    epsilon: Option<Stat>,
+    /// The share of grasps in force closure.
+    force_closure: f64,
+    diversity: Option<Diversity>,
+}
+
+#[derive(serde::Serialize)]
+struct Row {
+    line: usize,
+    #[serde(flatten)]
+    quality: Quality,
+}
+
+pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
+    if !(args.friction.is_finite() && args.friction >= 0.0) {
+        anyhow::bail!("--friction must be a finite number, 0 or more, not {}", args.friction);
+    }
+    let records = read_records(&args.grasps)?;
+    let hands = super::args::record_hands(&records, &args.grasps)?;
+    let (mesh, _) = args.mesh.load()?;
+    let surface = Surface::new(mesh);
+    let object = Object::new(&surface);
+    let config = MetricConfig {
+        friction: args.friction,
+        ..MetricConfig::default()
+    };
+    let rows: Vec<Row> = records
+        .par_iter()
+        .map(|(line, r)| Row {
+            line: *line,
+            quality: measure(&object, &hands[&r.hand], &r.posture(), &r.wrist, &config),
+        })
+        .collect();
+    let joints: Vec<Vec<f64>> = records
+        .iter()
+        .map(|(_, r)| joint_positions(&hands[&r.hand], &r.posture(), &r.wrist))
+        .collect();
+    let n = rows.len().max(1) as f64;
+    let summary = Summary {
+        grasps: rows.len(),
+        contact_ratio: rows.iter().filter(|r| r.quality.in_contact).count() as f64 / n,
+        penetration_depth_m: stat(rows.iter().map(|r| r.quality.penetration_depth_m as f64).collect()),
+        penetration_volume_cm3: stat(rows.iter().map(|r| r.quality.penetration_volume_cm3).collect()),
+        epsilon: stat(rows.iter().map(|r| r.quality.epsilon).collect()),
+        force_closure: rows.iter().filter(|r| r.quality.force_closure).count() as f64 / n,
+        diversity: diversity(&joints),
+    };
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&serde_json::json!({"grasps": rows, "summary": summary}))?
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{} grasps on {}: depth and volume of the hand inside the object (1 mm voxels), contact within 2 mm, Ferrari-Canny epsilon (friction {}, 8 edges)",
+        rows.len(),
+        args.mesh.name(),
+        args.friction
+    );
+    println!(
+        "{:>6}  {:>9} {:>12} {:>8} {:>8} {:>9} {:>6}",
+        "line", "depth mm", "volume cm^3", "contact", "contacts", "epsilon", "closed"
+    );
+    for r in &rows {
+        let q = &r.quality;
+        println!(
+            "{:>6}  {:>9.2} {:>12.3} {:>8} {:>8} {:>9.4} {:>6}",
+            r.line,
+            q.penetration_depth_m * 1000.0,
+            q.penetration_volume_cm3,
+            if q.in_contact { "yes" } else { "no" },
+            q.contacts,
+            q.epsilon,
+            if q.force_closure { "yes" } else { "no" }
+        );
+    }
+    let show = |name: &str, s: &Option<Stat>, scale: f64, unit: &str| {
+        if let Some(s) = s {
+            println!(
+                "{name:<22} mean {:.3} {unit}, median {:.3} {unit}",
+                s.mean * scale,
+                s.median * scale
+            );
+        }
+    };
+    println!("contact ratio          {:.1}%", 100.0 * summary.contact_ratio);
+    show("penetration depth", &summary.penetration_depth_m, 1000.0, "mm");
+    show("penetration volume", &summary.penetration_volume_cm3, 1.0, "cm^3");
+    show("epsilon", &summary.epsilon, 1.0, "");
+    println!("force closure          {:.1}%", 100.0 * summary.force_closure);
+    if let Some(d) = &summary.diversity {
+        println!(
+            "diversity              entropy {:.3} nats ({} clusters), mean cluster size {:.2} cm",
+            d.entropy, d.clusters, d.cluster_size_cm
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,462 @@
+//! Force closure: the Ferrari–Canny epsilon (Q1) of a set of point contacts with
+//! friction.
+//!
+//! # Conventions
+//! - Each contact pushes along its inward unit normal; its friction cone (coefficient
+//!   `mu`) is linearised by `edges` forces `n + mu (cos t t1 + sin t t2)`, t = 2 pi k /
+//!   edges, each of normal component 1 (the L1 convention: the contacts' normal forces
+//!   sum to at most 1); `t1` is `n x X` normalised (`n x Y` when `n` is within 26
+//!   degrees of X), `t2 = n x t1`.
+//! - A force `f` at `p` gives the wrench `(f, (p - c) x f / r)`: torques about the
+//!   object's centre `c`, divided by its radius `r` (the largest distance from `c` to
+//!   a vertex), so that forces and torques have the same unit.
+//! - Q1 is the radius of the largest ball about the origin inside the convex hull of
+//!   those wrenches: the smallest disturbance wrench, in any direction, that the grasp
+//!   cannot resist with unit normal force. A grasp is in **force closure** when Q1 > 0;
+//!   a hull that does not span all six dimensions (two opposite contacts cannot resist
+//!   torsion about the line between them) has Q1 = 0.
+//!
+//! The hull is computed by quickhull in six dimensions ([`convex_hull`]), in f64, on
+//! the wrenches moved by at most 1e-5 of their scale (a fixed, seeded "joggle", as
+//! qhull's `QJ`) so that no seven of them lie on one hyperplane (the edges of one
+//! cone lie on a circle). Q1 is then good to about the joggle: 1e-5 of the
+//! wrenches' scale (the largest wrench, about 1.1 to 2.3).
+//!
+//! ```
+//! use glam::Vec3;
+//! use graspforge::metric::epsilon::{Contact, epsilon};
+//!
+//! // Two opposite fingertips on a unit ball: no resistance to torsion about their line.
+//! let pinch = [Contact::new(Vec3::X, -Vec3::X), Contact::new(-Vec3::X, Vec3::X)];
+//! assert_eq!(epsilon(&pinch, Vec3::ZERO, 1.0, 0.5, 8), 0.0);
+//! // Four contacts at the corners of a tetrahedron hold it.
+//! let s = 1.0 / 3f32.sqrt();
+//! let tetra = [[1., 1., 1.], [1., -1., -1.], [-1., 1., -1.], [-1., -1., 1.]]
+//!     .map(|p| Vec3::from(p) * s)
+//!     .map(|p| Contact::new(p, -p));
+//! assert!(epsilon(&tetra, Vec3::ZERO, 1.0, 0.5, 8) > 0.05);
+//! ```
+
+use std::collections::HashMap;
+
+use glam::{DVec3, Vec3};
+
+/// A point contact: where, and the inward unit normal (the direction it pushes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    pub point: Vec3,
+    pub normal: Vec3,
+}
+
+impl Contact {
+    pub fn new(point: Vec3, normal: Vec3) -> Contact {
+        Contact { point, normal }
+    }
+}
+
+/// The friction cone's edges: 8, as in the field's usual linearisation.
+pub const CONE_EDGES: usize = 8;
+
+/// A wrench: force, then torque over the object's radius.
+pub type Wrench = [f64; 6];
+
+/// The primitive wrenches of the contacts' linearised friction cones (see the module's
+/// conventions), `edges` per contact.
+pub fn primitive_wrenches(contacts: &[Contact], centre: Vec3, radius: f32, mu: f32, edges: usize) -> Vec<Wrench> {
+    let (c, r, mu) = (
+        centre.as_dvec3(),
+        f64::from(radius.max(f32::MIN_POSITIVE)),
+        f64::from(mu),
+    );
+    let mut out = Vec::with_capacity(contacts.len() * edges);
+    for contact in contacts {
+        let n = contact.normal.as_dvec3().normalize_or_zero();
+        if n == DVec3::ZERO {
+            continue;
+        }
+        // The cone's first edge leans along n x X (n x Y when n is near X).
+        let t1 = n.cross(if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y }).normalize();
+        let t2 = n.cross(t1);
+        let arm = contact.point.as_dvec3() - c;
+        for k in 0..edges {
+            let t = std::f64::consts::TAU * k as f64 / edges as f64;
+            let f = n + mu * (t.cos() * t1 + t.sin() * t2);
+            let tau = arm.cross(f) / r;
+            out.push([f.x, f.y, f.z, tau.x, tau.y, tau.z]);
+        }
+    }
+    out
+}
+
+/// The contacts of a grasp's sensors: each sensor whose gap is at most `tolerance`
+/// (metres) touches at its closest point, pushing along the line from its centre to
+/// that point (or the surface's inward normal, where the centre is on the surface).
+pub fn sensor_contacts(sensors: &[super::SensorReading], tolerance: f32) -> Vec<Contact> {
+    sensors
+        .iter()
+        .filter(|r| (r.signed_distance - r.radius).abs() <= tolerance)
+        .map(|r| {
+            let v = r.closest_point - r.center;
+            let inward = match v.length() {
+                l if l > 1e-9 && r.signed_distance >= 0.0 => v / l,
+                l if l > 1e-9 => -v / l,
+                _ => -r.normal,
+            };
+            Contact::new(r.closest_point, inward)
+        })
+        .collect()
+}
+
+/// The Ferrari–Canny Q1 of `contacts` (see the module's conventions): 0 when they are
+/// not in force closure.
+pub fn epsilon(contacts: &[Contact], centre: Vec3, radius: f32, mu: f32, edges: usize) -> f64 {
+    q1(&primitive_wrenches(contacts, centre, radius, mu, edges))
+}
+
+/// The radius of the largest ball about the origin inside the convex hull of `w`; 0
+/// when the origin is not inside or the hull is flat.
+pub fn q1(w: &[Wrench]) -> f64 {
+    match convex_hull(w) {
+        Ok(hull) => {
+            let q = hull.facets.iter().map(|f| f.offset).fold(f64::INFINITY, f64::min);
+            // Within the joggle's reach of the origin, the origin may be on the true
+            // hull's boundary: not force closure.
+            if q > 2.0 * hull.joggle { q } else { 0.0 }
+        }
+        Err(_) => 0.0,
+    }
+}
+
+/// A facet of a hull: `normal . x <= offset` holds for every point, `normal` a unit
+/// vector pointing out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HullFacet {
+    pub vertices: [u32; 6],
+    pub normal: Wrench,
+    pub offset: f64,
+}
+
+/// How far (relative to the points' scale) each coordinate is moved at first: see the
+/// module docs. Any four edges of one contact's cone lie in one plane, so facets
+/// through them are tilted by the joggle alone; their normals are good to about 1e-16
+/// over the joggle, and that must stay far below the distances the joggle makes.
+pub const JOGGLE: f64 = 1e-5;
+/// The largest joggle tried (see [`convex_hull`]).
+pub const MAX_JOGGLE: f64 = 1e-3;
+/// A point nearer a facet's plane than this share of the points' scale is on it, not
+/// outside: rounding, not geometry.
+const PLANE: f64 = 1e-12;
+/// How far outside a facet, as a share of the scale, the check lets a point be.
+const CHECK: f64 = 1e-9;
+/// Below this share of the points' scale, a direction has no extent: the points are
+/// flat (rounding apart, they lie on a hyperplane).
+const FLAT: f64 = 1e-9;
+
+fn dot(a: &Wrench, b: &Wrench) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn sub(a: &Wrench, b: &Wrench) -> Wrench {
+    std::array::from_fn(|k| a[k] - b[k])
+}
+
+/// `v` less its components along the orthonormal `basis`.
+fn reject(mut v: Wrench, basis: &[Wrench]) -> Wrench {
+    for b in basis {
+        let d = dot(&v, b);
+        for k in 0..6 {
+            v[k] -= d * b[k];
+        }
+    }
+    v
+}
+
+fn norm(v: &Wrench) -> f64 {
+    dot(v, v).sqrt()
+}
+
+/// A small, fixed pseudo-random offset in [-1, 1) for coordinate `k` of point `i`.
+fn jitter(i: usize, k: usize) -> f64 {
+    let mut x = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (k as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    x ^= x >> 31;
+    x = x.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x ^= x >> 29;
+    (x >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+}
+
+struct Facet {
+    vertices: [u32; 6],
+    normal: Wrench,
+    offset: f64,
+    outside: Vec<u32>,
+    alive: bool,
+}
+
+/// The ridges (five vertices, sorted) of a facet's vertices (sorted).
+fn ridges(v: &[u32; 6]) -> [[u32; 5]; 6] {
+    std::array::from_fn(|skip| {
+        let mut r = [0; 5];
+        let mut j = 0;
+        for (k, &x) in v.iter().enumerate() {
+            if k != skip {
+                r[j] = x;
+                j += 1;
+            }
+        }
+        r
+    })
+}
+
+/// A convex hull: its facets, of the points moved by at most `joggle` (absolute).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hull {
+    pub facets: Vec<HullFacet>,
+    pub joggle: f64,
+}
+
+/// Why there is no hull.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NoHull {
+    /// The points do not span six dimensions (or are fewer than seven).
+    Flat,
+    /// The arithmetic failed at every joggle tried: the hull cannot be trusted.
+    Failed,
+}
+
+/// The convex hull of six-dimensional points by quickhull, as its facets. The points
+/// are joggled (see the module docs) and the hull is checked: every point inside every
+/// facet; when the check fails, the hull is computed again with a joggle ten times
+/// larger, up to [`MAX_JOGGLE`].
+pub fn convex_hull(points: &[Wrench]) -> Result<Hull, NoHull> {
+    let scale = points.iter().map(norm).fold(0.0, f64::max);
+    if points.len() < 7 || !scale.is_finite() || scale == 0.0 {
+        return Err(NoHull::Flat);
+    }
+    // Flat or not is a property of the points themselves, decided before the joggle.
+    let simplex = first_simplex(points, FLAT * scale)?;
+    let mut joggle = JOGGLE;
+    while joggle <= MAX_JOGGLE {
+        let p: Vec<Wrench> = points
+            .iter()
+            .enumerate()
+            .map(|(i, w)| std::array::from_fn(|k| w[k] + joggle * scale * jitter(i, k)))
+            .collect();
+        match quickhull(&p, &simplex, PLANE * scale) {
+            Ok(facets)
+                if facets
+                    .iter()
+                    .all(|f| p.iter().all(|x| dot(&f.normal, x) - f.offset <= CHECK * scale)) =>
+            {
+                return Ok(Hull {
+                    facets,
+                    joggle: joggle * scale,
+                });
+            }
+            _ => joggle *= 10.0,
+        }
+    }
+    Err(NoHull::Failed)
+}
+
+/// Seven points to start from: each next one the point farthest from the affine hull
+/// of those before it; `Flat` when that is within `flat`.
+fn first_simplex(p: &[Wrench], flat: f64) -> Result<Vec<u32>, NoHull> {
+    let first = (0..p.len())
+        .max_by(|&a, &b| norm(&p[a]).total_cmp(&norm(&p[b])))
+        .ok_or(NoHull::Flat)?;
+    let mut simplex = vec![first as u32];
+    let mut basis: Vec<Wrench> = Vec::new();
+    while simplex.len() < 7 {
+        let (best, dist) = (0..p.len())
+            .map(|i| (i, norm(&reject(sub(&p[i], &p[first]), &basis))))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .ok_or(NoHull::Flat)?;
+        if dist <= flat {
+            return Err(NoHull::Flat);
+        }
+        let e = reject(sub(&p[best], &p[first]), &basis);
+        basis.push(e.map(|x| x / dist));
+        simplex.push(best as u32);
+    }
+    Ok(simplex)
+}
+
+/// Quickhull from `simplex` on points in general position; `Failed` when the
+/// arithmetic breaks the hull's structure.
+fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>, NoHull> {
+    let mut interior = [0.0; 6];
+    for &v in simplex {
+        for k in 0..6 {
+            interior[k] += p[v as usize][k] / 7.0;
+        }
+    }
+
+    let make = |vertices: [u32; 6]| -> Option<Facet> {
+        let o = &p[vertices[0] as usize];
+        let mut basis: Vec<Wrench> = Vec::with_capacity(5);
+        for &v in &vertices[1..] {
+            let e = reject(sub(&p[v as usize], o), &basis);
+            let l = norm(&e);
+            if l <= plane {
+                return None;
+            }
+            basis.push(e.map(|x| x / l));
+        }
+        // Out: away from the interior point.
+        let n = reject(sub(o, &interior), &basis);
+        let l = norm(&n);
+        if l <= plane {
+            return None;
+        }
+        let normal = n.map(|x| x / l);
+        Some(Facet {
+            vertices,
+            normal,
+            offset: dot(&normal, o),
+            outside: Vec::new(),
+            alive: true,
+        })
+    };
+
+    let mut facets: Vec<Facet> = Vec::new();
+    let mut ridge_of: HashMap<[u32; 5], [u32; 2]> = HashMap::new();
+    let link = |ridge_of: &mut HashMap<[u32; 5], [u32; 2]>, r: [u32; 5], f: u32| {
+        let e = ridge_of.entry(r).or_insert([u32::MAX; 2]);
+        if e[0] == u32::MAX {
+            e[0] = f;
+        } else {
+            e[1] = f;
+        }
+    };
+    for skip in 0..7 {
+        let mut v = [0u32; 6];
+        let mut j = 0;
+        for (k, &x) in simplex.iter().enumerate() {
+            if k != skip {
+                v[j] = x;
+                j += 1;
+            }
+        }
+        v.sort_unstable();
+        let f = make(v).ok_or(NoHull::Failed)?;
+        let id = facets.len() as u32;
+        for r in ridges(&f.vertices) {
+            link(&mut ridge_of, r, id);
+        }
+        facets.push(f);
+    }
+    let in_simplex = |i: u32| simplex.contains(&i);
+    let assign = |facets: &mut [Facet], candidates: &[u32], points: &[u32]| {
+        for &i in points {
+            let x = &p[i as usize];
+            if let Some(&f) = candidates.iter().find(|&&f| {
+                let f = &facets[f as usize];
+                dot(&f.normal, x) - f.offset > plane
+            }) {
+                facets[f as usize].outside.push(i);
+            }
+        }
+    };
+    let all: Vec<u32> = (0..p.len() as u32).filter(|&i| !in_simplex(i)).collect();
+    let initial: Vec<u32> = (0..facets.len() as u32).collect();
+    assign(&mut facets, &initial, &all);
+
+    let mut pending: Vec<u32> = initial;
+    // Each point is added once at most, so this ends; the bound only guards the
+    // arithmetic.
+    let mut steps = 0usize;
+    while let Some(start) = pending.pop() {
+        if !facets[start as usize].alive || facets[start as usize].outside.is_empty() {
+            continue;
+        }
+        steps += 1;
+        if steps > 4 * p.len() {
+            return Err(NoHull::Failed);
+        }
+        let eye = {
+            let f = &facets[start as usize];
+            *f.outside
+                .iter()
+                .max_by(|&&a, &&b| {
+                    let da = dot(&f.normal, &p[a as usize]);
+                    let db = dot(&f.normal, &p[b as usize]);
+                    da.total_cmp(&db)
+                })
+                .expect("not empty")
+        };
+        let x = p[eye as usize];
+        // The facets the eye sees, by a walk over neighbours from `start`.
+        let mut visible = vec![start];
+        let mut seen = std::collections::HashSet::from([start]);
+        let mut horizon: Vec<[u32; 5]> = Vec::new();
+        let mut k = 0;
+        while k < visible.len() {
+            let f = visible[k];
+            k += 1;
+            for r in ridges(&facets[f as usize].vertices) {
+                let Some(&pair) = ridge_of.get(&r) else {
+                    return Err(NoHull::Failed);
+                };
+                let other = if pair[0] == f { pair[1] } else { pair[0] };
+                if other == u32::MAX {
+                    return Err(NoHull::Failed);
+                }
+                let g = &facets[other as usize];
+                if dot(&g.normal, &x) - g.offset > plane {
+                    if seen.insert(other) {
+                        visible.push(other);
+                    }
+                } else {
+                    horizon.push(r);
+                }
+            }
+        }
+        let mut orphans = Vec::new();
+        for &f in &visible {
+            let facet = &mut facets[f as usize];
+            facet.alive = false;
+            orphans.extend(facet.outside.drain(..).filter(|&i| i != eye));
+            for r in ridges(&facet.vertices) {
+                if let Some(pair) = ridge_of.get_mut(&r) {
+                    if pair[0] == f {
+                        pair[0] = pair[1];
+                    }
+                    pair[1] = u32::MAX;
+                    if pair[0] == u32::MAX || seen.contains(&pair[0]) {
+                        ridge_of.remove(&r);
+                    }
+                }
+            }
+        }
+        let mut created = Vec::with_capacity(horizon.len());
+        for r in horizon {
+            let mut v = [0u32; 6];
+            v[..5].copy_from_slice(&r);
+            v[5] = eye;
+            v.sort_unstable();
+            let f = make(v).ok_or(NoHull::Failed)?;
+            let id = facets.len() as u32;
+            for rr in ridges(&f.vertices) {
+                link(&mut ridge_of, rr, id);
+            }
+            facets.push(f);
+            created.push(id);
+        }
+        assign(&mut facets, &created, &orphans);
+        pending.extend(
+            created
+                .iter()
+                .copied()
+                .filter(|&f| !facets[f as usize].outside.is_empty()),
+        );
+    }
+    Ok(facets
+        .into_iter()
+        .filter(|f| f.alive)
+        .map(|f| HullFacet {
+            vertices: f.vertices,
+            normal: f.normal,
+            offset: f.offset,
+        })
+        .collect())
+}

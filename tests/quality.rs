@@ -1,0 +1,197 @@
+//! The quality measures on analytic shapes: a capsule sunk a known depth into a box
+//! (volume against the closed form, to within the voxels' resolution), the hand's
+//! depth against its geometry, the diversity of clustered sets, and the command.
+
+use std::f64::consts::PI;
+
+use glam::Vec3;
+use graspforge::hand::collision::{Core, Primitive};
+use graspforge::hand::{Hand, POSTURE_LEN, WristPose};
+use graspforge::mesh::Surface;
+use graspforge::metric::MetricConfig;
+use graspforge::quality::diversity::diversity;
+use graspforge::quality::volume::overlap_of;
+use graspforge::quality::{Object, measure};
+use serde_json::Value;
+
+mod common;
+use common::{bin, cuboid, shared, synth_command, tempdir};
+
+/// A 20 cm box whose top face is at z = 0.
+fn slab() -> Surface {
+    let mut m = cuboid(Vec3::new(0.1, 0.1, 0.05));
+    for p in &mut m.positions {
+        p.z -= 0.05;
+    }
+    Surface::new(m)
+}
+
+/// The volume (cm^3) of a capsule of radius r and core length l lying flat, sunk d
+/// into a half-space: the circular segment swept along the core, and the two end
+/// caps, which make one spherical cap of height d.
+fn sunk_capsule_cm3(r: f64, l: f64, d: f64) -> f64 {
+    let segment = r * r * ((r - d) / r).acos() - (r - d) * (2.0 * r * d - d * d).sqrt();
+    let cap = PI * d * d * (3.0 * r - d) / 3.0;
+    (segment * l + cap) * 1e6
+}
+
+#[test]
+fn a_capsule_sunk_into_a_box_overlaps_its_closed_form() {
+    let s = slab();
+    let (r, l) = (0.01f32, 0.04f32);
+    for d in [0.002f32, 0.004, 0.008] {
+        // Off the voxel grid's axes, so that the test is not lucky.
+        let z = r - d;
+        let core = Core::Segment([Vec3::new(-0.013, 0.0031, z), Vec3::new(-0.013 + l, 0.0047, z)]);
+        let l = (core_len(&core)) as f64;
+        let got = overlap_of(
+            &s,
+            &[Primitive {
+                core,
+                radius: r,
+                anchor: 0,
+            }],
+        );
+        let want = sunk_capsule_cm3(r as f64, l, d as f64);
+        // Voxel centres decide: the count may be off by the cut face's area times up to
+        // half a voxel (0.05 cm); the grid's errors largely cancel, so a tenth of a
+        // voxel (0.01 cm) times the face is asked for.
+        let face = 2.0 * (2.0 * r as f64 * d as f64 - (d * d) as f64).sqrt() * (l + 2.0 * r as f64) * 1e4;
+        let tolerance = 0.01 * face;
+        assert!(
+            (got - want).abs() <= tolerance,
+            "depth {d}: {got} cm^3, closed form {want} (tolerance {tolerance})"
+        );
+        assert!(got > 0.0);
+    }
+    // A capsule above the box does not overlap it.
+    let above = Core::Segment([Vec3::new(0.0, 0.0, 0.011), Vec3::new(0.04, 0.0, 0.011)]);
+    assert_eq!(
+        overlap_of(
+            &s,
+            &[Primitive {
+                core: above,
+                radius: 0.01,
+                anchor: 0
+            }]
+        ),
+        0.0
+    );
+}
+
+fn core_len(c: &Core) -> f32 {
+    match c {
+        Core::Segment([a, b]) => a.distance(*b),
+        Core::Quad(_) => 0.0,
+    }
+}
+
+#[test]
+fn a_hand_sunk_into_a_box_is_as_deep_as_its_geometry_says() {
+    let s = slab();
+    let object = Object::new(&s);
+    let hand = Hand::default_right();
+    let flat = [0.0; POSTURE_LEN];
+    // Palm down (the hand frame's -z is the palm's normal), sunk by 3 mm.
+    for sink in [0.0f32, 0.003] {
+        let lowest = |w: &WristPose| {
+            let pose = hand.forward(&flat);
+            hand.collision
+                .place(&pose, &w.matrix())
+                .iter()
+                .map(|p| {
+                    let z = match p.core {
+                        Core::Segment(s) => s.iter().map(|q| q.z).fold(f32::INFINITY, f32::min),
+                        Core::Quad(q) => q.iter().map(|q| q.z).fold(f32::INFINITY, f32::min),
+                    };
+                    z - p.radius
+                })
+                .fold(f32::INFINITY, f32::min)
+        };
+        let mut wrist = WristPose {
+            rotation: Vec3::ZERO,
+            translation: Vec3::new(-0.05, 0.0, 0.05),
+        };
+        wrist.translation.z -= lowest(&wrist) + sink;
+        let q = measure(&object, &hand, &flat, &wrist, &MetricConfig::default());
+        assert!(
+            (q.penetration_depth_m - sink).abs() < 1e-4,
+            "sunk {sink}: depth {}",
+            q.penetration_depth_m
+        );
+        assert!(q.in_contact);
+        assert_eq!(q.penetration_volume_cm3 > 0.0, sink > 0.0, "{q:?}");
+        // A flat hand on a flat face: all contacts face one way, no force closure.
+        assert!(!q.force_closure);
+    }
+}
+
+#[test]
+fn diversity_counts_clusters_and_their_spread() {
+    // 20 tight clusters of 5: every cluster found, entropy ln 20, small clusters.
+    let points: Vec<Vec<f64>> = (0..100)
+        .map(|i| {
+            let c = (i / 5) as f64;
+            let jitter = (i % 5) as f64 * 1e-4;
+            (0..63)
+                .map(|k| {
+                    if k == 0 {
+                        c
+                    } else if k == 1 {
+                        jitter
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let d = diversity(&points).unwrap();
+    assert!((d.entropy - 20f64.ln()).abs() < 1e-9, "{d:?}");
+    assert!(d.cluster_size_cm < 0.03, "{d:?}");
+    // One tight cluster: entropy near 0 whatever k-means does with the rest.
+    let same: Vec<Vec<f64>> = (0..50).map(|i| vec![1e-6 * i as f64; 63]).collect();
+    let d = diversity(&same).unwrap();
+    assert!(d.cluster_size_cm < 1e-3, "{d:?}");
+    assert!(diversity(&[]).is_none());
+}
+
+#[test]
+fn the_quality_command_measures_every_grasp_and_the_set() {
+    let dir = tempdir("quality");
+    let mesh = shared("meshes/ycb/tomato_soup_can.obj");
+    let o = synth_command(4, 300, &dir).arg(&mesh).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = bin()
+        .arg("quality")
+        .arg(dir.join("grasps.jsonl"))
+        .arg(&mesh)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = v["grasps"].as_array().unwrap();
+    let records: Vec<Value> = std::fs::read_to_string(dir.join("grasps.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), records.len());
+    for (row, rec) in rows.iter().zip(&records) {
+        // The same contacts and conventions as synthesis.
+        let (a, b) = (row["epsilon"].as_f64().unwrap(), rec["epsilon"].as_f64().unwrap());
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+        assert_eq!(row["force_closure"], true);
+        assert!(row["penetration_depth_m"].as_f64().unwrap() <= 0.001);
+        assert_eq!(row["in_contact"], true);
+    }
+    assert_eq!(v["summary"]["force_closure"], 1.0);
+    assert_eq!(v["summary"]["contact_ratio"], 1.0);
+    // A bad file is one line and exit 2.
+    let bad = dir.join("bad.jsonl");
+    std::fs::write(&bad, "{not json\n").unwrap();
+    let o = bin().arg("quality").arg(&bad).arg(&mesh).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).trim().lines().count(), 1);
+}
