@@ -306,8 +306,9 @@ fn close_batch(
 }
 
 /// Closes each optimum on the full object (see [`super::close`]) and scores the closed
-/// grasps there with every reading. An optimum that, closed as found, is not sound or
-/// not in force closure is closed again with its fingers opened first
+/// grasps there with every reading. An optimum that, closed as found, falls short of
+/// `require` (not sound, or not sound and in force closure) is closed again with its
+/// fingers opened first
 /// ([`Start::OpenFingers`]); the second closing is kept when its closed posture is
 /// natural itself (its projection's density above tau: opening the fingers throws
 /// away the model's flexion, and the grasp type must survive) and it is sound and in
@@ -317,6 +318,7 @@ fn close_batch(
 fn close_and_score(
     input: &SynthInput,
     extent: &Extent,
+    require: Require,
     evaluator: &mut dyn Evaluator,
     decoded: Vec<(Vec<f32>, WristPose)>,
     runs: Vec<(usize, usize)>,
@@ -324,7 +326,12 @@ fn close_and_score(
 ) -> Result<(), EvalError> {
     let all: Vec<usize> = (0..decoded.len()).collect();
     let mut closed = close_batch(input, extent, evaluator, &decoded, &all, Start::AsFound)?;
-    let again: Vec<usize> = all.into_iter().filter(|&i| !closed[i].holds()).collect();
+    // Closing again is for what `require` asks and the first closing missed.
+    let missed = |c: &Closed| match require {
+        Require::Sound => !c.metric.is_sound(),
+        Require::ForceClosure => !c.holds(),
+    };
+    let again: Vec<usize> = all.into_iter().filter(|&i| missed(&closed[i])).collect();
     let reclosed = close_batch(input, extent, evaluator, &decoded, &again, Start::OpenFingers)?;
     let natural = |p: &Posture| input.space.log_density(&input.space.pca.project(p)) >= input.space.log_tau;
     for (i, r) in again.into_iter().zip(reclosed) {
@@ -496,7 +503,7 @@ pub fn synthesize(
             })
             .unzip();
         let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
-        close_and_score(input, &extent, scorer, decoded, which, &mut pool)?;
+        close_and_score(input, &extent, cfg.require, scorer, decoded, which, &mut pool)?;
         keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
         if keep.len() >= cfg.grasps {
             break;
