@@ -60,6 +60,10 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
         (Some(5), Some(4), Some(1))
     );
     assert_eq!(s["grasps"], 12);
+    // As the records say: every one sound (--require sound), some in force closure.
+    assert_eq!(s["sound_grasps"], 12);
+    let closed = s["force_closure_grasps"].as_u64().unwrap();
+    assert!((1..=12).contains(&closed), "{s}");
     assert!(String::from_utf8_lossy(&o.stderr).contains("broken.ply: skipped"));
     let failures = std::fs::read_to_string(out.join("failures.jsonl")).unwrap();
     assert!(
@@ -71,7 +75,7 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
     for (name, shape) in [
         ("postures.npy", "(12, 45)"),
         ("wrists.npy", "(12, 6)"),
-        ("metrics.npy", "(12, 11)"),
+        ("metrics.npy", "(12, 12)"),
     ] {
         let bytes = std::fs::read(out.join(name)).unwrap();
         assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");

@@ -55,7 +55,7 @@ fn print(s: &Summary, json: bool, out: &std::path::Path) -> anyhow::Result<()> {
         return Ok(());
     }
     println!(
-        "{}: {} objects ({} made now, {} already done, {} failed), {} grasps ({} sound), {:.1} s",
+        "{}: {} objects ({} made now, {} already done, {} failed), {} grasps ({} sound, {} in force closure), {:.1} s",
         out.display(),
         s.objects,
         s.synthesized,
@@ -63,6 +63,7 @@ fn print(s: &Summary, json: bool, out: &std::path::Path) -> anyhow::Result<()> {
         s.failed,
         s.grasps,
         s.sound_grasps,
+        s.force_closure_grasps,
         s.seconds
     );
     if let [lo, q1, q2, q3, hi] = s.m_quartiles[..] {

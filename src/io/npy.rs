@@ -6,8 +6,9 @@ use std::path::Path;
 use super::atomic::write_atomically;
 use super::records::GraspRecord;
 
-/// The metric columns of `metrics.npy`, in order.
-pub const METRIC_COLUMNS: [&str; 11] = [
+/// The metric columns of `metrics.npy`, in order: the record's `metric` fields, then
+/// its `epsilon` (the Ferrari–Canny epsilon of its contacts).
+pub const METRIC_COLUMNS: [&str; 12] = [
     "total",
     "distance",
     "angle",
@@ -19,6 +20,7 @@ pub const METRIC_COLUMNS: [&str; 11] = [
     "pairs_in_cone",
     "stable_pairs",
     "log_density",
+    "epsilon",
 ];
 
 /// A little-endian f32 array of `shape` as `.npy` bytes.
@@ -46,7 +48,7 @@ pub fn npy_f32(shape: &[usize], data: &[f32]) -> Vec<u8> {
 }
 
 /// Writes `postures.npy` (N x 45), `wrists.npy` (N x 6: rotation exponential map,
-/// translation in metres) and `metrics.npy` (N x 11, [`METRIC_COLUMNS`]; a missing
+/// translation in metres) and `metrics.npy` (N x 12, [`METRIC_COLUMNS`]; a missing
 /// number is NaN) into `dir`.
 pub fn export(dir: &Path, records: &[GraspRecord]) -> anyhow::Result<()> {
     let n = records.len();
@@ -66,9 +68,12 @@ pub fn export(dir: &Path, records: &[GraspRecord]) -> anyhow::Result<()> {
         .flat_map(|r| {
             let m = r.extra.get("metric");
             METRIC_COLUMNS.map(|c| {
-                m.and_then(|m| m.get(c))
-                    .and_then(|v| v.as_f64())
-                    .map_or(f32::NAN, |v| v as f32)
+                let field = if c == "epsilon" {
+                    r.extra.get(c)
+                } else {
+                    m.and_then(|m| m.get(c))
+                };
+                field.and_then(|v| v.as_f64()).map_or(f32::NAN, |v| v as f32)
             })
         })
         .collect();

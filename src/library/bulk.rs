@@ -215,6 +215,8 @@ pub struct Summary {
     pub failed: usize,
     pub grasps: usize,
     pub sound_grasps: usize,
+    /// Of those, the grasps in force closure.
+    pub force_closure_grasps: usize,
     /// Quartiles of M over the library's grasps: min, 25%, median, 75%, max.
     pub m_quartiles: Vec<f64>,
     pub seconds: f64,
@@ -418,15 +420,13 @@ fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow:
         .collect();
     m.sort_by(f64::total_cmp);
     summary.grasps = records.len();
-    summary.sound_grasps = records
+    // As each record says (synthesis decided it).
+    let sound = |r: &&GraspRecord| r.extra.get("sound") == Some(&serde_json::Value::Bool(true));
+    summary.sound_grasps = records.iter().filter(sound).count();
+    summary.force_closure_grasps = records
         .iter()
-        .filter(|r| {
-            r.extra.get("metric").is_some_and(|m| {
-                m["penetrating"] == 0
-                    && m["contact_groups"].as_u64().unwrap_or(0) >= 2
-                    && m["feasibility"].as_f64() == Some(0.0)
-            })
-        })
+        .filter(sound)
+        .filter(|r| r.extra.get("force_closure") == Some(&serde_json::Value::Bool(true)))
         .count();
     summary.m_quartiles = if m.is_empty() {
         Vec::new()
