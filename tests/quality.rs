@@ -185,7 +185,12 @@ fn the_quality_command_measures_every_grasp_and_the_set() {
         assert_eq!(row["force_closure"], true);
         assert!(row["penetration_depth_m"].as_f64().unwrap() <= 0.001);
         assert_eq!(row["in_contact"], true);
+        let sim = row["sim_displacement_m"].as_array().unwrap();
+        assert_eq!(sim.len(), 6);
+        let holds = sim.iter().all(|d| d.as_f64().unwrap() < 0.02);
+        assert_eq!(row["hold"], holds);
     }
+    assert!((0.0..=1.0).contains(&v["summary"]["hold"].as_f64().unwrap()));
     assert_eq!(v["summary"]["force_closure"], 1.0);
     assert_eq!(v["summary"]["contact_ratio"], 1.0);
     // A bad file is one line and exit 2.
@@ -194,4 +199,83 @@ fn the_quality_command_measures_every_grasp_and_the_set() {
     let o = bin().arg("quality").arg(&bad).arg(&mesh).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&o.stderr).trim().lines().count(), 1);
+}
+
+/// A UV sphere of radius r, outward triangles.
+fn ball(r: f32) -> graspforge::mesh::Mesh {
+    let (rings, segs) = (16, 32);
+    let mut positions = vec![Vec3::new(0.0, 0.0, r)];
+    for i in 1..rings {
+        let t = std::f32::consts::PI * i as f32 / rings as f32;
+        for j in 0..segs {
+            let p = std::f32::consts::TAU * j as f32 / segs as f32;
+            positions.push(r * Vec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos()));
+        }
+    }
+    positions.push(Vec3::new(0.0, 0.0, -r));
+    let at = |i: u32, j: u32| 1 + (i - 1) * segs + j % segs;
+    let last = positions.len() as u32 - 1;
+    let mut triangles = Vec::new();
+    for j in 0..segs {
+        triangles.push([0, at(1, j), at(1, j + 1)]);
+        triangles.push([last, at(rings - 1, j + 1), at(rings - 1, j)]);
+        for i in 1..rings - 1 {
+            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    graspforge::mesh::Mesh { positions, triangles }
+}
+
+/// Six bars (capsules) around a 3 cm ball, one on each side of each axis, touching it,
+/// and the same pressed `press` metres in; shifted by `offset`.
+fn cage(r: f32, press: f32, offset: Vec3) -> (Vec<Primitive>, Vec<Primitive>) {
+    let bar = 0.008;
+    let mut start = Vec::new();
+    let mut end = Vec::new();
+    for axis in 0..3 {
+        for sign in [1.0f32, -1.0] {
+            let n = Vec3::from(std::array::from_fn::<f32, 3, _>(|k| if k == axis { sign } else { 0.0 }));
+            let along = Vec3::from(std::array::from_fn::<f32, 3, _>(|k| {
+                if k == (axis + 1) % 3 { 0.02 } else { 0.0 }
+            }));
+            let at = |d: f32| Primitive {
+                core: Core::Segment([offset + n * d - along, offset + n * d + along]),
+                radius: bar,
+                anchor: 0,
+            };
+            start.push(at(r + bar));
+            end.push(at(r + bar - press));
+        }
+    }
+    (start, end)
+}
+
+#[test]
+fn a_cage_of_bars_holds_a_ball_and_a_cage_5_cm_away_lets_it_fall() {
+    use graspforge::quality::hold::{GRAVITY, HOLD_M, HOLD_S, PhysicsObject, hold_primitives};
+    let r = 0.03;
+    let object = PhysicsObject::new(&ball(r));
+    let (start, end) = cage(r, 0.002, Vec3::ZERO);
+    let held = hold_primitives(&object, &start, &end);
+    assert!(held.hold, "{held:?}");
+    assert!(held.displacement_m.iter().all(|&d| d < HOLD_M), "{held:?}");
+    // The same cage 5 cm away along x: nothing touches, the ball falls the whole way
+    // in every direction but towards the cage (where it hits the bars).
+    let (start, end) = cage(r, 0.002, Vec3::new(0.05 + 2.0 * r, 0.0, 0.0));
+    let far = hold_primitives(&object, &start, &end);
+    assert!(!far.hold, "{far:?}");
+    let fall = 0.5 * GRAVITY * HOLD_S * HOLD_S;
+    for (k, &d) in far.displacement_m.iter().enumerate() {
+        if k == 0 {
+            assert!(d > HOLD_M, "{far:?}");
+        } else {
+            assert!(
+                (d - fall).abs() < 0.03 * fall,
+                "direction {k}: {d} m, the fall is {fall} m"
+            );
+        }
+    }
+    // The same input, the same numbers.
+    assert_eq!(hold_primitives(&object, &start, &end), far);
 }

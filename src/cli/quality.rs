@@ -1,7 +1,7 @@
 //! `graspforge quality`: the field's measures of each grasp record on a mesh (how deep
 //! and how much of the hand is inside the object, contact, the Ferrari–Canny epsilon),
-//! and of the set (contact ratio, means and medians, the share in force closure,
-//! diversity). Conventions: [`graspforge::quality`].
+//! the physics hold test, and of the set (contact ratio, means and medians, the shares
+//! in force closure and that hold, diversity). Conventions: [`graspforge::quality`].
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,11 +30,12 @@ pub struct QualityArgs {
     json: bool,
 }
 
-/// Mean and median of a measure over the set.
+/// Mean, median and standard deviation of a measure over the set.
 #[derive(serde::Serialize)]
 struct Stat {
     mean: f64,
     median: f64,
+    std: f64,
 }
 
 fn stat(mut v: Vec<f64>) -> Option<Stat> {
@@ -48,9 +49,11 @@ fn stat(mut v: Vec<f64>) -> Option<Stat> {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     };
+    let mean = v.iter().sum::<f64>() / n as f64;
     Some(Stat {
-        mean: v.iter().sum::<f64>() / n as f64,
+        mean,
         median,
+        std: (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64).sqrt(),
     })
 }
 
@@ -64,6 +67,10 @@ struct Summary {
     epsilon: Option<Stat>,
     /// The share of grasps in force closure.
     force_closure: f64,
+    /// Each grasp's simulation displacement, the mean over the six directions (metres).
+    sim_displacement_m: Option<Stat>,
+    /// The share of grasps that hold in all six directions.
+    hold: f64,
     diversity: Option<Diversity>,
 }
 
@@ -106,6 +113,12 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         penetration_volume_cm3: stat(rows.iter().map(|r| r.quality.penetration_volume_cm3).collect()),
         epsilon: stat(rows.iter().map(|r| r.quality.epsilon).collect()),
         force_closure: rows.iter().filter(|r| r.quality.force_closure).count() as f64 / n,
+        sim_displacement_m: stat(
+            rows.iter()
+                .map(|r| r.quality.sim_displacement_m.iter().map(|&d| d as f64).sum::<f64>() / 6.0)
+                .collect(),
+        ),
+        hold: rows.iter().filter(|r| r.quality.hold).count() as f64 / n,
         diversity: diversity(&joints),
     };
     if args.json {
@@ -116,26 +129,28 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "{} grasps on {}: depth and volume of the hand inside the object (1 mm voxels), contact within 2 mm, Ferrari-Canny epsilon (friction {}, 8 edges)",
+        "{} grasps on {}: depth and volume of the hand inside the object (1 mm voxels), contact within 2 mm, Ferrari-Canny epsilon (friction {}, 8 edges), the physics hold test (worst of 6 directions, cm)",
         rows.len(),
         args.mesh.name(),
         args.friction
     );
     println!(
-        "{:>6}  {:>9} {:>12} {:>8} {:>8} {:>9} {:>6}",
-        "line", "depth mm", "volume cm^3", "contact", "contacts", "epsilon", "closed"
+        "{:>6}  {:>9} {:>12} {:>8} {:>8} {:>9} {:>6} {:>8} {:>5}",
+        "line", "depth mm", "volume cm^3", "contact", "contacts", "epsilon", "closed", "worst cm", "holds"
     );
     for r in &rows {
         let q = &r.quality;
         println!(
-            "{:>6}  {:>9.2} {:>12.3} {:>8} {:>8} {:>9.4} {:>6}",
+            "{:>6}  {:>9.2} {:>12.3} {:>8} {:>8} {:>9.4} {:>6} {:>8.2} {:>5}",
             r.line,
             q.penetration_depth_m * 1000.0,
             q.penetration_volume_cm3,
             if q.in_contact { "yes" } else { "no" },
             q.contacts,
             q.epsilon,
-            if q.force_closure { "yes" } else { "no" }
+            if q.force_closure { "yes" } else { "no" },
+            100.0 * q.sim_displacement_m.iter().copied().fold(0.0, f32::max),
+            if q.hold { "yes" } else { "no" }
         );
     }
     let show = |name: &str, s: &Option<Stat>, scale: f64, unit: &str| {
@@ -152,6 +167,14 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
     show("penetration volume", &summary.penetration_volume_cm3, 1.0, "cm^3");
     show("epsilon", &summary.epsilon, 1.0, "");
     println!("force closure          {:.1}%", 100.0 * summary.force_closure);
+    if let Some(s) = &summary.sim_displacement_m {
+        println!(
+            "sim displacement       {:.2} +- {:.2} cm (mean over the 6 directions, then over grasps)",
+            100.0 * s.mean,
+            100.0 * s.std
+        );
+    }
+    println!("hold                   {:.1}%", 100.0 * summary.hold);
     if let Some(d) = &summary.diversity {
         println!(
             "diversity              entropy {:.3} nats ({} clusters), mean cluster size {:.2} cm",

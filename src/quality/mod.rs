@@ -15,10 +15,13 @@
 //! - `epsilon` and `force_closure`: [`crate::metric::epsilon`] at those contacts
 //!   (friction 0.5, 8-edge cones, torques over the object's radius about its centre of
 //!   mass);
+//! - `hold` and `sim_displacement_m`: [`hold`], the physics test with rapier3d
+//!   (squeeze, then gravity along each of the six axis directions);
 //! - per set, [`diversity`]: entropy and mean cluster size of k-means with 20 clusters
 //!   over the posed hands' joint positions.
 
 pub mod diversity;
+pub mod hold;
 pub mod volume;
 
 use glam::Vec3;
@@ -43,12 +46,17 @@ pub struct Quality {
     pub contacts: usize,
     pub epsilon: f64,
     pub force_closure: bool,
+    /// How far the object moved under gravity along each axis direction (metres;
+    /// +x, -x, +y, -y, +z, -z), and whether every one stayed under 2 cm.
+    pub sim_displacement_m: [f32; 6],
+    pub hold: bool,
 }
 
 /// What is measured against: the object and its centre and radius.
 pub struct Object<'a> {
     pub surface: &'a Surface,
     pub extent: Extent,
+    pub physics: hold::PhysicsObject,
 }
 
 impl<'a> Object<'a> {
@@ -59,7 +67,11 @@ impl<'a> Object<'a> {
             centre: Vec3::ZERO,
             radius: 1.0,
         });
-        Object { surface, extent }
+        Object {
+            surface,
+            extent,
+            physics: hold::PhysicsObject::new(&surface.mesh),
+        }
     }
 }
 
@@ -81,6 +93,8 @@ pub fn measure(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPos
         config.friction,
         CONE_EDGES,
     );
+    let gaps: Vec<f32> = e.collisions.iter().map(|c| c.gap).collect();
+    let held = hold::hold(&object.physics, hand, posture, wrist, &gaps);
     Quality {
         penetration_depth_m: e.metric.hand_penetration_m,
         penetration_volume_cm3: volume::overlap_cm3(object.surface, hand, posture, wrist),
@@ -88,5 +102,7 @@ pub fn measure(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPos
         contacts: contacts.len(),
         epsilon: eps,
         force_closure: eps > 0.0,
+        sim_displacement_m: held.displacement_m,
+        hold: held.hold,
     }
 }
