@@ -85,6 +85,7 @@ pub fn run(shared: &Path, thumbnails: usize) -> anyhow::Result<RenderReport> {
         },
         metric: MetricConfig::default(),
         proxy_triangles: None,
+        quality: false,
     };
     let out = std::env::temp_dir().join(format!("graspforge-bench-library-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);

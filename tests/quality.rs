@@ -160,7 +160,11 @@ fn diversity_counts_clusters_and_their_spread() {
 fn the_quality_command_measures_every_grasp_and_the_set() {
     let dir = tempdir("quality");
     let mesh = shared("meshes/ycb/tomato_soup_can.obj");
-    let o = synth_command(4, 300, &dir).arg(&mesh).output().unwrap();
+    let o = synth_command(4, 300, &dir)
+        .arg("--quality")
+        .arg(&mesh)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = bin()
         .arg("quality")
@@ -189,6 +193,17 @@ fn the_quality_command_measures_every_grasp_and_the_set() {
         assert_eq!(sim.len(), 6);
         let holds = sim.iter().all(|d| d.as_f64().unwrap() < 0.02);
         assert_eq!(row["hold"], holds);
+        // synth --quality measured the same, the same way.
+        let q = &rec["quality"];
+        for key in [
+            "penetration_depth_m",
+            "penetration_volume_cm3",
+            "epsilon",
+            "hold",
+            "sim_displacement_m",
+        ] {
+            assert_eq!(row[key], q[key], "{key}");
+        }
     }
     assert!((0.0..=1.0).contains(&v["summary"]["hold"].as_f64().unwrap()));
     assert_eq!(v["summary"]["force_closure"], 1.0);

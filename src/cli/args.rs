@@ -142,6 +142,11 @@ pub struct SynthesisArgs {
     /// "force_closure"), for study.
     #[arg(long)]
     pub keep_unsound: bool,
+    /// Measure every grasp as the field does (penetration depth and volume, contact,
+    /// epsilon, the physics hold test; see `graspforge quality`) into its record's
+    /// "quality": about 80 ms a grasp more.
+    #[arg(long)]
+    pub quality: bool,
     #[command(flatten)]
     pub metric: MetricArgs,
 }
@@ -185,6 +190,7 @@ impl SynthesisArgs {
             },
             metric: self.metric.config()?,
             proxy_triangles: self.proxy_triangles,
+            quality: self.quality,
         })
     }
 }

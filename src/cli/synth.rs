@@ -81,6 +81,8 @@ struct Summary<'a> {
     /// force closure.
     sound: usize,
     force_closure: usize,
+    /// With --quality, the grasps that hold in the physics test.
+    hold: Option<usize>,
     outside_aoi: usize,
     evaluator: &'a str,
     search_seconds: f64,
@@ -167,6 +169,13 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             .iter()
             .filter(|g| g.metric.is_sound() && g.epsilon > 0.0)
             .count(),
+        hold: settings.quality.then(|| {
+            outcome
+                .records
+                .iter()
+                .filter(|r| r.extra.get("quality").is_some_and(|q| q["hold"] == true))
+                .count()
+        }),
         outside_aoi: result.outside_aoi,
         evaluator: &result.evaluator,
         search_seconds: result.search_s,
@@ -237,6 +246,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         summary.sound,
         summary.force_closure
     );
+    if let Some(h) = summary.hold {
+        println!("{h} of them hold in the physics test (records' \"quality\")");
+    }
     println!(
         "{:>4}  {:>9} {:>9} {:>8} {:>5} {:>8} {:>7} {:>6} {:>6} {:>8} {:>8}",
         "rank", "M", "distance", "angle", "pen.", "contacts", "groups", "cone", "stable", "log p", "epsilon"

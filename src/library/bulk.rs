@@ -217,6 +217,8 @@ pub struct Summary {
     pub sound_grasps: usize,
     /// Of those, the grasps in force closure.
     pub force_closure_grasps: usize,
+    /// With `--quality`, the grasps that hold in the physics test.
+    pub hold_grasps: Option<usize>,
     /// Quartiles of M over the library's grasps: min, 25%, median, 75%, max.
     pub m_quartiles: Vec<f64>,
     pub seconds: f64,
@@ -238,6 +240,7 @@ fn run_settings(settings: &Settings) -> serde_json::Value {
         "fixed": format!("{:?}", s.fixed),
         "require": s.require.name(),
         "keep_unsound": s.keep_unsound,
+        "quality": settings.quality,
         "proxy_triangles": settings.proxy_triangles,
         // As text: f32 fields widened to JSON numbers may not read back bit for bit.
         "metric": format!("{:?}", settings.metric),
@@ -319,6 +322,7 @@ pub fn run(
             synth,
             metric: settings.metric,
             proxy_triangles: settings.proxy_triangles,
+            quality: settings.quality,
         };
         // One object's whole work: a failure of any of it (or, as a last resort, a
         // panic) fails that object, logged, and the run goes on.
@@ -428,6 +432,13 @@ fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow:
         .filter(sound)
         .filter(|r| r.extra.get("force_closure") == Some(&serde_json::Value::Bool(true)))
         .count();
+    let measured: Vec<&serde_json::Value> = records.iter().filter_map(|r| r.extra.get("quality")).collect();
+    summary.hold_grasps = (!measured.is_empty()).then(|| {
+        measured
+            .iter()
+            .filter(|q| q["hold"] == serde_json::Value::Bool(true))
+            .count()
+    });
     summary.m_quartiles = if m.is_empty() {
         Vec::new()
     } else {

@@ -43,6 +43,9 @@ pub struct Settings<'a> {
     pub synth: SynthConfig,
     pub metric: MetricConfig,
     pub proxy_triangles: Option<usize>,
+    /// Measure every grasp as the field does ([`crate::quality`], the physics hold
+    /// test included) into its record's `quality`.
+    pub quality: bool,
 }
 
 pub struct ObjectOutcome {
@@ -171,6 +174,17 @@ pub fn synthesize_object(
         }
         e.insert("program_version".into(), crate::PROGRAM_VERSION.into());
         records.push(r);
+    }
+    if settings.quality {
+        let object = crate::quality::Object::new(&surface);
+        let measured: Vec<crate::quality::Quality> = result
+            .grasps
+            .par_iter()
+            .map(|g| crate::quality::measure(&object, &hand, &g.posture, &g.wrist, &settings.metric))
+            .collect();
+        for (r, q) in records.iter_mut().zip(measured) {
+            r.extra.insert("quality".into(), serde_json::to_value(q)?);
+        }
     }
     Ok(ObjectOutcome {
         records,
