@@ -156,6 +156,19 @@ fn diversity_counts_clusters_and_their_spread() {
     assert!(diversity(&[]).is_none());
 }
 
+/// `quality GRASPS MESH --json`, which must succeed.
+fn quality_json(grasps: &std::path::Path, mesh: &std::path::Path) -> Value {
+    let o = bin()
+        .arg("quality")
+        .arg(grasps)
+        .arg(mesh)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 #[test]
 fn the_quality_command_measures_every_grasp_and_the_set() {
     let dir = tempdir("quality");
@@ -166,15 +179,7 @@ fn the_quality_command_measures_every_grasp_and_the_set() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = bin()
-        .arg("quality")
-        .arg(dir.join("grasps.jsonl"))
-        .arg(&mesh)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = quality_json(&dir.join("grasps.jsonl"), &mesh);
     let rows = v["grasps"].as_array().unwrap();
     let records: Vec<Value> = std::fs::read_to_string(dir.join("grasps.jsonl"))
         .unwrap()
@@ -293,4 +298,30 @@ fn a_cage_of_bars_holds_a_ball_and_a_cage_5_cm_away_lets_it_fall() {
     }
     // The same input, the same numbers.
     assert_eq!(hold_primitives(&object, &start, &end), far);
+}
+
+#[test]
+fn require_hold_keeps_only_grasps_the_physics_test_holds() {
+    let dir = tempdir("require-hold");
+    let mesh = shared("meshes/ycb/banana.obj");
+    let o = synth_command(4, 300, &dir)
+        .args(["--require", "hold"])
+        .arg(&mesh)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let records: Vec<Value> = std::fs::read_to_string(dir.join("grasps.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert!(!records.is_empty());
+    assert!(
+        records
+            .iter()
+            .all(|r| r["hold"] == true && r["force_closure"] == true && r["sound"] == true)
+    );
+    // The quality command, run apart, agrees.
+    let v = quality_json(&dir.join("grasps.jsonl"), &mesh);
+    assert_eq!(v["summary"]["hold"], 1.0, "{}", v["summary"]);
 }

@@ -204,6 +204,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     let met = match settings.synth.require {
         Require::Sound => summary.sound,
         Require::ForceClosure => summary.force_closure,
+        Require::Hold => result.grasps.iter().filter(|g| g.held == Some(true)).count(),
     };
     if met < args.grasps {
         eprintln!(
@@ -212,6 +213,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             match settings.synth.require {
                 Require::Sound => "sound",
                 Require::ForceClosure => "sound, force-closure",
+                Require::Hold => "sound, force-closure, holding",
             },
             args.grasps,
             result.sound_optima,

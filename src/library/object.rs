@@ -117,6 +117,15 @@ pub fn synthesize_object(
     let surface = Surface::new(mesh);
     let approach = approach_mesh.map(Surface::new);
     let proxy = proxy_mesh.map(|(m, e)| (Surface::new(m), e));
+    // --require hold: the physics test, on the object's convex decomposition.
+    let physics = (settings.synth.require == crate::optimize::synth::Require::Hold)
+        .then(|| crate::quality::hold::PhysicsObject::new(&surface.mesh));
+    let hold_test = |p: &crate::hand::Posture, w: &crate::hand::WristPose, c: &[crate::metric::CollisionReading]| {
+        let gaps: Vec<f32> = c.iter().map(|r| r.gap).collect();
+        physics
+            .as_ref()
+            .is_some_and(|o| crate::quality::hold::hold(o, &hand, p, w, &gaps).hold)
+    };
     let input = SynthInput {
         surface: &surface,
         proxy: proxy.as_ref().map(|(s, e)| (s, *e)),
@@ -125,6 +134,9 @@ pub fn synthesize_object(
         hand: &hand,
         space,
         metric: settings.metric,
+        hold: physics
+            .is_some()
+            .then_some(&hold_test as &crate::optimize::synth::HoldTest),
     };
     let result = synthesize(&input, &settings.synth, progress)?;
     let object = serde_json::json!({
@@ -159,6 +171,9 @@ pub fn synthesize_object(
         e.insert("closed_log_density".into(), g.closed_log_density.into());
         e.insert("epsilon".into(), g.epsilon.into());
         e.insert("force_closure".into(), (g.epsilon > 0.0).into());
+        if let Some(h) = g.held {
+            e.insert("hold".into(), h.into());
+        }
         e.insert("grasp_type".into(), space.label.clone().into());
         e.insert("model".into(), settings.model_name.clone().into());
         e.insert("optimizer".into(), settings.synth.optimizer.name().into());

@@ -174,6 +174,7 @@ pub fn scaling_row(
     backend: Backend,
 ) -> Result<ScalingRow, EvalError> {
     let input = SynthInput {
+        hold: None,
         surface,
         proxy: None,
         approach_surface: surface,

@@ -32,15 +32,19 @@ pub enum Require {
     /// contacts): rounds go on until that many are found.
     #[default]
     ForceClosure,
+    /// Sound, in force closure, and passing the caller's hold test
+    /// ([`SynthInput::hold`]: the physics test), run on each grasp about to be kept.
+    Hold,
 }
 
 impl Require {
-    pub const ALL: [Require; 2] = [Require::Sound, Require::ForceClosure];
+    pub const ALL: [Require; 3] = [Require::Sound, Require::ForceClosure, Require::Hold];
 
     pub fn name(self) -> &'static str {
         match self {
             Require::Sound => "sound",
             Require::ForceClosure => "force-closure",
+            Require::Hold => "hold",
         }
     }
 }
@@ -52,7 +56,7 @@ impl std::str::FromStr for Require {
         Require::ALL
             .into_iter()
             .find(|r| r.name() == s)
-            .ok_or_else(|| format!("unknown requirement '{s}' (expected sound or force-closure)"))
+            .ok_or_else(|| format!("unknown requirement '{s}' (expected sound, force-closure or hold)"))
     }
 }
 
@@ -93,7 +97,14 @@ pub struct SynthInput<'a> {
     pub hand: &'a Hand,
     pub space: &'a GraspSpace,
     pub metric: MetricConfig,
+    /// With [`Require::Hold`], whether a closed grasp (posture, wrist, its collision
+    /// readings) holds: the caller's physics test (synthesis knows no physics).
+    /// Without one, `Hold` asks what `ForceClosure` does.
+    pub hold: Option<&'a HoldTest<'a>>,
 }
+
+/// A hold test: posture, wrist and the collision readings of a closed grasp.
+pub type HoldTest<'a> = dyn Fn(&Posture, &WristPose, &[CollisionReading]) -> bool + Sync + 'a;
 
 #[derive(Clone, Debug)]
 pub struct Synthesized {
@@ -112,6 +123,8 @@ pub struct Synthesized {
     /// The Ferrari–Canny epsilon of the sensors' contacts ([`crate::metric::epsilon`]):
     /// force closure when positive.
     pub epsilon: f64,
+    /// The hold test's verdict, when it ran ([`Require::Hold`]).
+    pub held: Option<bool>,
     /// Evaluations of the run that found it.
     pub evaluations: usize,
     pub run: usize,
@@ -144,6 +157,8 @@ pub const UNSOUND: f64 = 1e6;
 /// Added to the ranking value of a sound grasp that is not in force closure: they come
 /// after every sound grasp that is.
 pub const NO_FORCE_CLOSURE: f64 = 1e5;
+/// Added to the ranking value of a grasp in force closure that failed the hold test.
+pub const NO_HOLD: f64 = 1e4;
 
 /// The seed of run `r`.
 pub fn run_seed(seed: u64, r: usize) -> u64 {
@@ -211,6 +226,8 @@ struct Pool {
     /// Run index and its evaluations.
     runs: Vec<(usize, usize)>,
     outside_aoi: Vec<bool>,
+    /// The hold test's verdicts (run only on grasps about to be kept).
+    held: Vec<Option<bool>>,
 }
 
 /// One closed grasp, scored on the full object.
@@ -329,7 +346,7 @@ fn close_and_score(
     // Closing again is for what `require` asks and the first closing missed.
     let missed = |c: &Closed| match require {
         Require::Sound => !c.metric.is_sound(),
-        Require::ForceClosure => !c.holds(),
+        Require::ForceClosure | Require::Hold => !c.holds(),
     };
     let again: Vec<usize> = all.into_iter().filter(|&i| missed(&closed[i])).collect();
     let reclosed = close_batch(input, extent, evaluator, &decoded, &again, Start::OpenFingers)?;
@@ -354,6 +371,7 @@ fn close_and_score(
         pool.closings.push(c.closing);
         pool.metrics.push(c.metric);
         pool.epsilons.push(c.epsilon);
+        pool.held.push(None);
         pool.sensors.extend_from_slice(&c.sensors);
         pool.collisions.extend_from_slice(&c.collisions);
     }
@@ -362,8 +380,14 @@ fn close_and_score(
 }
 
 /// Whether pooled grasp `i` meets `require`.
+/// Whether pooled grasp `i` meets `require`; one whose hold test has not run yet may.
 fn meets(pool: &Pool, i: usize, require: Require) -> bool {
-    pool.metrics[i].is_sound() && (require == Require::Sound || pool.epsilons[i] > 0.0)
+    pool.metrics[i].is_sound()
+        && match require {
+            Require::Sound => true,
+            Require::ForceClosure => pool.epsilons[i] > 0.0,
+            Require::Hold => pool.epsilons[i] > 0.0 && pool.held[i] != Some(false),
+        }
 }
 
 /// The ranking value of every pooled grasp: M; sound grasps in force closure first,
@@ -375,6 +399,7 @@ fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<f64> {
         .map(|i| {
             let (m, eps) = (&pool.metrics[i], pool.epsilons[i]);
             let value = match (m.is_sound(), eps > 0.0) {
+                (true, true) if pool.held[i] == Some(false) => m.total as f64 + NO_HOLD,
                 (true, true) => m.total as f64,
                 (true, false) => m.total as f64 + NO_FORCE_CLOSURE,
                 (false, _) => m.total as f64 + UNSOUND,
@@ -450,6 +475,7 @@ pub fn synthesize(
         collisions: Vec::new(),
         runs: Vec::new(),
         outside_aoi: Vec::new(),
+        held: Vec::new(),
     };
     let (mut rounds, mut evaluations, mut search_s, mut optima) = (0, 0, 0.0, 0);
     let (mut first, mut count, mut runs_total) = (0, cfg.grasps, 0);
@@ -505,6 +531,30 @@ pub fn synthesize(
         let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
         close_and_score(input, &extent, cfg.require, scorer, decoded, which, &mut pool)?;
         keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
+        if let (Require::Hold, Some(test)) = (cfg.require, input.hold) {
+            // Test what is about to be kept, drop what fails, choose again.
+            loop {
+                let untested: Vec<usize> = keep.iter().copied().filter(|&i| pool.held[i].is_none()).collect();
+                if untested.is_empty() {
+                    break;
+                }
+                let np = PRIMITIVE_COUNT;
+                let verdicts: Vec<bool> = untested
+                    .par_iter()
+                    .map(|&i| {
+                        test(
+                            &pool.postures[i],
+                            &pool.wrists[i],
+                            &pool.collisions[i * np..(i + 1) * np],
+                        )
+                    })
+                    .collect();
+                for (i, v) in untested.into_iter().zip(verdicts) {
+                    pool.held[i] = Some(v);
+                }
+                keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
+            }
+        }
         if keep.len() >= cfg.grasps {
             break;
         }
@@ -532,6 +582,7 @@ pub fn synthesize(
             closing: pool.closings[i],
             closed_log_density: pool.closed_density[i],
             epsilon: pool.epsilons[i],
+            held: pool.held[i],
             evaluations: pool.runs[i].1,
             run: pool.runs[i].0,
         })
