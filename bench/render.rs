@@ -19,12 +19,8 @@ use graspforge::eval::throughput::random_candidates;
 use graspforge::hand::shape::posed_hand;
 use graspforge::hand::{Hand, Side};
 use graspforge::library::bulk;
-use graspforge::library::object::Settings;
 use graspforge::mesh::{self, LoadOptions, Units};
-use graspforge::metric::MetricConfig;
-use graspforge::optimize::OptimizerKind;
-use graspforge::optimize::params::Fixed;
-use graspforge::optimize::synth::{Require, SynthConfig};
+use graspforge::optimize::synth::Require;
 use graspforge::render::thumbnail::Thumbnailer;
 use graspforge::space::ModelSet;
 
@@ -69,24 +65,7 @@ pub fn run(shared: &Path, thumbnails: usize) -> anyhow::Result<RenderReport> {
 
     let folder = shared.join("meshes/ycb");
     let models = ModelSet::embedded_default();
-    let settings = Settings {
-        models: &models,
-        model_name: "default".into(),
-        hand: None,
-        synth: SynthConfig {
-            grasps: 5,
-            budget: 600,
-            optimizer: OptimizerKind::Dhc,
-            seed: 1,
-            backend: Backend::Auto,
-            fixed: Fixed::default(),
-            require: Require::default(),
-            keep_unsound: false,
-        },
-        metric: MetricConfig::default(),
-        proxy_triangles: None,
-        quality: false,
-    };
+    let settings = common::synth_settings(&models, 5, Require::default(), Backend::Auto);
     let out = std::env::temp_dir().join(format!("graspforge-bench-library-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let entries = bulk::entries(&folder, Units::M, 1.0)?;

@@ -1,0 +1,110 @@
+//! `cargo bench --bench quality [-- --grasps N --out FILE --shared DIR]`
+//!
+//! The time the quality measures take per grasp on bunny_146148, side by side in one
+//! run: the object's preparation once (signed distances, the convex decomposition for
+//! physics), then per grasp the geometric measures (depth, volume, contact, epsilon)
+//! and the physics hold test (six directions), each the median of 3 timed passes over
+//! N synthesized grasps after a warm-up. Prints a table and writes JSON (default
+//! `target/bench/quality.json`).
+
+mod common;
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use graspforge::eval::Backend;
+use graspforge::library::object::{ObjectJob, synthesize_object};
+use graspforge::mesh::Units;
+use graspforge::metric::MetricConfig;
+use graspforge::optimize::synth::Require;
+use graspforge::quality::{Object, hold, measure};
+use graspforge::space::ModelSet;
+
+#[derive(serde::Serialize)]
+struct QualityReport {
+    program_version: &'static str,
+    mesh: String,
+    triangles: usize,
+    grasps: usize,
+    threads: usize,
+    prepare_s: f64,
+    /// Per grasp, all threads: every measure, and the hold test alone.
+    ms_per_grasp_all_measures: f64,
+    ms_per_grasp_hold_test: f64,
+    /// The hold test's share of the whole.
+    hold_share: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = common::BenchArgs::parse("grasps", 20, "target/bench/quality.json")?;
+    let path = args.shared.join("meshes/stanford/bunny_146148.ply");
+    let models = ModelSet::embedded_default();
+    let settings = common::synth_settings(&models, args.count, Require::ForceClosure, Backend::Cpu);
+    let job = ObjectJob {
+        path: Some(path.clone()),
+        units: Units::M,
+        scale: 1.0,
+        grasp_type: None,
+        aoi: None,
+    };
+    let outcome = synthesize_object(&job, &settings, |_, _| {})?;
+    let surface = graspforge::mesh::Surface::new(outcome.mesh.clone());
+    let t = Instant::now();
+    let object = Object::new(&surface);
+    let prepare_s = t.elapsed().as_secs_f64();
+    let grasps = &outcome.result.grasps;
+    let config = MetricConfig::default();
+    let all = || {
+        grasps.par_iter().for_each(|g| {
+            std::hint::black_box(measure(&object, &outcome.hand, &g.posture, &g.wrist, &config));
+        })
+    };
+    let holds = || {
+        grasps.par_iter().for_each(|g| {
+            let gaps: Vec<f32> = g.collisions.iter().map(|c| c.gap).collect();
+            std::hint::black_box(hold::hold(&object.physics, &outcome.hand, &g.posture, &g.wrist, &gaps));
+        })
+    };
+    let time = |f: &dyn Fn()| {
+        f();
+        median(
+            (0..3)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64() * 1000.0 / grasps.len().max(1) as f64
+                })
+                .collect(),
+        )
+    };
+    let (all_ms, hold_ms) = (time(&all), time(&holds));
+    let report = QualityReport {
+        program_version: graspforge::PROGRAM_VERSION,
+        mesh: graspforge::eval::throughput::display_name(&path),
+        triangles: surface.mesh.triangles.len(),
+        grasps: grasps.len(),
+        threads: rayon::current_num_threads(),
+        prepare_s,
+        ms_per_grasp_all_measures: all_ms,
+        ms_per_grasp_hold_test: hold_ms,
+        hold_share: hold_ms / all_ms,
+    };
+    println!(
+        "{} ({} triangles), {} grasps, {} threads: preparing the object {:.2} s; per grasp {:.1} ms for every measure, {:.1} ms of it the hold test ({:.0}%)",
+        report.mesh,
+        report.triangles,
+        report.grasps,
+        report.threads,
+        report.prepare_s,
+        report.ms_per_grasp_all_measures,
+        report.ms_per_grasp_hold_test,
+        100.0 * report.hold_share
+    );
+    args.write(&report)
+}
