@@ -14,7 +14,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use graspforge::eval::Backend;
-use graspforge::library::object::{ObjectJob, synthesize_object};
+use graspforge::library::object::{ObjectJob, Settings, synthesize_object};
 use graspforge::mesh::Units;
 use graspforge::metric::MetricConfig;
 use graspforge::optimize::synth::Require;
@@ -45,7 +45,7 @@ fn main() -> anyhow::Result<()> {
     let args = common::BenchArgs::parse("grasps", 20, "target/bench/quality.json")?;
     let path = args.shared.join("meshes/stanford/bunny_146148.ply");
     let models = ModelSet::embedded_default();
-    let settings = common::synth_settings(&models, args.count, Require::ForceClosure, Backend::Cpu);
+    let settings = Settings::defaults(&models, args.count, Require::ForceClosure, Backend::Cpu);
     let job = ObjectJob {
         path: Some(path.clone()),
         units: Units::M,

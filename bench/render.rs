@@ -19,6 +19,7 @@ use graspforge::eval::throughput::random_candidates;
 use graspforge::hand::shape::posed_hand;
 use graspforge::hand::{Hand, Side};
 use graspforge::library::bulk;
+use graspforge::library::object::Settings;
 use graspforge::mesh::{self, LoadOptions, Units};
 use graspforge::optimize::synth::Require;
 use graspforge::render::thumbnail::Thumbnailer;
@@ -65,7 +66,7 @@ pub fn run(shared: &Path, thumbnails: usize) -> anyhow::Result<RenderReport> {
 
     let folder = shared.join("meshes/ycb");
     let models = ModelSet::embedded_default();
-    let settings = common::synth_settings(&models, 5, Require::default(), Backend::Auto);
+    let settings = Settings::defaults(&models, 5, Require::default(), Backend::Auto);
     let out = std::env::temp_dir().join(format!("graspforge-bench-library-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let entries = bulk::entries(&folder, Units::M, 1.0)?;

@@ -325,3 +325,26 @@ fn require_hold_keeps_only_grasps_the_physics_test_holds() {
     let v = quality_json(&dir.join("grasps.jsonl"), &mesh);
     assert_eq!(v["summary"]["hold"], 1.0, "{}", v["summary"]);
 }
+
+#[test]
+fn the_quality_experiment_writes_its_table() {
+    let dir = tempdir("experiment-quality");
+    let o = bin()
+        .args(["experiment", "quality", "--grasps", "3", "--backend", "cpu", "-o"])
+        .arg(&dir)
+        .arg(shared("meshes/ycb/tomato_soup_can.obj"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("quality.md")).unwrap();
+    assert!(
+        md.contains("| tomato_soup_can.obj | 3 |") && md.contains("| all | 3 |"),
+        "{md}"
+    );
+    let rows: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("quality.json")).unwrap()).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["force_closure"], 1.0);
+    assert_eq!(rows[0]["contact_ratio"], 1.0);
+    assert!(rows[0]["sim_displacement_m"]["mean"].as_f64().unwrap() >= 0.0);
+}

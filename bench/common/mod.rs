@@ -48,31 +48,3 @@ impl BenchArgs {
         Ok(())
     }
 }
-
-/// The settings of `synth` at its defaults for `grasps` grasps per object, with
-/// `require` and on `backend`.
-pub fn synth_settings(
-    models: &graspforge::space::ModelSet,
-    grasps: usize,
-    require: graspforge::optimize::synth::Require,
-    backend: graspforge::eval::Backend,
-) -> graspforge::library::object::Settings<'_> {
-    graspforge::library::object::Settings {
-        models,
-        model_name: "default".into(),
-        hand: None,
-        synth: graspforge::optimize::synth::SynthConfig {
-            grasps,
-            budget: 600,
-            optimizer: graspforge::optimize::OptimizerKind::Dhc,
-            seed: 1,
-            backend,
-            fixed: graspforge::optimize::params::Fixed::default(),
-            require,
-            keep_unsound: false,
-        },
-        metric: graspforge::metric::MetricConfig::default(),
-        proxy_triangles: None,
-        quality: false,
-    }
-}

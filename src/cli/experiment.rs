@@ -1,5 +1,6 @@
-//! `graspforge experiment optimizers|scaling`: the paper's experiments (Fig. 5 and
-//! Table 1) as Markdown and JSON tables and PNG charts.
+//! `graspforge experiment optimizers|scaling|quality`: the paper's experiments (Fig. 5
+//! and Table 1) as Markdown and JSON tables and PNG charts, and the field's quality
+//! table.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -58,6 +59,121 @@ enum Which {
         #[arg(short, long, default_value = "out/experiments")]
         output: PathBuf,
     },
+    /// The field's quality table: per object, grasps at synth's defaults measured as
+    /// `graspforge quality` measures them (penetration volume and depth, simulation
+    /// displacement, contact ratio, force closure, hold, diversity).
+    Quality {
+        /// The objects; default: every YCB mesh and bunny_16301 under --shared.
+        meshes: Vec<PathBuf>,
+        #[arg(long, default_value = "../shared")]
+        shared: PathBuf,
+        /// Grasps per object (diversity's 20 clusters need many more than 20).
+        #[arg(long, default_value_t = 100)]
+        grasps: usize,
+        #[arg(long, value_parser = super::args::one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
+        backend: Backend,
+        #[arg(short, long, default_value = "out/experiments")]
+        output: PathBuf,
+    },
+}
+
+#[derive(serde::Serialize)]
+struct QualityRow {
+    object: String,
+    #[serde(flatten)]
+    set: graspforge::quality::set::SetQuality,
+}
+
+/// Every grasp of `synth` on each object, measured, one row per object and one over
+/// all grasps (its diversity the mean of the objects').
+fn quality_table(meshes: &[PathBuf], grasps: usize, backend: Backend) -> anyhow::Result<(String, Vec<QualityRow>)> {
+    use graspforge::library::object::{ObjectJob, Settings, synthesize_object};
+    use graspforge::quality::diversity::joint_positions;
+    use graspforge::quality::set::set_quality;
+    use graspforge::quality::{Object, measure};
+    let models = ModelSet::embedded_default();
+    let settings = Settings::defaults(&models, grasps, Default::default(), backend);
+    let metric = settings.metric;
+    let (mut rows, mut all, mut joints_all, mut entropy, mut size) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for m in meshes {
+        let job = ObjectJob {
+            path: Some(m.clone()),
+            units: mesh::Units::M,
+            scale: 1.0,
+            grasp_type: None,
+            aoi: None,
+        };
+        let outcome = synthesize_object(&job, &settings, |_, _| {})?;
+        let surface = Surface::new(outcome.mesh.clone());
+        let object = Object::new(&surface);
+        let gs = &outcome.result.grasps;
+        let measured: Vec<_> = gs
+            .iter()
+            .map(|g| measure(&object, &outcome.hand, &g.posture, &g.wrist, &metric))
+            .collect();
+        let joints: Vec<Vec<f64>> = gs
+            .iter()
+            .map(|g| joint_positions(&outcome.hand, &g.posture, &g.wrist))
+            .collect();
+        let set = set_quality(&measured, &joints);
+        if let Some(d) = &set.diversity {
+            entropy.push(d.entropy);
+            size.push(d.cluster_size_cm);
+        }
+        let name = graspforge::eval::throughput::display_name(m);
+        eprintln!("{name}: {} grasps, {:.0}% hold", set.grasps, 100.0 * set.hold);
+        rows.push(QualityRow { object: name, set });
+        all.extend(measured);
+        joints_all.extend(joints);
+    }
+    let mut overall = set_quality(&all, &joints_all);
+    if let Some(d) = &mut overall.diversity {
+        d.entropy = entropy.iter().sum::<f64>() / entropy.len().max(1) as f64;
+        d.cluster_size_cm = size.iter().sum::<f64>() / size.len().max(1) as f64;
+    }
+    rows.push(QualityRow {
+        object: "all".into(),
+        set: overall,
+    });
+    let mut md = String::new();
+    writeln!(md, "# Quality: {grasps} grasps per object at synth's defaults")?;
+    writeln!(md)?;
+    writeln!(
+        md,
+        "Measured by `graspforge quality` (see the README's Quality): penetration volume on 1 mm voxels and depth of the hand's drawn surface; simulation displacement, each grasp's mean over six gravity directions (rapier3d, 0.5 s), mean ± std over grasps; contact within 2 mm; force closure (Ferrari-Canny epsilon > 0, friction 0.5); hold (every direction under 2 cm); diversity, k-means with 20 clusters over the posed hands' joints (entropy in nats, cluster size in cm; the last row: the objects' mean)."
+    )?;
+    writeln!(md)?;
+    writeln!(
+        md,
+        "| object | grasps | volume (cm^3) | depth (mm) | sim displacement (cm) | contact | force closure | hold | entropy | cluster size (cm) |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
+    for r in &rows {
+        let s = &r.set;
+        let (v, d) = (
+            s.penetration_volume_cm3.map_or(0.0, |x| x.mean),
+            s.penetration_depth_m.map_or(0.0, |x| x.mean),
+        );
+        let sim = s.sim_displacement_m.map_or((0.0, 0.0), |x| (x.mean, x.std));
+        let (e, c) = s.diversity.map_or((0.0, 0.0), |x| (x.entropy, x.cluster_size_cm));
+        writeln!(
+            md,
+            "| {} | {} | {:.3} | {:.2} | {:.2} ± {:.2} | {:.0}% | {:.0}% | {:.0}% | {:.2} | {:.2} |",
+            r.object,
+            s.grasps,
+            v,
+            1000.0 * d,
+            100.0 * sim.0,
+            100.0 * sim.1,
+            100.0 * s.contact_ratio,
+            100.0 * s.force_closure,
+            100.0 * s.hold,
+            e,
+            c
+        )?;
+    }
+    Ok((md, rows))
 }
 
 const BUNNIES: [&str; 6] = [
@@ -199,6 +315,39 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
                 rows.iter().map(|r| (r.triangles as f64, r.per_grasp_s)).collect(),
             ];
             write(&output, "scaling", &md, &rows, plots::loglog_chart(&series))?;
+        }
+        Which::Quality {
+            meshes,
+            shared,
+            grasps,
+            backend,
+            output,
+        } => {
+            if grasps == 0 {
+                anyhow::bail!("--grasps must be at least 1");
+            }
+            let meshes: Vec<PathBuf> = if meshes.is_empty() {
+                let ycb = shared.join("meshes/ycb");
+                let mut m: Vec<PathBuf> = std::fs::read_dir(&ycb)
+                    .with_context(|| format!("cannot read {}", ycb.display()))?
+                    .filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|p| {
+                        p.extension()
+                            .is_some_and(|x| ["obj", "glb", "stl", "ply"].contains(&x.to_string_lossy().as_ref()))
+                    })
+                    .collect();
+                m.sort();
+                m.push(shared.join("meshes/stanford/bunny_16301.ply"));
+                m
+            } else {
+                meshes
+            };
+            let (md, rows) = quality_table(&meshes, grasps, backend)?;
+            print!("{md}");
+            std::fs::create_dir_all(&output).with_context(|| format!("cannot create {}", output.display()))?;
+            std::fs::write(output.join("quality.md"), &md)?;
+            std::fs::write(output.join("quality.json"), serde_json::to_string_pretty(&rows)? + "\n")?;
+            println!("wrote {0}/quality.md and {0}/quality.json", output.display());
         }
     }
     Ok(ExitCode::SUCCESS)

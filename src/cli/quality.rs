@@ -13,7 +13,8 @@ use super::args::MeshArgs;
 use graspforge::io::read_records;
 use graspforge::mesh::Surface;
 use graspforge::metric::MetricConfig;
-use graspforge::quality::diversity::{Diversity, diversity, joint_positions};
+use graspforge::quality::diversity::joint_positions;
+use graspforge::quality::set::{Stat, set_quality};
 use graspforge::quality::{Object, Quality, measure};
 
 #[derive(Args)]
@@ -28,50 +29,6 @@ pub struct QualityArgs {
     /// One JSON object: every grasp's measures and the set's.
     #[arg(long)]
     json: bool,
-}
-
-/// Mean, median and standard deviation of a measure over the set.
-#[derive(serde::Serialize)]
-struct Stat {
-    mean: f64,
-    median: f64,
-    std: f64,
-}
-
-fn stat(mut v: Vec<f64>) -> Option<Stat> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    let median = if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    };
-    let mean = v.iter().sum::<f64>() / n as f64;
-    Some(Stat {
-        mean,
-        median,
-        std: (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n as f64).sqrt(),
-    })
-}
-
-#[derive(serde::Serialize)]
-struct Summary {
-    grasps: usize,
-    /// The share of grasps in contact.
-    contact_ratio: f64,
-    penetration_depth_m: Option<Stat>,
-    penetration_volume_cm3: Option<Stat>,
-    epsilon: Option<Stat>,
-    /// The share of grasps in force closure.
-    force_closure: f64,
-    /// Each grasp's simulation displacement, the mean over the six directions (metres).
-    sim_displacement_m: Option<Stat>,
-    /// The share of grasps that hold in all six directions.
-    hold: f64,
-    diversity: Option<Diversity>,
 }
 
 #[derive(serde::Serialize)]
@@ -105,22 +62,8 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|(_, r)| joint_positions(&hands[&r.hand], &r.posture(), &r.wrist))
         .collect();
-    let n = rows.len().max(1) as f64;
-    let summary = Summary {
-        grasps: rows.len(),
-        contact_ratio: rows.iter().filter(|r| r.quality.in_contact).count() as f64 / n,
-        penetration_depth_m: stat(rows.iter().map(|r| r.quality.penetration_depth_m as f64).collect()),
-        penetration_volume_cm3: stat(rows.iter().map(|r| r.quality.penetration_volume_cm3).collect()),
-        epsilon: stat(rows.iter().map(|r| r.quality.epsilon).collect()),
-        force_closure: rows.iter().filter(|r| r.quality.force_closure).count() as f64 / n,
-        sim_displacement_m: stat(
-            rows.iter()
-                .map(|r| r.quality.sim_displacement_m.iter().map(|&d| d as f64).sum::<f64>() / 6.0)
-                .collect(),
-        ),
-        hold: rows.iter().filter(|r| r.quality.hold).count() as f64 / n,
-        diversity: diversity(&joints),
-    };
+    let measured: Vec<Quality> = rows.iter().map(|r| r.quality).collect();
+    let summary = set_quality(&measured, &joints);
     if args.json {
         println!(
             "{}",

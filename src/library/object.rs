@@ -48,6 +48,37 @@ pub struct Settings<'a> {
     pub quality: bool,
 }
 
+impl<'a> Settings<'a> {
+    /// `synth`'s defaults (the embedded model's hand, DHC, budget 600, seed 1, the
+    /// default metric, no proxy, no quality measures) for `grasps` grasps per object,
+    /// with `require` and on `backend`.
+    pub fn defaults(
+        models: &'a ModelSet,
+        grasps: usize,
+        require: crate::optimize::synth::Require,
+        backend: crate::eval::Backend,
+    ) -> Settings<'a> {
+        Settings {
+            models,
+            model_name: "default".into(),
+            hand: None,
+            synth: SynthConfig {
+                grasps,
+                budget: 600,
+                optimizer: crate::optimize::OptimizerKind::Dhc,
+                seed: 1,
+                backend,
+                fixed: Default::default(),
+                require,
+                keep_unsound: false,
+            },
+            metric: MetricConfig::default(),
+            proxy_triangles: None,
+            quality: false,
+        }
+    }
+}
+
 pub struct ObjectOutcome {
     pub records: Vec<GraspRecord>,
     /// The skin of a glTF hand, for thumbnails skinned on the GPU.

@@ -22,6 +22,7 @@
 
 pub mod diversity;
 pub mod hold;
+pub mod set;
 pub mod volume;
 
 use glam::Vec3;
