@@ -75,7 +75,7 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
     for (name, shape) in [
         ("postures.npy", "(12, 45)"),
         ("wrists.npy", "(12, 6)"),
-        ("metrics.npy", "(12, 12)"),
+        ("metrics.npy", "(12, 16)"),
     ] {
         let bytes = std::fs::read(out.join(name)).unwrap();
         assert_eq!(&bytes[..8], b"\x93NUMPY\x01\x00");
@@ -100,6 +100,30 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
         (s["already_done"].as_u64(), s["synthesized"].as_u64()),
         (Some(4), Some(0))
     );
+}
+
+#[test]
+fn with_quality_the_summary_and_the_arrays_carry_the_measures() {
+    let (inp, out) = (input("quality"), tempdir("quality-out"));
+    let o = library(&inp, &out, &["--quality", "--no-scenes", "--no-thumbnails"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let q = &s["quality"];
+    assert_eq!(q["grasps"], 12, "{s}");
+    assert_eq!(q["contact_ratio"], 1.0);
+    let holds = s["hold_grasps"].as_u64().unwrap();
+    assert!((q["hold"].as_f64().unwrap() - holds as f64 / 12.0).abs() < 1e-9);
+    assert!(q["penetration_volume_cm3"]["median"].as_f64().is_some() && q["diversity"]["entropy"].as_f64().is_some());
+    // metrics.npy's last column is hold, 1 or 0, as the records say.
+    let bytes = std::fs::read(out.join("metrics.npy")).unwrap();
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let values: Vec<f32> = bytes[10 + header_len..]
+        .chunks(4)
+        .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+        .collect();
+    let hold_column: Vec<f32> = values.chunks(16).map(|row| row[15]).collect();
+    assert_eq!(hold_column.iter().filter(|&&h| h == 1.0).count() as u64, holds);
+    assert!(hold_column.iter().all(|&h| h == 0.0 || h == 1.0));
 }
 
 #[test]

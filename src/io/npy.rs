@@ -6,9 +6,11 @@ use std::path::Path;
 use super::atomic::write_atomically;
 use super::records::GraspRecord;
 
-/// The metric columns of `metrics.npy`, in order: the record's `metric` fields, then
-/// its `epsilon` (the Ferrari–Canny epsilon of its contacts).
-pub const METRIC_COLUMNS: [&str; 12] = [
+/// The metric columns of `metrics.npy`, in order: the record's `metric` fields, its
+/// `epsilon` (the Ferrari–Canny epsilon of its contacts), then with `--quality` its
+/// `quality` measures (NaN without): depth, volume, the mean simulation displacement
+/// over the six directions, and hold (1 or 0).
+pub const METRIC_COLUMNS: [&str; 16] = [
     "total",
     "distance",
     "angle",
@@ -21,6 +23,10 @@ pub const METRIC_COLUMNS: [&str; 12] = [
     "stable_pairs",
     "log_density",
     "epsilon",
+    "penetration_depth_m",
+    "penetration_volume_cm3",
+    "sim_displacement_m",
+    "hold",
 ];
 
 /// A little-endian f32 array of `shape` as `.npy` bytes.
@@ -48,7 +54,7 @@ pub fn npy_f32(shape: &[usize], data: &[f32]) -> Vec<u8> {
 }
 
 /// Writes `postures.npy` (N x 45), `wrists.npy` (N x 6: rotation exponential map,
-/// translation in metres) and `metrics.npy` (N x 12, [`METRIC_COLUMNS`]; a missing
+/// translation in metres) and `metrics.npy` (N x 16, [`METRIC_COLUMNS`]; a missing
 /// number is NaN) into `dir`.
 pub fn export(dir: &Path, records: &[GraspRecord]) -> anyhow::Result<()> {
     let n = records.len();
@@ -67,13 +73,24 @@ pub fn export(dir: &Path, records: &[GraspRecord]) -> anyhow::Result<()> {
         .iter()
         .flat_map(|r| {
             let m = r.extra.get("metric");
+            let q = r.extra.get("quality");
             METRIC_COLUMNS.map(|c| {
-                let field = if c == "epsilon" {
-                    r.extra.get(c)
-                } else {
-                    m.and_then(|m| m.get(c))
+                let number = match c {
+                    "epsilon" => r.extra.get(c).and_then(|v| v.as_f64()),
+                    "penetration_depth_m" | "penetration_volume_cm3" => {
+                        q.and_then(|q| q.get(c)).and_then(|v| v.as_f64())
+                    }
+                    "sim_displacement_m" => q
+                        .and_then(|q| q.get(c))
+                        .and_then(|v| v.as_array())
+                        .map(|d| d.iter().filter_map(|x| x.as_f64()).sum::<f64>() / d.len().max(1) as f64),
+                    "hold" => q
+                        .and_then(|q| q.get(c))
+                        .and_then(|v| v.as_bool())
+                        .map(|b| b as u8 as f64),
+                    _ => m.and_then(|m| m.get(c)).and_then(|v| v.as_f64()),
                 };
-                field.and_then(|v| v.as_f64()).map_or(f32::NAN, |v| v as f32)
+                number.map_or(f32::NAN, |v| v as f32)
             })
         })
         .collect();

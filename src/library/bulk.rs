@@ -217,8 +217,11 @@ pub struct Summary {
     pub sound_grasps: usize,
     /// Of those, the grasps in force closure.
     pub force_closure_grasps: usize,
-    /// With `--quality`, the grasps that hold in the physics test.
+    /// With `--quality`, the grasps that hold in the physics test, and the library's
+    /// measures (means, medians, spreads and shares over every grasp; diversity over
+    /// them all).
     pub hold_grasps: Option<usize>,
+    pub quality: Option<crate::quality::set::SetQuality>,
     /// Quartiles of M over the library's grasps: min, 25%, median, 75%, max.
     pub m_quartiles: Vec<f64>,
     pub seconds: f64,
@@ -432,13 +435,30 @@ fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow:
         .filter(sound)
         .filter(|r| r.extra.get("force_closure") == Some(&serde_json::Value::Bool(true)))
         .count();
-    let measured: Vec<&serde_json::Value> = records.iter().filter_map(|r| r.extra.get("quality")).collect();
-    summary.hold_grasps = (!measured.is_empty()).then(|| {
-        measured
-            .iter()
-            .filter(|q| q["hold"] == serde_json::Value::Bool(true))
-            .count()
-    });
+    // With --quality: the library's measures; diversity over the grasps whose hand
+    // resolves (each hand once).
+    let mut hands: std::collections::HashMap<&str, Option<crate::hand::Hand>> = Default::default();
+    let (mut q, mut joints) = (Vec::new(), Vec::new());
+    for r in records {
+        let Some(m) = r
+            .extra
+            .get("quality")
+            .and_then(|v| serde_json::from_value(v.clone()).ok())
+        else {
+            continue;
+        };
+        q.push(m);
+        let hand = hands
+            .entry(r.hand.as_str())
+            .or_insert_with(|| crate::hand::Hand::resolve(&r.hand, None).ok());
+        if let Some(h) = hand {
+            joints.push(crate::quality::diversity::joint_positions(h, &r.posture(), &r.wrist));
+        }
+    }
+    if !q.is_empty() {
+        summary.hold_grasps = Some(q.iter().filter(|q: &&crate::quality::Quality| q.hold).count());
+        summary.quality = Some(crate::quality::set::set_quality(&q, &joints));
+    }
     summary.m_quartiles = if m.is_empty() {
         Vec::new()
     } else {

@@ -39,7 +39,7 @@ use crate::metric::epsilon::{CONE_EDGES, epsilon, sensor_contacts};
 pub const CONTACT_M: f32 = 0.002;
 
 /// One grasp's measures (see the module docs).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct Quality {
     pub penetration_depth_m: f32,
     pub penetration_volume_cm3: f64,
