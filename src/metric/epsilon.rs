@@ -19,8 +19,9 @@
 //! The hull is computed by quickhull in six dimensions ([`convex_hull`]), in f64, on
 //! the wrenches moved by at most 1e-5 of their scale (a fixed, seeded "joggle", as
 //! qhull's `QJ`) so that no seven of them lie on one hyperplane (the edges of one
-//! cone lie on a circle). Q1 is then good to about the joggle: 1e-5 of the
-//! wrenches' scale (the largest wrench, about 1.1 to 2.3).
+//! cone lie on a circle). Q1 is then good to about the joggle: each point moves by at
+//! most sqrt(6) x 1e-5 of the wrenches' scale (the largest wrench, about 1.1 to 2.3),
+//! and a Q1 within 3e-5 of it counts as 0.
 //!
 //! ```
 //! use glam::Vec3;
@@ -121,7 +122,8 @@ pub fn q1(w: &[Wrench]) -> f64 {
             let q = hull.facets.iter().map(|f| f.offset).fold(f64::INFINITY, f64::min);
             // Within the joggle's reach of the origin, the origin may be on the true
             // hull's boundary: not force closure.
-            if q > 2.0 * hull.joggle { q } else { 0.0 }
+            // (A point moves by at most sqrt(6) joggles.)
+            if q > 3.0 * hull.joggle { q } else { 0.0 }
         }
         Err(_) => 0.0,
     }
@@ -320,13 +322,17 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
 
     let mut facets: Vec<Facet> = Vec::new();
     let mut ridge_of: HashMap<[u32; 5], [u32; 2]> = HashMap::new();
-    let link = |ridge_of: &mut HashMap<[u32; 5], [u32; 2]>, r: [u32; 5], f: u32| {
+    // A ridge joins two facets; a third means rounding broke the hull's structure.
+    let link = |ridge_of: &mut HashMap<[u32; 5], [u32; 2]>, r: [u32; 5], f: u32| -> Result<(), NoHull> {
         let e = ridge_of.entry(r).or_insert([u32::MAX; 2]);
         if e[0] == u32::MAX {
             e[0] = f;
-        } else {
+        } else if e[1] == u32::MAX {
             e[1] = f;
+        } else {
+            return Err(NoHull::Failed);
         }
+        Ok(())
     };
     for skip in 0..7 {
         let mut v = [0u32; 6];
@@ -341,7 +347,7 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
         let f = make(v).ok_or(NoHull::Failed)?;
         let id = facets.len() as u32;
         for r in ridges(&f.vertices) {
-            link(&mut ridge_of, r, id);
+            link(&mut ridge_of, r, id)?;
         }
         facets.push(f);
     }
@@ -398,7 +404,7 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
                     return Err(NoHull::Failed);
                 };
                 let other = if pair[0] == f { pair[1] } else { pair[0] };
-                if other == u32::MAX {
+                if other == u32::MAX || (pair[0] != f && pair[1] != f) {
                     return Err(NoHull::Failed);
                 }
                 let g = &facets[other as usize];
@@ -437,7 +443,7 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
             let f = make(v).ok_or(NoHull::Failed)?;
             let id = facets.len() as u32;
             for rr in ridges(&f.vertices) {
-                link(&mut ridge_of, rr, id);
+                link(&mut ridge_of, rr, id)?;
             }
             facets.push(f);
             created.push(id);
@@ -449,6 +455,19 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
                 .copied()
                 .filter(|&f| !facets[f as usize].outside.is_empty()),
         );
+    }
+    // A closed hull: every live facet's six ridges lead back to it, each ridge to two.
+    let alive = facets.iter().filter(|f| f.alive).count();
+    let closed = 2 * ridge_of.len() == 6 * alive
+        && facets.iter().enumerate().filter(|(_, f)| f.alive).all(|(i, f)| {
+            ridges(&f.vertices).iter().all(|r| {
+                ridge_of
+                    .get(r)
+                    .is_some_and(|p| p.contains(&(i as u32)) && !p.contains(&u32::MAX))
+            })
+        });
+    if !closed {
+        return Err(NoHull::Failed);
     }
     Ok(facets
         .into_iter()
