@@ -196,6 +196,25 @@ pub struct Hand {
 }
 
 impl Hand {
+    /// Joint `j`'s flexion in `posture` (radians about its flexion axis) and its range
+    /// of motion: `(value, lo, hi)`.
+    pub fn flexion(&self, posture: &Posture, j: usize) -> (f32, f32, f32) {
+        let joint = &self.joints[j];
+        (
+            posture::joint(posture, j).dot(joint.axes.flexion),
+            joint.range.flexion[0].to_radians(),
+            joint.range.flexion[1].to_radians(),
+        )
+    }
+
+    /// Adds `delta` radians to joint `j`'s flexion in `posture`.
+    pub fn flex(&self, posture: &mut Posture, j: usize, delta: f32) {
+        let a = self.joints[j].axes.flexion;
+        for i in 0..3 {
+            posture[3 * j + i] += a[i] * delta;
+        }
+    }
+
     /// The mirror image across the hand frame's x-z plane: a left hand from a right
     /// one and back. Positions flip y; axes are rotation axes (pseudovectors), so they
     /// become `(-x, y, -z)` and keep their meaning (flexion still curls into the palm).

@@ -148,14 +148,15 @@ pub fn synthesize_object(
     let surface = Surface::new(mesh);
     let approach = approach_mesh.map(Surface::new);
     let proxy = proxy_mesh.map(|(m, e)| (Surface::new(m), e));
-    // --require hold: the physics test, on the object's convex decomposition.
-    let physics = (settings.synth.require == crate::optimize::synth::Require::Hold)
-        .then(|| crate::quality::hold::PhysicsObject::new(&surface.mesh));
+    // --require hold and --quality measure on one object (its convex decomposition
+    // for the physics test built once).
+    let needs_hold = settings.synth.require == crate::optimize::synth::Require::Hold;
+    let measured_object = (needs_hold || settings.quality).then(|| crate::quality::Object::new(&surface));
     let hold_test = |p: &crate::hand::Posture, w: &crate::hand::WristPose, c: &[crate::metric::CollisionReading]| {
         let gaps: Vec<f32> = c.iter().map(|r| r.gap).collect();
-        physics
+        measured_object
             .as_ref()
-            .is_some_and(|o| crate::quality::hold::hold(o, &hand, p, w, &gaps).hold)
+            .is_some_and(|o| crate::quality::hold::hold(&o.physics, &hand, p, w, &gaps).hold)
     };
     let input = SynthInput {
         surface: &surface,
@@ -165,9 +166,7 @@ pub fn synthesize_object(
         hand: &hand,
         space,
         metric: settings.metric,
-        hold: physics
-            .is_some()
-            .then_some(&hold_test as &crate::optimize::synth::HoldTest),
+        hold: needs_hold.then_some(&hold_test as &crate::optimize::synth::HoldTest),
     };
     let result = synthesize(&input, &settings.synth, progress)?;
     let object = serde_json::json!({
@@ -221,12 +220,11 @@ pub fn synthesize_object(
         e.insert("program_version".into(), crate::PROGRAM_VERSION.into());
         records.push(r);
     }
-    if settings.quality {
-        let object = crate::quality::Object::new(&surface);
+    if let (true, Some(object)) = (settings.quality, &measured_object) {
         let measured: Vec<crate::quality::Quality> = result
             .grasps
             .par_iter()
-            .map(|g| crate::quality::measure(&object, &hand, &g.posture, &g.wrist, &settings.metric))
+            .map(|g| crate::quality::measure(object, &hand, &g.posture, &g.wrist, &settings.metric))
             .collect();
         for (r, q) in records.iter_mut().zip(measured) {
             r.extra.insert("quality".into(), serde_json::to_value(q)?);

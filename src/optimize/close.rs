@@ -178,25 +178,6 @@ impl Closer<'_> {
         }
     }
 
-    /// Flexion of joint `j` (radians along its flexion axis), and its limits.
-    fn flexion(&self, posture: &Posture, j: usize) -> (f32, f32, f32) {
-        let joint = &self.hand.joints[j];
-        let c = joint_rotation(posture, j).dot(joint.axes.flexion);
-        (
-            c,
-            joint.range.flexion[0].to_radians(),
-            joint.range.flexion[1].to_radians(),
-        )
-    }
-
-    /// Adds `delta` to joint `j`'s flexion.
-    fn flex(&self, posture: &mut Posture, j: usize, delta: f32) {
-        let a = self.hand.joints[j].axes.flexion;
-        for i in 0..3 {
-            posture[3 * j + i] += a[i] * delta;
-        }
-    }
-
     /// Extends digit `d` until it is clear or straight; whether it is clear.
     fn open(&self, posture: &mut Posture, m: &Affine3A, d: usize) -> bool {
         let v = speeds(d);
@@ -206,10 +187,10 @@ impl Closer<'_> {
             }
             let mut moved = false;
             for k in 0..3 {
-                let (c, _, _) = self.flexion(posture, 3 * d + k);
+                let (c, _, _) = self.hand.flexion(posture, 3 * d + k);
                 let step = (v[k] * OPEN_STEP_RAD).min(c.max(0.0));
                 if step > 0.0 {
-                    self.flex(posture, 3 * d + k, -step);
+                    self.hand.flex(posture, 3 * d + k, -step);
                     moved = true;
                 }
             }
@@ -275,22 +256,22 @@ impl Closer<'_> {
                 return;
             }
             let mut trial = *posture;
-            let (c, _, hi) = self.flexion(&trial, jp);
+            let (c, _, hi) = self.hand.flexion(&trial, jp);
             let step = SETTLE_STEP_RAD.min(hi - c);
             if step <= 1e-6 {
                 return;
             }
-            self.flex(&mut trial, jp, step);
+            self.hand.flex(&mut trial, jp, step);
             for _ in 0..16 {
                 if self.press_depth(&trial, m, d, k) <= self.press {
                     break;
                 }
-                let (c, lo, _) = self.flexion(&trial, jk);
+                let (c, lo, _) = self.hand.flexion(&trial, jk);
                 let back = (0.5 * step).min(c - lo.max(0.0));
                 if back <= 1e-6 {
                     return;
                 }
-                self.flex(&mut trial, jk, -back);
+                self.hand.flex(&mut trial, jk, -back);
             }
             let pressing = (k - 1..3).any(|kk| self.press_depth(&trial, m, d, kk) > self.press + 1e-4);
             let g = self.pad_gap(&trial, m, d, k);
@@ -328,7 +309,7 @@ impl Closer<'_> {
             for k in (first..3).rev() {
                 let [a, b] = cores[k];
                 lever += (b - a).length();
-                let (c, _, hi) = self.flexion(posture, 3 * d + k);
+                let (c, _, hi) = self.hand.flexion(posture, 3 * d + k);
                 if c < hi - 1e-6 {
                     speed += v[k] * (lever + radii.iter().copied().fold(0.0, f32::max));
                 }
@@ -339,10 +320,10 @@ impl Closer<'_> {
             let dt = ((gap + self.press - 0.5 * TOUCH_M) / speed).max(0.0);
             let mut moved = false;
             for k in first..3 {
-                let (c, _, hi) = self.flexion(posture, 3 * d + k);
+                let (c, _, hi) = self.hand.flexion(posture, 3 * d + k);
                 let step = (v[k] * dt).min(hi - c);
                 if step > 1e-7 {
-                    self.flex(posture, 3 * d + k, step);
+                    self.hand.flex(posture, 3 * d + k, step);
                     moved = true;
                 }
             }
@@ -371,11 +352,8 @@ pub enum Start {
 fn open_fingers(hand: &Hand, posture: &Posture) -> Posture {
     let mut p = *posture;
     for j in 0..12 {
-        let a = hand.joints[j].axes.flexion;
-        let c = joint_rotation(&p, j).dot(a);
-        for i in 0..3 {
-            p[3 * j + i] -= a[i] * c;
-        }
+        let (c, _, _) = hand.flexion(&p, j);
+        hand.flex(&mut p, j, -c);
     }
     p
 }
@@ -427,7 +405,7 @@ pub fn close(
         clear = [false; 5];
     }
     out.opened = (0..5)
-        .filter(|&d| (0..3).any(|k| c.flexion(&p, 3 * d + k).0 < c.flexion(posture, 3 * d + k).0 - 1e-6))
+        .filter(|&d| (0..3).any(|k| c.hand.flexion(&p, 3 * d + k).0 < c.hand.flexion(posture, 3 * d + k).0 - 1e-6))
         .count() as u32;
     // 2. Approach along the palm's normal until something touches.
     if let Some(moved) = c.approach(&p, &mut w) {

@@ -175,14 +175,8 @@ pub fn squeezed(hand: &Hand, posture: &Posture, touching: [bool; 5]) -> Posture 
             continue;
         }
         for j in 3 * d..3 * d + 3 {
-            let joint = &hand.joints[j];
-            let a = joint.axes.flexion;
-            let now = crate::hand::posture::joint(&p, j).dot(a);
-            let hi = joint.range.flexion[1].to_radians();
-            let step = SQUEEZE_RAD.min((hi - now).max(0.0));
-            for i in 0..3 {
-                p[3 * j + i] += a[i] * step;
-            }
+            let (now, _, hi) = hand.flexion(&p, j);
+            hand.flex(&mut p, j, SQUEEZE_RAD.min((hi - now).max(0.0)));
         }
     }
     p

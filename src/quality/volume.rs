@@ -52,15 +52,10 @@ pub fn overlap_of(surface: &Surface, prims: &[Primitive]) -> f64 {
             Core::Segment(s) => s.to_vec(),
             Core::Quad(q) => q.to_vec(),
         };
-        // Only a primitive some part of which is inside the object overlaps it.
-        let core_sd = points
-            .iter()
-            .map(|&p| surface.signed_distance(p).distance)
-            .fold(f32::INFINITY, f32::min);
-        let reach = match surface.proximity(prim.core, prim.radius) {
-            Some(_) => true,
-            None => core_sd < 0.0,
-        };
+        // Only a primitive some part of which is inside the object overlaps it: the
+        // surface comes within its radius, or (none does) its core is inside.
+        let reach = surface.proximity(prim.core, prim.radius).is_some()
+            || points.iter().any(|&p| surface.signed_distance(p).distance < 0.0);
         if !reach {
             continue;
         }
