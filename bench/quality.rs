@@ -94,7 +94,7 @@ fn main() -> anyhow::Result<()> {
     // Epsilon on a mix: the sound grasps of a run that does not ask for force closure.
     let sound_settings = Settings::defaults(&models, args.count, Require::Sound, Backend::Cpu);
     let mix = synthesize_object(&job, &sound_settings, |_, _| {})?;
-    let extent = graspforge::mesh::centre::extent(&surface.mesh).expect("the bunny has a centre");
+    let extent = graspforge::mesh::centre::extent(&surface).expect("the bunny has a centre");
     use graspforge::metric::epsilon::{CONE_EDGES, primitive_wrenches, q1, q1_of_hull, sensor_contacts};
     let wrenches: Vec<_> = mix
         .result

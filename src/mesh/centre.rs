@@ -5,8 +5,7 @@
 
 use glam::{DVec3, Vec3};
 
-use super::Mesh;
-use super::validate::topology;
+use super::Surface;
 
 /// Centre and radius (metres), see the module docs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -15,8 +14,9 @@ pub struct Extent {
     pub radius: f32,
 }
 
-/// The mesh's centre and radius; `None` for a mesh without triangles or area.
-pub fn extent(mesh: &Mesh) -> Option<Extent> {
+/// The object's centre and radius; `None` for a mesh without triangles or area.
+pub fn extent(surface: &Surface) -> Option<Extent> {
+    let mesh = &surface.mesh;
     let (mut volume, mut moment) = (0.0f64, DVec3::ZERO);
     let (mut area, mut weighted) = (0.0f64, DVec3::ZERO);
     for t in 0..mesh.triangles.len() {
@@ -33,7 +33,7 @@ pub fn extent(mesh: &Mesh) -> Option<Extent> {
         return None;
     }
     let surface_centroid = weighted / area;
-    let solid = topology(mesh).watertight() && volume.abs() > 1e-12 * area.powf(1.5);
+    let solid = surface.topology.watertight() && volume.abs() > 1e-12 * area.powf(1.5);
     let centre = if solid { moment / volume } else { surface_centroid };
     let radius = mesh
         .positions

@@ -7,7 +7,7 @@ use super::Mesh;
 use super::bvh::{Bvh, BvhStats};
 use super::bvh4::Bvh4;
 use super::triangle::face_normal;
-use super::validate::{Topology, edge_faces, topology};
+use super::validate::{Topology, edge_faces};
 
 /// Far-field data of one BVH node for the winding number (Barill et al. 2018): the
 /// triangles' area-weighted normal sum (a dipole) and its second-order moment about
@@ -64,7 +64,8 @@ pub struct Surface {
 impl Surface {
     pub fn new(mesh: Mesh) -> Surface {
         let bvh = Bvh::build(&mesh);
-        let topology = topology(&mesh);
+        let faces = edge_faces(&mesh);
+        let topology = faces.topology();
         let n = mesh.triangles.len();
         let face_normals: Vec<Vec3> = (0..n)
             .map(|t| {
@@ -86,14 +87,13 @@ impl Surface {
         let vertex_normals = vertex_sum.into_iter().map(Vec3::normalize_or_zero).collect();
 
         // An edge's pseudonormal weights each adjacent face by pi: a plain sum.
-        let faces = edge_faces(&mesh);
-        let edge_normals = mesh
-            .triangles
+        let edge_normals = faces
+            .triangle_edges
             .iter()
-            .map(|tri| {
+            .map(|edges| {
                 std::array::from_fn(|k| {
-                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                    faces[&(a.min(b), a.max(b))]
+                    faces
+                        .faces(edges[k])
                         .iter()
                         .map(|&f| face_normals[f as usize])
                         .sum::<Vec3>()
@@ -103,8 +103,8 @@ impl Surface {
             .collect();
 
         let mut vertex_open = vec![false; mesh.positions.len()];
-        for (&(a, b), f) in &faces {
-            if f.len() != 2 {
+        for (e, &(a, b)) in faces.edges.iter().enumerate() {
+            if faces.faces(e as u32).len() != 2 {
                 vertex_open[a as usize] = true;
                 vertex_open[b as usize] = true;
             }
@@ -112,10 +112,10 @@ impl Surface {
         let open_features = mesh
             .triangles
             .iter()
-            .map(|tri| {
+            .zip(&faces.triangle_edges)
+            .map(|(tri, edges)| {
                 (0..3).fold(0u8, |bits, k| {
-                    let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                    let edge = (faces[&(a.min(b), a.max(b))].len() != 2) as u8;
+                    let edge = (faces.faces(edges[k]).len() != 2) as u8;
                     let vertex = vertex_open[tri[k] as usize] as u8;
                     bits | edge << k | vertex << (3 + k)
                 })

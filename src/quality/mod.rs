@@ -64,7 +64,7 @@ impl<'a> Object<'a> {
     /// The object of `surface`, its extent from its mesh (a unit ball about the origin
     /// for a mesh without area).
     pub fn new(surface: &'a Surface) -> Object<'a> {
-        let extent = crate::mesh::centre::extent(&surface.mesh).unwrap_or(Extent {
+        let extent = crate::mesh::centre::extent(&surface).unwrap_or(Extent {
             centre: Vec3::ZERO,
             radius: 1.0,
         });
