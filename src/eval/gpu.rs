@@ -321,11 +321,6 @@ impl<'a> GpuEvaluator<'a> {
         self.capacity
     }
 
-    /// Whether the adapter is a software rasterizer (lavapipe, WARP, SwiftShader).
-    pub fn is_software(&self) -> bool {
-        self.ctx.info.device_type == wgpu::DeviceType::Cpu
-    }
-
     pub fn adapter(&self) -> String {
         format!("{} ({:?})", self.ctx.info.name, self.ctx.info.backend)
     }

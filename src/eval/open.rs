@@ -12,20 +12,30 @@ pub fn open<'a>(backend: Backend, scene: Scene<'a>) -> Result<Box<dyn Evaluator 
     match backend {
         Backend::Cpu => Ok(Box::new(cpu::CpuEvaluator::new(scene))),
         Backend::Gpu => Ok(Box::new(gpu::GpuEvaluator::new(scene)?)),
-        Backend::Auto => match gpu::GpuEvaluator::new(scene) {
-            Ok(g) if g.is_software() => {
+        // The adapter is looked at before anything is uploaded or compiled: a
+        // software rasterizer is passed over at the cost of opening a device.
+        Backend::Auto => match crate::gpu::GpuContext::new() {
+            Ok(ctx) if ctx.info.device_type == wgpu::DeviceType::Cpu => {
                 static SAID: std::sync::Once = std::sync::Once::new();
-                SAID.call_once(|| eprintln!(
-                    "note: evaluating on the CPU: the only GPU is the software rasterizer {}, slower than the CPU path \
-                     (--backend gpu uses it anyway)",
-                    g.adapter()
-                ));
+                SAID.call_once(|| {
+                    eprintln!(
+                        "note: evaluating on the CPU: the only GPU is the software rasterizer {} ({:?}), slower than the \
+                         CPU path (--backend gpu uses it anyway)",
+                        ctx.info.name, ctx.info.backend
+                    )
+                });
                 Ok(Box::new(cpu::CpuEvaluator::new(scene)))
             }
-            Ok(g) => Ok(Box::new(Fallback {
-                gpu: Some(g),
-                cpu: cpu::CpuEvaluator::new(scene),
-            })),
+            Ok(ctx) => match gpu::GpuEvaluator::with_context(ctx, scene) {
+                Ok(g) => Ok(Box::new(Fallback {
+                    gpu: Some(g),
+                    cpu: cpu::CpuEvaluator::new(scene),
+                })),
+                Err(e) => {
+                    eprintln!("note: evaluating on the CPU: the GPU evaluator is not available ({e})");
+                    Ok(Box::new(cpu::CpuEvaluator::new(scene)))
+                }
+            },
             Err(e) => {
                 eprintln!("note: evaluating on the CPU: the GPU evaluator is not available ({e})");
                 Ok(Box::new(cpu::CpuEvaluator::new(scene)))
