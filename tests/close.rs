@@ -53,7 +53,7 @@ fn a_flat_hand_over_a_bar_closes_around_it() {
     let flat = [0.0; POSTURE_LEN];
     let before = evaluate(&s, &hand, &flat, &wrist, &c, None);
     assert_eq!(before.metric.contacts, 0);
-    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c, Start::AsFound);
+    let (posture, wrist2, closing) = close(&s, 0.0, &hand, &flat, &wrist, &c, Start::AsFound);
     // It approached about the 4 cm gap (the palm or a finger touching first).
     assert!(closing.approach_m > 0.02 && closing.approach_m < 0.045, "{closing:?}");
     assert_eq!(closing.retreat_m, 0.0);
@@ -81,7 +81,7 @@ fn a_hand_inside_an_object_backs_out_first() {
     };
     let flat = [0.0; POSTURE_LEN];
     assert!(evaluate(&s, &hand, &flat, &wrist, &c, None).metric.colliding > 0);
-    let (posture, wrist2, closing) = close(&s, &hand, &flat, &wrist, &c, Start::AsFound);
+    let (posture, wrist2, closing) = close(&s, 0.0, &hand, &flat, &wrist, &c, Start::AsFound);
     assert!(closing.retreat_m >= 0.008 - TOUCH_M, "{closing:?}");
     let m = evaluate(&s, &hand, &posture, &wrist2, &c, None).metric;
     assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
@@ -104,8 +104,8 @@ fn open_fingers_straightens_them_before_the_approach() {
         let a = hand.joints[j].axes.flexion * 0.8;
         curled[3 * j..3 * j + 3].copy_from_slice(&a.to_array());
     }
-    let (_, _, as_found) = close(&s, &hand, &curled, &wrist, &c, Start::AsFound);
-    let (posture, opened_wrist, opened) = close(&s, &hand, &curled, &wrist, &c, Start::OpenFingers);
+    let (_, _, as_found) = close(&s, 0.0, &hand, &curled, &wrist, &c, Start::AsFound);
+    let (posture, opened_wrist, opened) = close(&s, 0.0, &hand, &curled, &wrist, &c, Start::OpenFingers);
     assert_eq!((as_found.start, opened.start), (Start::AsFound, Start::OpenFingers));
     // Every finger gave up flexion before closing again; as found, at most the one
     // that had to clear the bar did.

@@ -226,8 +226,8 @@ pub struct SynthesisArgs {
     pub seed: u64,
     #[arg(long, value_parser = one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
     pub backend: Backend,
-    /// Search on a simplified copy of the mesh with about this many triangles (the
-    /// results are closed and re-evaluated on the full mesh); auto: a mesh of more
+    /// Search and close on a simplified copy of the mesh with about this many
+    /// triangles (the results are re-evaluated on the full mesh); auto: a mesh of more
     /// than 50,000 triangles is searched on 10,000; none: always the full mesh.
     #[arg(long, default_value_t = graspforge::library::object::Proxy::Auto)]
     pub proxy_triangles: graspforge::library::object::Proxy,

@@ -34,8 +34,8 @@ impl ObjectJob {
     }
 }
 
-/// Which copy of the mesh the search runs on (closing and every figure kept are on
-/// the full mesh whatever it is).
+/// Which copy of the mesh the search and closing run on (every figure kept is
+/// measured on the full mesh whatever it is).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Proxy {
     /// A mesh of more than [`Proxy::AUTO_ABOVE`] triangles is searched on a copy
@@ -184,24 +184,27 @@ pub fn synthesize_object(
         None => None,
     };
     let asked = settings.proxy.triangles_for(triangles);
-    let proxy_mesh = match asked {
-        Some(0) => anyhow::bail!("--proxy-triangles must be at least 1"),
-        // meshoptimizer's deviation estimate, doubled: its error is an estimate.
-        Some(n) if n < triangles => Some(proxy::simplify(&mesh, n)).map(|(m, r)| (m, 2.0 * r.error_m)),
-        _ => None,
-    };
-    if let Some((m, _)) = &proxy_mesh {
+    if asked == Some(0) {
+        anyhow::bail!("--proxy-triangles must be at least 1");
+    }
+    // The object's surface and the proxy's (simplified, then built) side by side.
+    let build_proxy = || -> anyhow::Result<Option<(Surface, f32)>> {
+        let Some(n) = asked.filter(|&n| n < triangles) else {
+            return Ok(None);
+        };
+        let (m, r) = proxy::simplify(&mesh, n);
         if m.triangles.len() < 4 {
             anyhow::bail!(
-                "--proxy-triangles {} simplifies this mesh to {} triangles, too few to stand for it: ask for more",
-                asked.unwrap_or(0),
+                "--proxy-triangles {n} simplifies this mesh to {} triangles, too few to stand for it: ask for more",
                 m.triangles.len()
             );
         }
-    }
-    let surface = Surface::new(mesh);
+        // meshoptimizer's deviation estimate, doubled: its error is an estimate.
+        Ok(Some((Surface::new(m), 2.0 * r.error_m)))
+    };
+    let (surface, proxy) = rayon::join(|| Surface::new(mesh.clone()), build_proxy);
+    let proxy = proxy?;
     let approach = approach_mesh.map(Surface::new);
-    let proxy = proxy_mesh.map(|(m, e)| (Surface::new(m), e));
     // --require hold and --quality measure on one object (its convex decomposition
     // for the physics test built once).
     let needs_hold = settings.synth.require == crate::optimize::synth::Require::Hold;
@@ -215,7 +218,8 @@ pub fn synthesize_object(
     let input = SynthInput {
         surface: &surface,
         proxy: proxy.as_ref().map(|(s, e)| (s, *e)),
-        approach_surface: approach.as_ref().unwrap_or(&surface),
+        // Approach points are taken on the proxy when there is one (the search runs on it).
+        approach_surface: approach.as_ref().or(proxy.as_ref().map(|p| &p.0)).unwrap_or(&surface),
         aoi: job.aoi,
         hand: &hand,
         space,

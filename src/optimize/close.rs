@@ -360,9 +360,13 @@ fn open_fingers(hand: &Hand, posture: &Posture) -> Posture {
 
 /// Clears and closes a grasp on the object (see the module notes), starting from the
 /// posture found or with the fingers open ([`Start`]): the closed posture, the wrist
-/// (backed away if it had to be) and what was done.
+/// (backed away if it had to be) and what was done. `surface` may be a simplified
+/// proxy of the object that deviates from it by up to `deviation_m` (0 for the object
+/// itself): segments then press that much shallower, so that on the object they still
+/// press no deeper than [`PRESS_SHARE`] of the allowance.
 pub fn close(
     surface: &Surface,
+    deviation_m: f32,
     hand: &Hand,
     posture: &Posture,
     wrist: &WristPose,
@@ -372,7 +376,7 @@ pub fn close(
     let c = Closer {
         surface,
         hand,
-        press: PRESS_SHARE * config.penetration_allowance_m,
+        press: (PRESS_SHARE * config.penetration_allowance_m - deviation_m).max(0.0),
     };
     let mut p = match start {
         Start::AsFound => *posture,

@@ -1,6 +1,7 @@
 //! Synthesis: N optimizer runs in lockstep on the object (or a simplified proxy of
-//! it); every local optimum found closed on the full object ([`super::close`]) and
-//! scored there with every reading; grasps with a contact outside the area of
+//! it); every local optimum found closed ([`super::close`], on the proxy when there is
+//! one, pressing shallower by its deviation) and scored on the full object with every
+//! reading; grasps with a contact outside the area of
 //! interest dropped; the N best distinct sound grasps kept. While fewer than N are
 //! sound, another round of N runs searches (at most [`MAX_ROUNDS`]).
 
@@ -274,13 +275,17 @@ fn close_batch(
     which: &[usize],
     start: Start,
 ) -> Result<Vec<Closed>, EvalError> {
+    // Closing needs many small queries: on the proxy, when there is one, pressing
+    // shallower by its deviation; the closed grasps are scored on the object.
+    let (surface, deviation_m) = input.proxy.unwrap_or((input.surface, 0.0));
     let closed: Vec<(Posture, WristPose, Closing)> = which
         .par_iter()
         .map(|&i| {
             let (c, w) = &decoded[i];
             let x: Vec<f64> = c.iter().map(|&v| v as f64).collect();
             close(
-                input.surface,
+                surface,
+                deviation_m,
                 input.hand,
                 &input.space.pca.reproject(&x),
                 w,
@@ -326,8 +331,8 @@ fn close_batch(
         .collect())
 }
 
-/// Closes each optimum on the full object (see [`super::close`]) and scores the closed
-/// grasps there with every reading. An optimum that, closed as found, falls short of
+/// Closes each optimum (see [`super::close`]; on the proxy when there is one) and
+/// scores the closed grasps on the full object with every reading. An optimum that, closed as found, falls short of
 /// `require` (not sound, or not sound and in force closure) is closed again with its
 /// fingers opened first
 /// ([`Start::OpenFingers`]); the second closing is kept when its closed posture is
@@ -462,7 +467,7 @@ pub fn synthesize(
         )?),
         None => None,
     };
-    let extent = crate::mesh::centre::extent(&input.surface.mesh).unwrap_or(Extent {
+    let extent = crate::mesh::centre::extent(input.surface).unwrap_or(Extent {
         centre: glam::Vec3::ZERO,
         radius: 1.0,
     });
