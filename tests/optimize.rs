@@ -1,5 +1,7 @@
 //! The optimizers on analytic functions, the lockstep driver, distinct selection.
 
+mod common;
+
 use graspforge::hand::WristPose;
 use graspforge::optimize::distinct::best_distinct;
 use graspforge::optimize::population::run_lockstep;
@@ -81,5 +83,90 @@ fn near_duplicates_are_dropped() {
     assert_eq!(
         best_distinct(&[1.0, 0.5, 2.0, 3.0], &grasps, &[0.5, 0.5], 2),
         vec![1, 2]
+    );
+}
+
+/// The CPU evaluator's shortcuts for bounded candidates (sensors read only as far as
+/// a bound needs, collisions skipped) change no run: every optimizer takes the same
+/// steps on the bunny, and finds the same optima, with bounds as without; every
+/// bounded value is the exact one below its bound and at least the bound above it.
+#[test]
+fn bounds_change_no_run_and_bounded_values_are_lower_bounds() {
+    use graspforge::eval::cpu::CpuEvaluator;
+    use graspforge::eval::{Evaluator, Scene};
+    use graspforge::hand::Hand;
+    use graspforge::mesh::{self, Surface};
+    use graspforge::metric::MetricConfig;
+    use graspforge::optimize::params::{Fixed, SearchSpace};
+    use graspforge::optimize::synth::evaluate_points;
+    use graspforge::space::ModelSet;
+
+    let path = common::shared("meshes/stanford/bunny_3851.ply");
+    let surface = Surface::new(mesh::load(&path, &Default::default()).unwrap().0);
+    let hand = Hand::default_right();
+    let set = ModelSet::embedded_default();
+    let space = set.get(None, std::path::Path::new("default")).unwrap();
+    let search = SearchSpace::new(&hand, space, &surface, None, Fixed::default());
+    let scene = Scene {
+        surface: &surface,
+        hand: &hand,
+        space: Some(space),
+        config: MetricConfig::default(),
+    };
+    let (mut exact_ev, mut bounded_ev) = (CpuEvaluator::new(scene), CpuEvaluator::new(scene));
+    let (mut over, mut cut_short) = (0, 0);
+    for kind in OptimizerKind::ALL {
+        let runs = |seed: u64| -> Vec<Box<dyn Optimizer>> {
+            (0..6).map(|r| kind.create(search.dims(), 250, seed + r)).collect()
+        };
+        let mut free = runs(7);
+        run_lockstep(
+            &mut free,
+            |xs, _| {
+                let inf = vec![f64::INFINITY; xs.len()];
+                Ok::<_, graspforge::eval::EvalError>(
+                    evaluate_points(&search, &mut exact_ev, xs, &inf)?
+                        .iter()
+                        .map(|m| m.total as f64)
+                        .collect(),
+                )
+            },
+            |_| {},
+        )
+        .unwrap();
+        let mut bounded = runs(7);
+        run_lockstep(
+            &mut bounded,
+            |xs, bounds| {
+                let values = evaluate_points(&search, &mut bounded_ev, xs, bounds)?;
+                let exact = evaluate_points(&search, &mut exact_ev, xs, &vec![f64::INFINITY; xs.len()])?;
+                for ((v, e), &b) in values.iter().zip(&exact).zip(bounds) {
+                    let (v, e, b) = (v.total, e.total, b as f32);
+                    if e < b {
+                        assert_eq!(v, e, "{kind}: a value below its bound is exact");
+                    } else {
+                        assert!(
+                            v >= b && v <= e * (1.0 + 1e-4) + 1e-4,
+                            "{kind}: {v} for {e} over bound {b}"
+                        );
+                        cut_short += (v < e) as usize;
+                        over += 1;
+                    }
+                }
+                Ok::<_, graspforge::eval::EvalError>(values.iter().map(|m| m.total as f64).collect())
+            },
+            |_| {},
+        )
+        .unwrap();
+        for (a, b) in free.iter().zip(&bounded) {
+            assert_eq!(a.optima(), b.optima(), "{kind}: the same optima with bounds");
+            assert_eq!(a.evaluations(), b.evaluations());
+        }
+    }
+    assert!(bounded_ev.stats().candidates > 0);
+    // The shortcut is taken, not merely allowed.
+    assert!(
+        over > 500 && cut_short * 4 > over,
+        "{cut_short} of {over} values over their bound were lower bounds"
     );
 }

@@ -72,6 +72,75 @@ pub fn sensors(scene: &Scene, centres: &[Vec3]) -> Vec<SensorReading> {
         .collect()
 }
 
+/// How far a lower bound must pass a bound to stand for it: it sums M's terms in
+/// another order than [`score`], so rounding may differ by this share.
+const BOUND_ROUNDING: f32 = 1e-5;
+
+/// [`sensors`] for a candidate whose value matters only below `bound` (see
+/// [`crate::optimize::Optimizer::bounds`]): the same readings, or, as soon as the
+/// posture terms and the sensors read so far ([`metric::sensor_cost`]) reach the bound,
+/// that lower bound of M. Sensors are read most-paired first, and each query looks
+/// only as far as the sensor's gap (or, inside, its depth) would have to be to make up
+/// the rest alone ([`Surface::signed_distance_within`]): finding nothing that near
+/// proves the bound, so a candidate far from where it should be costs little.
+pub fn sensors_within(
+    scene: &Scene,
+    centres: &[Vec3],
+    terms: &PostureTerms,
+    bound: f32,
+) -> Result<Vec<SensorReading>, f32> {
+    let c = &scene.config;
+    let hand = scene.hand;
+    // Rounding aside, `target` is the bound.
+    let target = bound + BOUND_ROUNDING * bound.abs().max(1.0);
+    let mut lower = terms.joint_limit(c) + terms.feasibility(c);
+    if lower >= target {
+        return Err(lower);
+    }
+    let mut pairs = vec![0u32; hand.sensors.len()];
+    for p in &hand.pairs {
+        p.sensors.iter().for_each(|&i| pairs[i] += 1);
+    }
+    let mut order: Vec<usize> = (0..hand.sensors.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(pairs[i]));
+    let mut readings: Vec<Option<SensorReading>> = vec![None; hand.sensors.len()];
+    for i in order {
+        let (w, r) = (pairs[i] as f32, hand.sensors[i].radius);
+        let slack = target - lower;
+        // Outside, a gap of (reach - r) makes up the slack; inside, a depth of
+        // (r + reach) with the penalty, if that depth penetrates.
+        let outside = if w > 0.0 {
+            r + slack * c.distance_unit_m / w
+        } else {
+            f32::INFINITY
+        };
+        let inside = if w * c.penetration_penalty >= slack {
+            0.0
+        } else if c.depth_weight > 0.0 {
+            (slack - w * c.penetration_penalty) * c.distance_unit_m / c.depth_weight - r
+        } else {
+            f32::INFINITY
+        };
+        let mut reach = outside.max(inside);
+        if !c.penetrates(r + reach) {
+            reach = f32::INFINITY;
+        }
+        let Some(sd) = scene.surface.signed_distance_within(centres[i], reach) else {
+            return Err(target);
+        };
+        let reading = SensorReading::new(centres[i], r, sd.distance, sd.closest.point, sd.closest.normal, c);
+        lower += metric::sensor_cost(&reading, pairs[i], c);
+        if lower >= target {
+            return Err(lower);
+        }
+        readings[i] = Some(reading);
+    }
+    Ok(readings
+        .into_iter()
+        .map(|r| r.expect("every sensor was read"))
+        .collect())
+}
+
 /// The farthest any point of a core is from `p`.
 fn reach(core: &Core, p: Vec3) -> f32 {
     match core {
@@ -144,9 +213,10 @@ pub fn score(
 }
 
 /// One candidate through the four twins; `density`, when given, replaces the
-/// posture's log-density and log tau. When the metric without the collision terms
-/// (which only add) already reaches `bound`, the collision queries are skipped and
-/// that lower bound returned, with no collision readings.
+/// posture's log-density and log tau. With a finite `bound`, as soon as a lower bound
+/// of M reaches it the rest is skipped and that lower bound returned: while reading the
+/// sensors ([`sensors_within`]: no readings), or when the metric without the collision
+/// terms (which only add) reaches it (no collision readings).
 fn one_candidate(
     scene: &Scene,
     posture: &Posture,
@@ -159,7 +229,24 @@ fn one_candidate(
     if density.is_some() {
         placed.terms.density = density;
     }
-    let sensors = sensors(scene, &placed.centres);
+    let sensors = if bound.is_finite() {
+        match sensors_within(scene, &placed.centres, &placed.terms, bound) {
+            Ok(s) => s,
+            Err(total) => {
+                return Evaluation {
+                    sensors: Vec::new(),
+                    collisions: Vec::new(),
+                    angles: Vec::new(),
+                    metric: Metric {
+                        total,
+                        ..Metric::default()
+                    },
+                };
+            }
+        }
+    } else {
+        sensors(scene, &placed.centres)
+    };
     let lower = (bound.is_finite()).then(|| score(scene, &sensors, &[], &placed.terms));
     let (collisions, metric) = match lower {
         Some(m) if m.total >= bound => (Vec::new(), m),

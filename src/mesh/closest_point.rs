@@ -23,11 +23,20 @@ impl Surface {
     /// The closest point of the mesh to `p`, found through the four-wide BVH: nearest
     /// child first, every node and triangle farther than the best so far passed over.
     pub fn closest_point(&self, p: Vec3) -> ClosestPoint {
+        // Only a query that is not a number finds nothing: it is infinitely far.
+        self.closest_point_within(p, f32::INFINITY)
+            .unwrap_or_else(|| self.finish(0, f32::INFINITY, Vec3A::ZERO, Feature::Face))
+    }
+
+    /// The closest point of the mesh to `p` if it is nearer than `reach` (metres):
+    /// the same answer as [`Surface::closest_point`], found by a traversal that passes
+    /// over everything farther from the start, so that a far point costs little.
+    pub fn closest_point_within(&self, p: Vec3, reach: f32) -> Option<ClosestPoint> {
         let q = Vec3A::from(p);
         let qa = p.to_array();
-        let mut found = (0usize, Vec3A::ZERO, Feature::Face);
+        let mut found = None;
         let best = self.bvh4.nearest(
-            f32::INFINITY,
+            reach * reach,
             |node| node.distances_squared(qa),
             |first, count, mut best| {
                 for slot in first as usize..(first + count) as usize {
@@ -43,13 +52,13 @@ impl Surface {
                     let d2 = (x - q).length_squared();
                     if d2 < best {
                         best = d2;
-                        found = (slot, x, f);
+                        found = Some((slot, x, f));
                     }
                 }
                 best
             },
         );
-        self.finish(found.0, best, found.1, found.2)
+        found.map(|(slot, x, f)| self.finish(slot, best, x, f))
     }
 
     /// The same answer by testing every triangle: the reference for tests and benchmarks.

@@ -102,7 +102,18 @@ impl Surface {
     /// Distance to the surface, negative inside (see the module's notes on the sign).
     /// A point exactly on the surface is outside.
     pub fn signed_distance(&self, p: Vec3) -> SignedDistance {
-        let closest = self.closest_point(p);
+        self.signed_distance_of(p, self.closest_point(p))
+    }
+
+    /// [`Surface::signed_distance`] if the mesh is nearer `p` than `reach` (metres),
+    /// found by a bounded search ([`Surface::closest_point_within`]).
+    pub fn signed_distance_within(&self, p: Vec3, reach: f32) -> Option<SignedDistance> {
+        self.closest_point_within(p, reach)
+            .map(|closest| self.signed_distance_of(p, closest))
+    }
+
+    /// The signed distance of `p`, given its closest point.
+    fn signed_distance_of(&self, p: Vec3, closest: ClosestPoint) -> SignedDistance {
         let (inside, winding_number) = if self.is_closed_at(&closest) {
             ((p - closest.point).dot(closest.normal) < 0.0, None)
         } else {

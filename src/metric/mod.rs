@@ -295,6 +295,32 @@ pub struct PostureTerms {
     pub density: Option<(f32, f32)>,
 }
 
+impl PostureTerms {
+    /// M's joint-limit term.
+    pub fn joint_limit(&self, config: &MetricConfig) -> f32 {
+        config.joint_limit_weight * self.range_excess
+    }
+
+    /// M's feasibility term (0 without a model).
+    pub fn feasibility(&self, config: &MetricConfig) -> f32 {
+        self.density.map_or(0.0, |(d, tau)| config.feasibility(d, tau))
+    }
+}
+
+/// What one sensor's reading alone adds to M, a sensor in `pairs` antagonistic pairs:
+/// its gap (once per pair), and when it penetrates the penalty V (once per pair) and
+/// its depth. The pairs' angles come on top (they need both sensors), and so do the
+/// collision terms: the sum over sensors read so far, with the posture terms, is a
+/// lower bound of M.
+pub fn sensor_cost(r: &SensorReading, pairs: u32, config: &MetricConfig) -> f32 {
+    let w = pairs as f32;
+    let mut cost = w * r.gap / config.distance_unit_m;
+    if r.penetrating {
+        cost += w * config.penetration_penalty + config.depth_weight * r.depth / config.distance_unit_m;
+    }
+    cost
+}
+
 /// Every component of M for one grasp.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Metric {
@@ -417,12 +443,10 @@ pub fn score(
     }
     m.depth = config.depth_weight * depth / config.distance_unit_m;
     m.contact_groups = groups_touching.iter().filter(|&&t| t).count() as u32;
-    m.joint_limit = config.joint_limit_weight * terms.range_excess;
+    m.joint_limit = terms.joint_limit(config);
     m.joints_out_of_range = terms.joints_out_of_range;
-    if let Some((log_density, log_tau)) = terms.density {
-        m.log_density = Some(log_density);
-        m.feasibility = config.feasibility(log_density, log_tau);
-    }
+    m.log_density = terms.density.map(|d| d.0);
+    m.feasibility = terms.feasibility(config);
     m.total = m.distance + m.angle + m.penetration + m.depth + m.joint_limit + m.feasibility;
     m
 }
