@@ -4,9 +4,8 @@
 // closest point of the mesh if it comes within the bound (radius + margin), pruning
 // every BVH node farther; its side by the closest feature's
 // pseudonormal or the winding number; when nothing is that close, the side of the
-// anchor sensor. Loops are bounded by ITERATION_BUDGET, which keeps the eight lanes
-// of a vector together under Mesa 22.3's silent 65,535 trips; running out or
-// overflowing the stack is flagged.
+// anchor sensor. The traversal and the winding number are flat loops within their
+// budgets (shaders/shared/mesh.wgsl); running out or overflowing the stack is flagged.
 // CPU twin: eval::cpu::collide (mesh::Surface::proximity). Host: eval::gpu.
 
 #import evaluator
@@ -14,9 +13,6 @@
 #import bvh
 #import mesh
 #import segment
-
-// Twin: COLLIDE_ITERATION_BUDGET. 8 x 8,000 < 65,535.
-const ITERATION_BUDGET: u32 = 8000u;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(5) var<storage, read> centres: array<vec4<f32>>;
@@ -141,8 +137,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
 
-    // The set-up loops above took at most 12 trips.
-    var budget = Budget(12u, ITERATION_BUDGET, 0u);
+    // The set-up loops above took at most 12 trips (see TRAVERSAL_TRIPS).
+    var flags = 0u;
     var best = bound * bound;
     var best_slot = 0xffffffffu;
     var on_core = vec3<f32>(0.0);
@@ -152,60 +148,71 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var top = 1u;
     stack[0] = 0u;
     dist[0] = node_bound(0u);
-    while top > 0u {
-        budget.iterations += 1u;
-        if budget.iterations > budget.limit {
-            budget.flags |= FLAG_BUDGET;
-            break;
-        }
-        top -= 1u;
-        if dist[top] >= best {
-            continue;
-        }
-        let node = nodes[stack[top]];
-        if node.count > 0u {
-            for (var slot = node.left_first; slot < node.left_first + node.count; slot++) {
-                let x = triangle_test(corners[slot], features[slot].face, best);
-                if x.d2 < best {
-                    best = x.d2;
-                    best_slot = slot;
-                    on_core = x.on_a;
-                    on_mesh = x.on_b;
-                }
+    // The triangles of the leaf being tested: slots slot..slot_end.
+    var slot = 0u;
+    var slot_end = 0u;
+    var trips = 0u;
+    loop {
+        if slot < slot_end {
+            let x = triangle_test(corners[slot], features[slot].face, best);
+            if x.d2 < best {
+                best = x.d2;
+                best_slot = slot;
+                on_core = x.on_a;
+                on_mesh = x.on_b;
             }
-            budget.iterations += node.count;
+            slot += 1u;
         } else {
-            let l = node.left_first;
-            let dl = node_bound(l);
-            let dr = node_bound(l + 1u);
-            var near = l;
-            var dn = dl;
-            var far_child = l + 1u;
-            var df = dr;
-            if dl > dr {
-                near = l + 1u;
-                dn = dr;
-                far_child = l;
-                df = dl;
-            }
-            if top + 2u > STACK {
-                budget.flags |= FLAG_STACK_OVERFLOW;
+            if top == 0u {
                 break;
             }
-            if df < best {
-                stack[top] = far_child;
-                dist[top] = df;
-                top += 1u;
+            top -= 1u;
+            if dist[top] < best {
+                let node = nodes[stack[top]];
+                if node.count > 0u {
+                    slot = node.left_first;
+                    slot_end = node.left_first + node.count;
+                } else {
+                    let l = node.left_first;
+                    let dl = node_bound(l);
+                    let dr = node_bound(l + 1u);
+                    var near = l;
+                    var dn = dl;
+                    var far_child = l + 1u;
+                    var df = dr;
+                    if dl > dr {
+                        near = l + 1u;
+                        dn = dr;
+                        far_child = l;
+                        df = dl;
+                    }
+                    if top + 2u > STACK {
+                        flags |= FLAG_STACK_OVERFLOW;
+                        break;
+                    }
+                    if df < best {
+                        stack[top] = far_child;
+                        dist[top] = df;
+                        top += 1u;
+                    }
+                    if dn < best {
+                        stack[top] = near;
+                        dist[top] = dn;
+                        top += 1u;
+                    }
+                }
             }
-            if dn < best {
-                stack[top] = near;
-                dist[top] = dn;
-                top += 1u;
+        }
+        trips += 1u;
+        if trips >= TRAVERSAL_TRIPS {
+            if slot < slot_end || top > 0u {
+                flags |= FLAG_BUDGET;
             }
+            break;
         }
     }
     if best_slot == 0xffffffffu {
-        collisions[id] = CollisionReading(vec3<f32>(0.0), bound, vec3<f32>(0.0), budget.flags);
+        collisions[id] = CollisionReading(vec3<f32>(0.0), bound, vec3<f32>(0.0), flags);
         return;
     }
     let d = sqrt(best);
@@ -213,9 +220,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if d != 0.0 {
         let t = corners[best_slot];
         let hit = closest_on_triangle(on_core, t.a.xyz, t.b.xyz, t.c.xyz);
-        if inside_near(on_core, hit.point, best_slot, hit.feature, &budget) {
+        if inside_near(on_core, hit.point, best_slot, hit.feature, &flags) {
             s = -d;
         }
     }
-    collisions[id] = CollisionReading(on_mesh, s, on_core, budget.flags | FLAG_FOUND);
+    collisions[id] = CollisionReading(on_mesh, s, on_core, flags | FLAG_FOUND);
 }

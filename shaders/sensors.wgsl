@@ -1,17 +1,15 @@
 // Sensor readings: one invocation per (candidate, sensor). The closest point of the
 // mesh by an ordered BVH traversal, the normal of its feature, and the sign: the
 // feature's pseudonormal where the mesh is closed there, else the hierarchical
-// winding number. Loops are bounded by ITERATION_BUDGET for both traversals
-// together; running out or overflowing the stack is flagged, never silent.
+// winding number. Both traversals are flat loops within their budgets
+// (shaders/shared/mesh.wgsl): running out or overflowing the stack is flagged, never
+// silent.
 // CPU twin: eval::cpu::sensors (mesh::Surface::signed_distance). Host: eval::gpu.
 
 #import evaluator
 #import geometry
 #import bvh
 #import mesh
-
-// Twin: SENSOR_ITERATION_BUDGET.
-const ITERATION_BUDGET: u32 = 60000u;
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(5) var<storage, read> centres: array<vec4<f32>>;
@@ -24,7 +22,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let q = centres[id].xyz;
-    var budget = Budget(0u, ITERATION_BUDGET, 0u);
+    var flags = 0u;
 
     // Closest point, as Surface::closest_point: nearest child first.
     var best = 3.4e38;
@@ -36,69 +34,78 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var top = 1u;
     stack[0] = 0u;
     dist[0] = node_d2(q, 0u);
-    while top > 0u {
-        budget.iterations += 1u;
-        if budget.iterations > budget.limit {
-            budget.flags |= FLAG_BUDGET;
-            break;
-        }
-        top -= 1u;
-        if dist[top] >= best {
-            continue;
-        }
-        let node = nodes[stack[top]];
-        if node.count > 0u {
-            for (var slot = node.left_first; slot < node.left_first + node.count; slot++) {
-                let t = corners[slot];
-                let hit = closest_on_triangle(q, t.a.xyz, t.b.xyz, t.c.xyz);
-                let d = hit.point - q;
-                let d2 = dot(d, d);
-                if d2 < best {
-                    best = d2;
-                    best_slot = slot;
-                    best_point = hit.point;
-                    best_feature = hit.feature;
-                }
+    // The triangles of the leaf being tested: slots slot..slot_end.
+    var slot = 0u;
+    var slot_end = 0u;
+    var trips = 0u;
+    loop {
+        if slot < slot_end {
+            let t = corners[slot];
+            let hit = closest_on_triangle(q, t.a.xyz, t.b.xyz, t.c.xyz);
+            let d = hit.point - q;
+            let d2 = dot(d, d);
+            if d2 < best {
+                best = d2;
+                best_slot = slot;
+                best_point = hit.point;
+                best_feature = hit.feature;
             }
-            budget.iterations += node.count;
+            slot += 1u;
         } else {
-            let l = node.left_first;
-            let dl = node_d2(q, l);
-            let dr = node_d2(q, l + 1u);
-            var near = l;
-            var dn = dl;
-            var far = l + 1u;
-            var df = dr;
-            if dl > dr {
-                near = l + 1u;
-                dn = dr;
-                far = l;
-                df = dl;
-            }
-            if top + 2u > STACK {
-                budget.flags |= FLAG_STACK_OVERFLOW;
+            if top == 0u {
                 break;
             }
-            if df < best {
-                stack[top] = far;
-                dist[top] = df;
-                top += 1u;
+            top -= 1u;
+            if dist[top] < best {
+                let node = nodes[stack[top]];
+                if node.count > 0u {
+                    slot = node.left_first;
+                    slot_end = node.left_first + node.count;
+                } else {
+                    let l = node.left_first;
+                    let dl = node_d2(q, l);
+                    let dr = node_d2(q, l + 1u);
+                    var near = l;
+                    var dn = dl;
+                    var far = l + 1u;
+                    var df = dr;
+                    if dl > dr {
+                        near = l + 1u;
+                        dn = dr;
+                        far = l;
+                        df = dl;
+                    }
+                    if top + 2u > STACK {
+                        flags |= FLAG_STACK_OVERFLOW;
+                        break;
+                    }
+                    if df < best {
+                        stack[top] = far;
+                        dist[top] = df;
+                        top += 1u;
+                    }
+                    if dn < best {
+                        stack[top] = near;
+                        dist[top] = dn;
+                        top += 1u;
+                    }
+                }
             }
-            if dn < best {
-                stack[top] = near;
-                dist[top] = dn;
-                top += 1u;
+        }
+        trips += 1u;
+        if trips >= TRAVERSAL_TRIPS {
+            if slot < slot_end || top > 0u {
+                flags |= FLAG_BUDGET;
             }
+            break;
         }
     }
     let normal = feature_normal(best_slot, best_feature).normal;
     let distance = sqrt(best);
-    var flags = budget.flags;
     var sd = distance;
-    if inside_near(q, best_point, best_slot, best_feature, &budget) {
+    if inside_near(q, best_point, best_slot, best_feature, &flags) {
         sd = -distance;
         flags |= FLAG_INSIDE;
     }
-    flags |= budget.flags;
     readings[id] = SensorReading(vec4<f32>(best_point, sd), normal, flags);
 }

@@ -340,3 +340,129 @@ fn gpu_matches_cpu_in_the_grasp_space() {
     let cmp = compare("bottle (grasp space)", &scene, &batch, &g, &c);
     assert!(cmp.ties * 100 <= cands.len());
 }
+
+/// An icosphere of `levels` subdivisions about the origin, radius `r`, faces outward.
+fn icosphere(levels: usize, r: f32) -> mesh::Mesh {
+    use glam::Vec3;
+    let t = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut positions: Vec<Vec3> = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
+    .collect();
+    let mut triangles: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid = std::collections::HashMap::new();
+        let mut next = Vec::with_capacity(triangles.len() * 4);
+        for [a, b, c] in triangles {
+            let mut m = |i: u32, j: u32| {
+                *mid.entry((i.min(j), i.max(j))).or_insert_with(|| {
+                    positions.push((positions[i as usize] + positions[j as usize]).normalize());
+                    positions.len() as u32 - 1
+                })
+            };
+            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        triangles = next;
+    }
+    mesh::Mesh {
+        positions: positions.into_iter().map(|p| p * r).collect(),
+        triangles,
+    }
+}
+
+/// Mesa 22.3 cuts loops silently after 65,535 trips counted per vector of 8 lanes,
+/// over every loop of an invocation. Hands at the centre of a large, finely divided
+/// sphere are nearly equidistant from every triangle, so each sensor's traversal
+/// visits most of the tree, each lane in its own order. The traversal is one flat loop
+/// (one node or one triangle a trip) under a budget that keeps an invocation's loops
+/// under the cap: on 5,120 triangles every reading is computed on the GPU; on 20,480
+/// the traversals run past the budget and are flagged and re-checked on the CPU. Every
+/// reading is the CPU's, never cut short.
+#[test]
+fn long_traversals_are_exact_or_flagged_never_cut() {
+    use glam::Vec3;
+    let Some(_probe) = context() else { return };
+    let hand = Hand::embedded_default();
+    for (levels, flagged) in [(4, false), (5, true)] {
+        let surface = Surface::new(icosphere(levels, 10.0));
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
+        let n = 64;
+        let postures: Vec<_> = (0..n)
+            .map(|_| graspforge::eval::throughput::random_posture(&hand, &mut rng))
+            .collect();
+        let mut v = |r: f32| {
+            Vec3::new(
+                rng.random_range(-r..r),
+                rng.random_range(-r..r),
+                rng.random_range(-r..r),
+            )
+        };
+        let wrists: Vec<_> = (0..n)
+            .map(|_| graspforge::hand::WristPose {
+                rotation: v(3.0),
+                translation: v(0.02),
+            })
+            .collect();
+        let batch = Batch::new(Intrinsics::Postures(&postures), &wrists);
+        let scene = Scene {
+            surface: &surface,
+            hand: &hand,
+            space: None,
+            config: MetricConfig::default(),
+        };
+        let mut gpu = GpuEvaluator::with_context(GpuContext::new_primary().unwrap(), scene).unwrap();
+        let g = gpu.evaluate(&batch, true).unwrap();
+        let c = CpuEvaluator::new(scene).evaluate(&batch, true).unwrap();
+        let (sg, sc) = (g.sensors.unwrap(), c.sensors.unwrap());
+        let worst = sg
+            .iter()
+            .zip(&sc)
+            .map(|(a, b)| (a.signed_distance - b.signed_distance).abs())
+            .fold(0.0, f32::max);
+        let rechecked = gpu.stats().cpu_rechecked;
+        eprintln!(
+            "{} sensors on a {}-triangle sphere: worst distance difference {worst:.2e} m, {rechecked} of {n} candidates re-checked on the CPU",
+            sg.len(),
+            surface.mesh.triangles.len(),
+        );
+        // Distances near 10 m: f32 rounding is about 1e-6 of them; a cut traversal
+        // misses by centimetres.
+        assert!(worst < 1e-4, "a reading {worst} m off the CPU's");
+        assert_eq!(rechecked > 0, flagged, "{levels} levels: {rechecked} re-checked");
+    }
+}

@@ -74,53 +74,68 @@ fn feature_normal(slot: u32, feature: u32) -> FeatureNormal {
     return FeatureNormal(f.face, true);
 }
 
-// The loop counter of one invocation: every trip of every loop adds to it, and a query
-// stops and flags FLAG_BUDGET when it reaches its kernel's budget.
-struct Budget {
-    iterations: u32,
-    limit: u32,
-    flags: u32,
-}
+// Mesa 22.3 (lavapipe) cuts loops silently after 65,535 trips, counted per vector of
+// 8 lanes over every loop of an invocation. Each traversal here is one flat loop, one
+// BVH node or one triangle a trip, so a vector's trips in it are its slowest lane's:
+// at most the loop's budget. An invocation runs one query traversal (at most
+// TRAVERSAL_TRIPS) and at most one winding number (WINDING_TRIPS), after at most 12
+// set-up trips: 40,000 + 24,000 + 12 < 65,535. A lane that reaches a budget with work
+// left flags FLAG_BUDGET, and its candidate is evaluated on the CPU.
+// Twins: TRAVERSAL_TRIPS, WINDING_TRIPS (src/gpu/structs.rs, which asserts the sum).
+const TRAVERSAL_TRIPS: u32 = 40000u;
+const WINDING_TRIPS: u32 = 24000u;
 
 // The winding number at q, as Surface::winding_number (second-order far field).
-fn winding_number(q: vec3<f32>, budget: ptr<function, Budget>) -> f32 {
+fn winding_number(q: vec3<f32>, flags: ptr<function, u32>) -> f32 {
     var stack: array<u32, STACK>;
     var sum = 0.0;
     var top = 1u;
     stack[0] = 0u;
-    while top > 0u {
-        (*budget).iterations += 1u;
-        if (*budget).iterations > (*budget).limit {
-            (*budget).flags |= FLAG_BUDGET;
-            break;
-        }
-        top -= 1u;
-        let i = stack[top];
-        let w = winding[i];
-        let r = w.center_radius.xyz - q;
-        let d = length(r);
-        if d > FAR_FIELD_BETA * w.center_radius.w {
-            let d3 = d * d * d;
-            let m = mat3x3<f32>(w.quadrupole[0].xyz, w.quadrupole[1].xyz, w.quadrupole[2].xyz);
-            let trace = m[0].x + m[1].y + m[2].z;
-            sum += dot(r, w.dipole.xyz) / d3 + trace / d3 - 3.0 * dot(r, m * r) / (d3 * d * d);
-            continue;
-        }
-        let node = nodes[i];
-        if node.count > 0u {
-            for (var slot = node.left_first; slot < node.left_first + node.count; slot++) {
-                let t = corners[slot];
-                sum += solid_angle(q, t.a.xyz, t.b.xyz, t.c.xyz);
-            }
-            (*budget).iterations += node.count;
+    // The triangles of the leaf being summed: slots slot..slot_end.
+    var slot = 0u;
+    var slot_end = 0u;
+    var trips = 0u;
+    loop {
+        if slot < slot_end {
+            let t = corners[slot];
+            sum += solid_angle(q, t.a.xyz, t.b.xyz, t.c.xyz);
+            slot += 1u;
         } else {
-            if top + 2u > STACK {
-                (*budget).flags |= FLAG_STACK_OVERFLOW;
+            if top == 0u {
                 break;
             }
-            stack[top] = node.left_first;
-            stack[top + 1u] = node.left_first + 1u;
-            top += 2u;
+            top -= 1u;
+            let i = stack[top];
+            let w = winding[i];
+            let r = w.center_radius.xyz - q;
+            let d = length(r);
+            if d > FAR_FIELD_BETA * w.center_radius.w {
+                let d3 = d * d * d;
+                let m = mat3x3<f32>(w.quadrupole[0].xyz, w.quadrupole[1].xyz, w.quadrupole[2].xyz);
+                let trace = m[0].x + m[1].y + m[2].z;
+                sum += dot(r, w.dipole.xyz) / d3 + trace / d3 - 3.0 * dot(r, m * r) / (d3 * d * d);
+            } else {
+                let node = nodes[i];
+                if node.count > 0u {
+                    slot = node.left_first;
+                    slot_end = node.left_first + node.count;
+                } else {
+                    if top + 2u > STACK {
+                        *flags |= FLAG_STACK_OVERFLOW;
+                        break;
+                    }
+                    stack[top] = node.left_first;
+                    stack[top + 1u] = node.left_first + 1u;
+                    top += 2u;
+                }
+            }
+        }
+        trips += 1u;
+        if trips >= WINDING_TRIPS {
+            if slot < slot_end || top > 0u {
+                *flags |= FLAG_BUDGET;
+            }
+            break;
         }
     }
     return sum / (4.0 * PI);
@@ -128,10 +143,10 @@ fn winding_number(q: vec3<f32>, budget: ptr<function, Budget>) -> f32 {
 
 // Whether q is inside, given its closest mesh point lies on `slot` as `feature`: the
 // pseudonormal's side where the mesh is closed there, else the winding number.
-fn inside_near(q: vec3<f32>, point: vec3<f32>, slot: u32, feature: u32, budget: ptr<function, Budget>) -> bool {
+fn inside_near(q: vec3<f32>, point: vec3<f32>, slot: u32, feature: u32, flags: ptr<function, u32>) -> bool {
     let f = feature_normal(slot, feature);
     if f.closed {
         return dot(q - point, f.normal) < 0.0;
     }
-    return winding_number(q, budget) > 0.5;
+    return winding_number(q, flags) > 0.5;
 }

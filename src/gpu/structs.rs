@@ -25,11 +25,20 @@ pub const FLAG_FOUND: u32 = 8;
 /// Entries of a traversal stack in shaders/sensors.wgsl (the BVH is at most
 /// [`crate::mesh::bvh::MAX_DEPTH`] deep; deeper would be flagged).
 pub const SENSOR_STACK: usize = 64;
-/// Loop iterations one sensor query may take in shaders/sensors.wgsl.
-pub const SENSOR_ITERATION_BUDGET: u32 = 60_000;
-/// Loop iterations one collision query may take in shaders/collide.wgsl: eight lanes
-/// of a vector together stay under Mesa 22.3's 65,535 loop trips.
-pub const COLLIDE_ITERATION_BUDGET: u32 = 8_000;
+/// Trips (one BVH node or one triangle each) a sensor's or a collision primitive's
+/// query traversal may take (shaders/shared/mesh.wgsl); one more lands in
+/// FLAG_BUDGET and the CPU.
+pub const TRAVERSAL_TRIPS: u32 = 40_000;
+/// Trips a winding number's traversal may take.
+pub const WINDING_TRIPS: u32 = 24_000;
+/// The trips of the loops before a query traversal (collide.wgsl's set-up).
+pub const SETUP_TRIPS: u32 = 12;
+/// Mesa 22.3 cuts loops silently after this many trips, counted per vector of lanes
+/// over every loop of an invocation. Each traversal is one flat loop, so a vector's
+/// trips in it are its slowest lane's, at most its budget: an invocation's loops stay
+/// under the cap.
+pub const MESA_LOOP_CAP: u32 = 65_535;
+const _: () = assert!(SETUP_TRIPS + TRAVERSAL_TRIPS + WINDING_TRIPS < MESA_LOOP_CAP);
 /// Feature codes of shaders/shared/geometry.wgsl (mesh::Feature: face, edge k,
 /// vertex k).
 pub const FEATURE_FACE: u32 = 0;
@@ -60,8 +69,8 @@ pub fn constants() -> Vec<(&'static str, &'static str, f64)> {
         ("evaluator", "FLAG_BUDGET", FLAG_BUDGET as f64),
         ("kinematics", "COMPONENT_STRIDE", PACKED_STRIDE as f64),
         ("mesh", "STACK", SENSOR_STACK as f64),
-        ("sensors", "ITERATION_BUDGET", SENSOR_ITERATION_BUDGET as f64),
-        ("collide", "ITERATION_BUDGET", COLLIDE_ITERATION_BUDGET as f64),
+        ("mesh", "TRAVERSAL_TRIPS", TRAVERSAL_TRIPS as f64),
+        ("mesh", "WINDING_TRIPS", WINDING_TRIPS as f64),
         ("mesh", "FAR_FIELD_BETA", crate::mesh::signed_distance::FAR_FIELD_BETA),
         ("mesh", "PI", std::f64::consts::PI),
         ("geometry", "FEATURE_FACE", FEATURE_FACE as f64),
