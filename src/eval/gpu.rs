@@ -2,8 +2,9 @@
 //! and shaders/score.wgsl. The mesh (BVH nodes, triangle corners and feature normals
 //! in leaf order, winding-number nodes), the hand and the grasp space are uploaded
 //! once; batch buffers are sized once for the largest batch the limits allow and
-//! reused; per batch only the candidates go up and the records (and the sensor
-//! readings, when asked for) come back. Candidates whose traversal ran out of stack
+//! reused; per batch one submission: the candidates go up, the four kernels run, and
+//! the records (and the readings, when asked for) are copied into one persistent
+//! staging buffer, mapped once. Candidates whose traversal ran out of stack
 //! or iteration budget are re-evaluated exactly on the CPU and counted.
 
 use std::time::Instant;
@@ -44,6 +45,9 @@ pub struct GpuEvaluator<'a> {
     centres: wgpu::Buffer,
     readings: wgpu::Buffer,
     records: wgpu::Buffer,
+    /// Where a submission copies what comes back (records, then the readings, centres
+    /// and collision readings when asked for), mapped once per submission.
+    staging: wgpu::Buffer,
     kernels: [Kernel; 4],
     collisions: wgpu::Buffer,
     stats: EvalStats,
@@ -219,6 +223,14 @@ impl<'a> GpuEvaluator<'a> {
             rw,
         );
         let records = buf("records", (capacity * std::mem::size_of::<GpuRecord>()) as u64, rw);
+        let staging = buf(
+            "staging",
+            (capacity
+                * (std::mem::size_of::<GpuRecord>()
+                    + s * (std::mem::size_of::<SensorOut>() + 16)
+                    + PRIMITIVES * std::mem::size_of::<CollisionOut>())) as u64,
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        );
         let hand_buf = storage(device, "hand", bytemuck::bytes_of(&hand));
         let model_buf = storage(device, "model", bytemuck::cast_slice(&model));
         let nodes_buf = storage(device, "bvh nodes", bytemuck::cast_slice(&surface.bvh.nodes));
@@ -309,6 +321,7 @@ impl<'a> GpuEvaluator<'a> {
             centres,
             readings,
             records,
+            staging,
             collisions,
             kernels,
             stats,
@@ -383,6 +396,20 @@ impl<'a> GpuEvaluator<'a> {
         let s = self.sensors_per;
         let device = &self.ctx.device;
         let kernels = &self.kernels;
+        // What comes back, in order: the records, then (asked for) the readings, the
+        // sensor centres and the collision readings.
+        let record_bytes = (n * std::mem::size_of::<GpuRecord>()) as u64;
+        let mut parts = vec![(&self.records, record_bytes)];
+        if want_sensors {
+            parts.push((&self.readings, (n * s * std::mem::size_of::<SensorOut>()) as u64));
+            parts.push((&self.centres, (n * s * 16) as u64));
+            parts.push((
+                &self.collisions,
+                (n * PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64,
+            ));
+        }
+        let staging = &self.staging;
+        // One submission: the four kernels and the copies back.
         self.ctx.checked(|| {
             let mut encoder = device.create_command_encoder(&Default::default());
             for (k, invocations) in kernels.iter().zip([n, n * s, n * PRIMITIVES, n]) {
@@ -392,16 +419,21 @@ impl<'a> GpuEvaluator<'a> {
                 pass.set_bind_group(0, &k.bind, &[]);
                 pass.dispatch_workgroups(groups.min(ROW_GROUPS), groups.div_ceil(ROW_GROUPS), 1);
             }
+            let mut at = 0;
+            for &(buffer, size) in &parts {
+                encoder.copy_buffer_to_buffer(buffer, 0, staging, at, size);
+                at += size;
+            }
             q.submit([encoder.finish()]);
         })?;
-        self.ctx.wait()?;
+        let total: u64 = parts.iter().map(|p| p.1).sum();
+        let bytes = self.ctx.map_read(staging, total)?;
         self.stats.dispatch_s += t.elapsed().as_secs_f64();
 
         let t = Instant::now();
-        let bytes = self
-            .ctx
-            .read_buffer(&self.records, (n * std::mem::size_of::<GpuRecord>()) as u64)?;
-        let records: &[GpuRecord] = bytemuck::cast_slice(&bytes);
+        // Copied out of the bytes rather than cast in place: a byte vector's alignment
+        // is not promised.
+        let records: Vec<GpuRecord> = bytemuck::pod_collect_to_vec(&bytes[..record_bytes as usize]);
         let mut metrics: Vec<Metric> = records
             .iter()
             .map(|r| metric_of(r, self.scene.space.is_some() && dims > 0))
@@ -409,22 +441,22 @@ impl<'a> GpuEvaluator<'a> {
         let config = self.scene.config;
         let (mut readings, mut collisions) = (Vec::new(), Vec::new());
         if want_sensors {
-            let bytes = self
-                .ctx
-                .read_buffer(&self.readings, (n * s * std::mem::size_of::<SensorOut>()) as u64)?;
-            let out: &[SensorOut] = bytemuck::cast_slice(&bytes);
-            let bytes = self.ctx.read_buffer(&self.centres, (n * s * 16) as u64)?;
-            let centres: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+            let (mut at, mut next) = (record_bytes as usize, 1);
+            let mut part = || {
+                let size = parts[next].1 as usize;
+                let slice = &bytes[at..at + size];
+                at += size;
+                next += 1;
+                slice
+            };
+            let out: Vec<SensorOut> = bytemuck::pod_collect_to_vec(part());
+            let centres: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(part());
             readings = out
                 .iter()
-                .zip(centres)
+                .zip(&centres)
                 .map(|(o, c)| reading_of(o, c, &config))
                 .collect();
-            let bytes = self.ctx.read_buffer(
-                &self.collisions,
-                (n * PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64,
-            )?;
-            let out: &[CollisionOut] = bytemuck::cast_slice(&bytes);
+            let out: Vec<CollisionOut> = bytemuck::pod_collect_to_vec(part());
             let radii = primitive_radii(self.scene.hand);
             collisions = out
                 .iter()

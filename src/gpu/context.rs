@@ -114,7 +114,13 @@ impl GpuContext {
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
         self.queue.submit([encoder.finish()]);
-        let slice = staging.slice(..);
+        self.map_read(&staging, size)
+    }
+
+    /// Waits for the submitted work and copies the first `size` bytes of `staging` (a
+    /// MAP_READ buffer the work copied into) to the host.
+    pub fn map_read(&self, staging: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
+        let slice = staging.slice(..size);
         let status = Arc::new(std::sync::Mutex::new(None));
         let s = status.clone();
         slice.map_async(wgpu::MapMode::Read, move |r| *s.lock().unwrap() = Some(r));
