@@ -92,7 +92,7 @@ struct Summary<'a> {
     candidates_per_call: f64,
     search_seconds: f64,
     seconds: f64,
-    grasps_per_second: f64,
+    grasps_per_s: f64,
     model: String,
     grasp_type: &'a str,
     /// The hand, its side, and whether the model's postures were mirrored for it.
@@ -188,7 +188,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         candidates_per_call: result.evaluated_candidates as f64 / result.evaluator_calls.max(1) as f64,
         search_seconds: result.search_s,
         seconds: result.total_s,
-        grasps_per_second: result.grasps.len() as f64 / result.total_s,
+        grasps_per_s: result.grasps.len() as f64 / result.total_s,
         model: model_name.clone(),
         grasp_type: &label,
         hand: &hand.id,
@@ -252,7 +252,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         summary.seconds,
         summary.evaluator,
         summary.evaluations,
-        summary.grasps_per_second,
+        summary.grasps_per_s,
         summary.sound,
         summary.force_closure
     );

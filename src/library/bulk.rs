@@ -369,7 +369,7 @@ pub fn run(
     let records = collect(out, entries.iter().map(|e| e.id.as_str()))?;
     finish(out, &records, &mut summary)?;
     summary.seconds = start.elapsed().as_secs_f64();
-    summary.grasps_per_second = made as f64 / summary.seconds;
+    summary.grasps_per_s = made as f64 / summary.seconds;
     write_report(out, entries.iter().map(|e| e.id.as_str()), &summary)?;
     write_atomically(
         &out.join("summary.json"),

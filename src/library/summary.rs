@@ -22,6 +22,6 @@ pub struct Summary {
     /// Quartiles of M over the library's grasps: min, 25%, median, 75%, max.
     pub m_quartiles: Vec<f64>,
     pub seconds: f64,
-    pub grasps_per_second: f64,
+    pub grasps_per_s: f64,
     pub failures: Vec<(String, String)>,
 }
