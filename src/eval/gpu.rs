@@ -194,9 +194,16 @@ impl<'a> GpuEvaluator<'a> {
             model.extend(space.gmm.packed());
         }
 
-        // Batch buffers, sized once: readings are the largest per candidate.
+        // Batch buffers, sized once: readings are the largest binding per candidate,
+        // and the staging buffer takes everything that comes back.
         let per_candidate = (s * std::mem::size_of::<SensorOut>()) as u64;
-        let capacity = (binding / per_candidate.max(1)).min(MAX_BATCH as u64).max(1) as usize;
+        let staged_per_candidate = (std::mem::size_of::<GpuRecord>()
+            + s * (std::mem::size_of::<SensorOut>() + 16)
+            + PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64;
+        let capacity = (binding / per_candidate.max(1))
+            .min(ctx.limits.max_buffer_size / staged_per_candidate)
+            .min(MAX_BATCH as u64)
+            .max(1) as usize;
         let stride = (POSTURE_LEN + 6) as u64;
         let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor {

@@ -124,18 +124,21 @@ impl GpuContext {
         let status = Arc::new(std::sync::Mutex::new(None));
         let s = status.clone();
         slice.map_async(wgpu::MapMode::Read, move |r| *s.lock().unwrap() = Some(r));
-        self.wait()?;
-        match status.lock().unwrap().take() {
-            Some(Ok(())) => {}
-            Some(Err(e)) => return Err(GpuError::Readback(e.to_string())),
-            None => return Err(GpuError::Readback("the map callback never ran".into())),
-        }
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .to_vec();
+        let waited = self.wait();
+        let mapped = status.lock().unwrap().take();
+        let data = match (waited, mapped) {
+            (Err(e), _) => Err(e),
+            (Ok(()), Some(Ok(()))) => slice
+                .get_mapped_range()
+                .map(|range| range.to_vec())
+                .map_err(|e| GpuError::Readback(e.to_string())),
+            (Ok(()), Some(Err(e))) => Err(GpuError::Readback(e.to_string())),
+            (Ok(()), None) => Err(GpuError::Readback("the map callback never ran".into())),
+        };
+        // Unmapped whatever happened, so that a persistent buffer can be copied into
+        // again.
         staging.unmap();
-        Ok(data)
+        data
     }
 
     /// Runs `f` inside a validation error scope and turns a captured error into [`GpuError`].

@@ -34,7 +34,7 @@ impl ObjectJob {
     }
 }
 
-/// Which copy of the mesh the search and closing run on (every figure kept is
+/// Which copy of the mesh the search and closing run on (every metric figure kept is
 /// measured on the full mesh whatever it is).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Proxy {
