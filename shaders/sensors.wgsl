@@ -63,40 +63,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     slot_end = node.left_first + node.count;
                 } else {
                     let l = node.left_first;
-                    let dl = node_d2(q, l);
-                    let dr = node_d2(q, l + 1u);
-                    var near = l;
-                    var dn = dl;
-                    var far = l + 1u;
-                    var df = dr;
-                    if dl > dr {
-                        near = l + 1u;
-                        dn = dr;
-                        far = l;
-                        df = dl;
-                    }
-                    if top + 2u > STACK {
+                    if !push_children(&stack, &dist, &top, l, node_d2(q, l), node_d2(q, l + 1u), best) {
                         flags |= FLAG_STACK_OVERFLOW;
                         break;
-                    }
-                    if df < best {
-                        stack[top] = far;
-                        dist[top] = df;
-                        top += 1u;
-                    }
-                    if dn < best {
-                        stack[top] = near;
-                        dist[top] = dn;
-                        top += 1u;
                     }
                 }
             }
         }
-        trips += 1u;
-        if trips >= TRAVERSAL_TRIPS {
-            if slot < slot_end || top > 0u {
-                flags |= FLAG_BUDGET;
-            }
+        if out_of_trips(&trips, TRAVERSAL_TRIPS, slot < slot_end || top > 0u, &flags) {
             break;
         }
     }

@@ -32,6 +32,15 @@ struct Comparison {
     found: usize,
 }
 
+/// A batch evaluated on the GPU (a fresh context) and on the CPU, every reading kept,
+/// and how many candidates the GPU handed to the CPU.
+fn on_both(scene: Scene, batch: &Batch) -> (Evaluated, Evaluated, u64) {
+    let mut gpu = GpuEvaluator::with_context(GpuContext::new_primary().unwrap(), scene).unwrap();
+    let g = gpu.evaluate(batch, true).unwrap();
+    let c = CpuEvaluator::new(scene).evaluate(batch, true).unwrap();
+    (g, c, gpu.stats().cpu_rechecked)
+}
+
 /// Compares every sensor and every record; candidates where GPU and CPU found
 /// different closest features at the same distance (a tie to f32 precision, whose
 /// normal is legitimately either) are counted and their angles left out.
@@ -248,11 +257,8 @@ fn gpu_matches_cpu_on_ten_thousand_candidates_per_mesh() {
             space: None,
             config: MetricConfig::default(),
         };
-        let mut gpu = GpuEvaluator::with_context(GpuContext::new_primary().unwrap(), scene).unwrap();
-        let g = gpu.evaluate(&batch, true).unwrap();
-        let c = CpuEvaluator::new(scene).evaluate(&batch, true).unwrap();
+        let (g, c, rechecked) = on_both(scene, &batch);
         let cmp = compare(rel, &scene, &batch, &g, &c);
-        let rechecked = gpu.stats().cpu_rechecked;
         eprintln!(
             "{rel}: {} candidates compared, {} ties, {} winding-ambiguous readings, {} re-checked on the CPU, {} of {} angles beyond 1e-4 rad, {} collision readings ({} found)",
             cmp.compared, cmp.ties, cmp.ambiguous, rechecked, cmp.beyond_1e4, cmp.angles, cmp.collisions, cmp.found
@@ -445,16 +451,13 @@ fn long_traversals_are_exact_or_flagged_never_cut() {
             space: None,
             config: MetricConfig::default(),
         };
-        let mut gpu = GpuEvaluator::with_context(GpuContext::new_primary().unwrap(), scene).unwrap();
-        let g = gpu.evaluate(&batch, true).unwrap();
-        let c = CpuEvaluator::new(scene).evaluate(&batch, true).unwrap();
+        let (g, c, rechecked) = on_both(scene, &batch);
         let (sg, sc) = (g.sensors.unwrap(), c.sensors.unwrap());
         let worst = sg
             .iter()
             .zip(&sc)
             .map(|(a, b)| (a.signed_distance - b.signed_distance).abs())
             .fold(0.0, f32::max);
-        let rechecked = gpu.stats().cpu_rechecked;
         eprintln!(
             "{} sensors on a {}-triangle sphere: worst distance difference {worst:.2e} m, {rechecked} of {n} candidates re-checked on the CPU",
             sg.len(),

@@ -85,6 +85,57 @@ fn feature_normal(slot: u32, feature: u32) -> FeatureNormal {
 const TRAVERSAL_TRIPS: u32 = 40000u;
 const WINDING_TRIPS: u32 = 24000u;
 
+// Counts a trip of a flat traversal loop: true when the loop must stop at its
+// budget, flagging FLAG_BUDGET if work was left (`pending`).
+fn out_of_trips(trips: ptr<function, u32>, budget: u32, pending: bool, flags: ptr<function, u32>) -> bool {
+    *trips += 1u;
+    if *trips < budget {
+        return false;
+    }
+    if pending {
+        *flags |= FLAG_BUDGET;
+    }
+    return true;
+}
+
+// Pushes the children l and l + 1 of a node, with lower bounds dl and dr, that can
+// beat `best`: the nearer last, so that it is taken first. False, with nothing
+// pushed, when the stack could overflow.
+fn push_children(
+    stack: ptr<function, array<u32, STACK>>,
+    dist: ptr<function, array<f32, STACK>>,
+    top: ptr<function, u32>,
+    l: u32,
+    dl: f32,
+    dr: f32,
+    best: f32,
+) -> bool {
+    if *top + 2u > STACK {
+        return false;
+    }
+    var near = l;
+    var dn = dl;
+    var far = l + 1u;
+    var df = dr;
+    if dl > dr {
+        near = l + 1u;
+        dn = dr;
+        far = l;
+        df = dl;
+    }
+    if df < best {
+        (*stack)[*top] = far;
+        (*dist)[*top] = df;
+        *top += 1u;
+    }
+    if dn < best {
+        (*stack)[*top] = near;
+        (*dist)[*top] = dn;
+        *top += 1u;
+    }
+    return true;
+}
+
 // The winding number at q, as Surface::winding_number (second-order far field).
 fn winding_number(q: vec3<f32>, flags: ptr<function, u32>) -> f32 {
     var stack: array<u32, STACK>;
@@ -130,11 +181,7 @@ fn winding_number(q: vec3<f32>, flags: ptr<function, u32>) -> f32 {
                 }
             }
         }
-        trips += 1u;
-        if trips >= WINDING_TRIPS {
-            if slot < slot_end || top > 0u {
-                *flags |= FLAG_BUDGET;
-            }
+        if out_of_trips(&trips, WINDING_TRIPS, slot < slot_end || top > 0u, flags) {
             break;
         }
     }
