@@ -29,6 +29,7 @@ fn a_bar_chart_has_its_title_axis_titles_ticks_and_legend() {
     let labels = vec!["DHC".to_string(), "SA".to_string(), "GA".to_string()];
     let spec = Spec::Bars {
         title: "Grasp metric after 600 evaluations",
+        x_title: "optimizer",
         y_title: "mean grasp metric M",
         labels: &labels,
         bars: &[(83.5, 10.2), (88.1, 12.0), (95.0, 8.0)],

@@ -262,6 +262,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             let title = format!("Grasp metric after {budget} evaluations ({trials} trials each)");
             let spec = Spec::Bars {
                 title: &title,
+                x_title: "optimizer",
                 y_title: "mean grasp metric M, ± 1 std (lower is better)",
                 labels: &labels,
                 bars: &bars,

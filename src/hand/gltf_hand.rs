@@ -100,11 +100,10 @@ pub struct GltfHand {
     pub rest_posture: crate::hand::Posture,
     /// glTF scene coordinates to the hand frame.
     pub to_hand_frame: Mat4,
-    /// The nodes of the wrist and of the 15 posture joints (posture order), by index
-    /// and name, and their global transforms at rest (scene coordinates).
+    /// The nodes of the wrist and of the 15 posture joints (posture order), by index,
+    /// and every node's global transform at rest (scene coordinates).
     pub wrist_node: usize,
     pub joint_nodes: [usize; JOINT_COUNT],
-    pub node_names: Vec<String>,
     pub rest_globals: Vec<Mat4>,
 }
 
@@ -519,7 +518,6 @@ fn build(
         to_hand_frame,
         wrist_node,
         joint_nodes: joint_nodes.clone().try_into().expect("one node per posture joint"),
-        node_names: doc.nodes().map(|n| n.name().unwrap_or("").to_string()).collect(),
         rest_globals: global.iter().map(|g| g.unwrap_or(Mat4::IDENTITY)).collect(),
     })
 }

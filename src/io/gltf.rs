@@ -164,20 +164,29 @@ pub fn glb(object: &SceneObject, hands: &[DisplayMesh], sensors: &[SensorMark], 
         "bufferViews": b.views,
         "buffers": [{"byteLength": b.bin.len()}],
     });
-    let mut text = serde_json::to_vec(&json).expect("JSON serializes");
+    container(&json, &b.bin)
+}
+
+/// A binary glTF file: the header, the JSON chunk (padded with spaces) and the BIN
+/// chunk (padded with zeros).
+pub(crate) fn container(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut text = serde_json::to_vec(json).expect("a JSON value serializes");
     while text.len() % 4 != 0 {
         text.push(b' ');
     }
-    let mut out = Vec::with_capacity(28 + text.len() + b.bin.len());
+    let pad = (4 - bin.len() % 4) % 4;
+    let total = 12 + 8 + text.len() + 8 + bin.len() + pad;
+    let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");
     out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&((12 + 8 + text.len() + 8 + b.bin.len()) as u32).to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
     out.extend_from_slice(&(text.len() as u32).to_le_bytes());
     out.extend_from_slice(b"JSON");
     out.extend_from_slice(&text);
-    out.extend_from_slice(&(b.bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(&((bin.len() + pad) as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&b.bin);
+    out.extend_from_slice(bin);
+    out.extend(std::iter::repeat_n(0u8, pad));
     out
 }
 

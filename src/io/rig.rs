@@ -80,29 +80,6 @@ fn split_glb(bytes: &[u8]) -> Result<(Value, Vec<u8>), RigError> {
     Ok((doc, bin))
 }
 
-fn join_glb(doc: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut json = serde_json::to_vec(doc).expect("a JSON value serializes");
-    while json.len() % 4 != 0 {
-        json.push(b' ');
-    }
-    let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
-        bin.push(0);
-    }
-    let total = 12 + 8 + json.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
-    out.extend_from_slice(&json);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
-    out.extend_from_slice(&bin);
-    out
-}
-
 /// A node's local transform.
 fn local(node: &Value) -> Mat4 {
     if let Some(m) = node.get("matrix").and_then(Value::as_array) {
@@ -397,5 +374,5 @@ pub fn posed_rig(
         doc["buffers"] = json!([{}]);
     }
     doc["buffers"][0]["byteLength"] = json!(bin.len());
-    Ok(join_glb(&doc, &bin))
+    Ok(super::gltf::container(&doc, &bin))
 }

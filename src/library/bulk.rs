@@ -402,7 +402,7 @@ fn write_report<'a>(out: &Path, ids: impl Iterator<Item = &'a str>, summary: &Su
 fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow::Result<()> {
     write_records_atomically(&out.join("library.jsonl"), records)?;
     crate::io::npy::export(out, records)?;
-    let mut m: Vec<f64> = records
+    let m: Vec<f64> = records
         .iter()
         .filter_map(|r| {
             r.extra
@@ -411,7 +411,6 @@ fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow:
                 .and_then(|v| v.as_f64())
         })
         .collect();
-    m.sort_by(f64::total_cmp);
     summary.grasps = records.len();
     // As each record says (synthesis decided it).
     let sound = |r: &&GraspRecord| r.extra.get("sound") == Some(&serde_json::Value::Bool(true));
@@ -463,11 +462,7 @@ fn finish(out: &Path, records: &[GraspRecord], summary: &mut Summary) -> anyhow:
                 .collect(),
         );
     }
-    summary.m_quartiles = if m.is_empty() {
-        Vec::new()
-    } else {
-        (0..5).map(|q| m[(q * (m.len() - 1)) / 4]).collect()
-    };
+    summary.m_quartiles = super::summary::quartiles(m).map_or_else(Vec::new, |q| q.to_vec());
     Ok(())
 }
 

@@ -55,16 +55,6 @@ fn mean_displacement(r: &GraspRecord) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
-/// Min, quartiles and max.
-fn quartiles(mut v: Vec<f64>) -> Option<[f64; 5]> {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(std::array::from_fn(|q| v[(q * (v.len() - 1)) / 4]))
-}
-
 /// A measure shown in the summary: its name, unit, scale from the record's unit and
 /// how to read it from a record; the file stem of its chart.
 struct Measure {
@@ -152,7 +142,7 @@ pub fn write(out: &Path, objects: &[(String, String)], summary: &Summary) -> any
     let mut shown = Vec::new();
     for m in &MEASURES {
         let v: Vec<f64> = all.iter().filter_map(|r| (m.read)(r)).collect();
-        let Some(q) = quartiles(v.clone()) else {
+        let Some(q) = super::summary::quartiles(v.clone()) else {
             continue;
         };
         let title = format!("{} over {} grasps", m.name, v.len());

@@ -25,3 +25,13 @@ pub struct Summary {
     pub grasps_per_s: f64,
     pub failures: Vec<(String, String)>,
 }
+
+/// The min, quartiles and max of the finite values (the lower of two middle values).
+pub fn quartiles(mut v: Vec<f64>) -> Option<[f64; 5]> {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(std::array::from_fn(|q| v[(q * (v.len() - 1)) / 4]))
+}

@@ -36,6 +36,7 @@ pub enum Spec<'a> {
     /// Bars of `(mean, standard deviation)` from zero, one per label, with error bars.
     Bars {
         title: &'a str,
+        x_title: &'a str,
         y_title: &'a str,
         labels: &'a [String],
         bars: &'a [(f64, f64)],
@@ -226,6 +227,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec) -> Resul
     match spec {
         Spec::Bars {
             title,
+            x_title,
             y_title,
             labels,
             bars,
@@ -241,7 +243,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec) -> Resul
                 .map_err(e)?;
             c.configure_mesh()
                 .disable_x_mesh()
-                .x_desc("optimizer")
+                .x_desc(*x_title)
                 .y_desc(*y_title)
                 .axis_desc_style(text(16.0))
                 .label_style(text(14.0))

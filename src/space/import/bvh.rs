@@ -288,7 +288,6 @@ impl Bvh {
     }
 }
 
-/// Reads a BVH file's hand as postures of `hand`.
 /// The rotation `R` with `file ≈ s R own + t` (Umeyama's least squares, without
 /// reflection), when that fits every point to 1e-5 of the skeleton's size: the two are
 /// one skeleton. `None` when they are not.
@@ -332,6 +331,7 @@ fn aligning_rotation(own: &[DVec3], file: &[DVec3]) -> Option<DMat3> {
     (residual <= 1e-10 * spread_file).then_some(r)
 }
 
+/// Reads a BVH file's hand as postures of `hand`.
 pub fn read(path: &Path, map: Option<&BvhNameMap>, hand: &Hand) -> Result<Demonstrations, ImportError> {
     let bvh = Bvh::parse(&read_text(path)?, path)?;
     let (map, side) = match map {
