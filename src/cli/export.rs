@@ -55,21 +55,23 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     // A glTF hand is written as its own rig (found as its records' hand is; checked
     // once per hand that a scene can be written from it).
     let mut rigs: std::collections::HashMap<&str, Option<graspforge::hand::gltf_hand::Rig>> = Default::default();
-    let mut rigged = 0;
-    for (line, r) in &records {
-        let rig = rigs.entry(r.hand.as_str()).or_insert_with(|| {
+    for (_, r) in &records {
+        rigs.entry(r.hand.as_str()).or_insert_with(|| {
             super::args::record_rig(&r.hand, &args.grasps).filter(|r| graspforge::io::rig::writable(&r.bytes))
         });
+    }
+    // Each rig read, and the object encoded, once for all its scenes.
+    let scenes: std::collections::HashMap<&str, graspforge::io::rig::RigScene> = rigs
+        .iter()
+        .filter(|_| !args.up_z)
+        .filter_map(|(&h, rig)| rig.as_ref().map(|rig| (h, rig)))
+        .map(|(h, rig)| graspforge::io::rig::RigScene::new(&rig.bytes, &rig.hand, &mesh).map(|s| (h, s)))
+        .collect::<Result<_, _>>()?;
+    let mut rigged = 0;
+    for (line, r) in &records {
         let path = args.output.join(format!("grasp-{line:04}.glb"));
-        if let (Some(rig), false) = (rig.as_ref(), args.up_z) {
-            let glb = graspforge::io::rig::posed_rig(
-                &rig.bytes,
-                &rig.hand,
-                &mesh,
-                &r.posture(),
-                &r.wrist,
-                &format!("grasp-{line:04}"),
-            )?;
+        if let Some(scene) = scenes.get(r.hand.as_str()) {
+            let glb = scene.posed(&r.posture(), &r.wrist, &format!("grasp-{line:04}"))?;
             graspforge::io::write_atomically(&path, &glb)?;
             rigged += 1;
             continue;

@@ -34,7 +34,7 @@ pub enum RigError {
     NotFinite,
 }
 
-/// Whether [`posed_rig`] can write a scene from these bytes: a `.glb` with its one
+/// Whether [`RigScene`] can write a scene from these bytes: a `.glb` with its one
 /// buffer embedded. Other glTF hands' scenes are drawn as capsules.
 pub fn writable(hand_file: &[u8]) -> bool {
     split_glb(hand_file).is_ok()
@@ -229,150 +229,173 @@ impl Rest {
     }
 }
 
-/// The glTF (`.glb`) of `hand_file` posed on `object` by the grasp `name`: see the
-/// module notes.
-pub fn posed_rig(
-    hand_file: &[u8],
-    hand: &GltfHand,
-    object: &Mesh,
-    grasp: &Posture,
-    wrist: &WristPose,
-    name: &str,
-) -> Result<Vec<u8>, RigError> {
-    let (mut doc, mut bin) = split_glb(hand_file)?;
-    // The file as it came: every pose is computed from its rest transforms.
-    let rest = Rest::of(&doc);
-    let skin_joints = &rest.skin_joints;
-    let node_count = rest.local.len();
-    if node_count != hand.rest_globals.len() || skin_joints.len() != hand.skin.follows.len() {
-        return Err(RigError::Mismatch("its nodes or skin joints"));
-    }
-    if skin_joints.iter().any(|&j| j >= node_count) {
-        return Err(RigError::Mismatch("a skin joint that is not a node"));
-    }
-    // The static pose: the grasp, on the nodes that move (the skin's joints and the
-    // roots, which carry the placement).
-    let posed = rest.posed(hand, grasp, wrist);
-    let finite = |ms: &[Mat4]| ms.iter().all(|m| m.is_finite());
-    if !finite(&posed) {
-        return Err(RigError::NotFinite);
-    }
-    let parent = &rest.parent;
-    let skinned: Vec<usize> = (0..posed.len())
-        .filter(|&i| doc["nodes"][i].get("skin").is_some() && doc["nodes"][i].get("mesh").is_some())
-        .collect();
-    for (i, m) in posed.iter().enumerate() {
-        if skinned.contains(&i) || !(rest.joint_of[i].is_some() || parent[i].is_none()) {
-            continue;
+/// What every scene of one hand file on one object shares, read and encoded once:
+/// the file's glTF and buffer, its skeleton, and the object's vertex data.
+pub struct RigScene<'a> {
+    hand: &'a GltfHand,
+    doc: Value,
+    bin: Vec<u8>,
+    rest: Rest,
+    /// The nodes of skinned meshes.
+    skinned: Vec<usize>,
+    positions: Vec<f32>,
+    normals: Vec<f32>,
+    indices: Vec<u32>,
+}
+
+impl<'a> RigScene<'a> {
+    /// Reads `hand_file` (the file `hand` was read from) and encodes `object`.
+    pub fn new(hand_file: &[u8], hand: &'a GltfHand, object: &Mesh) -> Result<RigScene<'a>, RigError> {
+        let (doc, bin) = split_glb(hand_file)?;
+        // The file as it came: every pose is computed from its rest transforms.
+        let rest = Rest::of(&doc);
+        let node_count = rest.local.len();
+        if node_count != hand.rest_globals.len() || rest.skin_joints.len() != hand.skin.follows.len() {
+            return Err(RigError::Mismatch("its nodes or skin joints"));
         }
-        let (s, r, t) = m.to_scale_rotation_translation();
-        let node = &mut doc["nodes"][i];
-        if let Some(o) = node.as_object_mut() {
-            o.remove("matrix");
+        if rest.skin_joints.iter().any(|&j| j >= node_count) {
+            return Err(RigError::Mismatch("a skin joint that is not a node"));
         }
-        node["translation"] = json!(t.to_array());
-        node["rotation"] = json!(r.normalize().to_array());
-        node["scale"] = json!(s.to_array());
-    }
-    // A skinned mesh's node belongs at the scene's root with no transform of its own:
-    // glTF applies neither to it (skinning places it), and the validator warns of both.
-    let scene = doc.get("scene").and_then(Value::as_u64).unwrap_or(0) as usize;
-    for &i in &skinned {
-        if let Some(p) = parent[i] {
-            if let Some(children) = doc["nodes"][p]["children"].as_array_mut() {
-                children.retain(|c| c.as_u64() != Some(i as u64));
-                if children.is_empty() {
-                    doc["nodes"][p].as_object_mut().expect("a node").remove("children");
-                }
-            }
-            if let Some(roots) = doc["scenes"][scene]["nodes"].as_array_mut() {
-                roots.push(json!(i));
-            }
-        }
-        if let Some(o) = doc["nodes"][i].as_object_mut() {
-            for k in ["matrix", "translation", "rotation", "scale"] {
-                o.remove(k);
-            }
-        }
-    }
-    // The closing: from the file's rest posture to the grasp.
-    let times: Vec<f32> = (0..KEYFRAMES)
-        .map(|f| SECONDS * f as f32 / (KEYFRAMES - 1) as f32)
-        .collect();
-    let keys: Vec<Vec<Mat4>> = (0..KEYFRAMES)
-        .map(|f| {
-            let t = f as f32 / (KEYFRAMES - 1) as f32;
-            let p: Posture = std::array::from_fn(|k| hand.rest_posture[k] + t * (grasp[k] - hand.rest_posture[k]));
-            rest.posed(hand, &p, wrist)
+        let skinned = (0..node_count)
+            .filter(|&i| doc["nodes"][i].get("skin").is_some() && doc["nodes"][i].get("mesh").is_some())
+            .collect();
+        Ok(RigScene {
+            hand,
+            doc,
+            bin,
+            rest,
+            skinned,
+            positions: object.positions.iter().flat_map(|p| p.to_array()).collect(),
+            normals: vertex_normals(object).iter().flat_map(|n| n.to_array()).collect(),
+            indices: object.triangles.iter().flatten().copied().collect(),
         })
-        .collect();
-    if !keys.iter().all(|k| finite(k)) {
-        return Err(RigError::NotFinite);
     }
-    let input = accessor(&mut doc, &mut bin, &times, "SCALAR", None, true);
-    let (mut samplers, mut channels) = (Vec::new(), Vec::new());
-    for &n in skin_joints {
-        // Each keyframe's quaternion on the same side as the one before, so that
-        // tools interpolating componentwise turn the short way too.
-        let mut previous = glam::Quat::IDENTITY;
-        let rotations: Vec<f32> = keys
-            .iter()
-            .flat_map(|k| {
-                let mut q = k[n].to_scale_rotation_translation().1.normalize();
-                if q.dot(previous) < 0.0 {
-                    q = -q;
+
+    /// The glTF (`.glb`) of the hand posed on the object by the grasp `name`: see the
+    /// module notes.
+    pub fn posed(&self, grasp: &Posture, wrist: &WristPose, name: &str) -> Result<Vec<u8>, RigError> {
+        let (hand, rest, skinned) = (self.hand, &self.rest, &self.skinned);
+        let (mut doc, mut bin) = (self.doc.clone(), self.bin.clone());
+        let skin_joints = &rest.skin_joints;
+        // The static pose: the grasp, on the nodes that move (the skin's joints and the
+        // roots, which carry the placement).
+        let posed = rest.posed(hand, grasp, wrist);
+        let finite = |ms: &[Mat4]| ms.iter().all(|m| m.is_finite());
+        if !finite(&posed) {
+            return Err(RigError::NotFinite);
+        }
+        let parent = &rest.parent;
+        for (i, m) in posed.iter().enumerate() {
+            if skinned.contains(&i) || !(rest.joint_of[i].is_some() || parent[i].is_none()) {
+                continue;
+            }
+            let (s, r, t) = m.to_scale_rotation_translation();
+            let node = &mut doc["nodes"][i];
+            if let Some(o) = node.as_object_mut() {
+                o.remove("matrix");
+            }
+            node["translation"] = json!(t.to_array());
+            node["rotation"] = json!(r.normalize().to_array());
+            node["scale"] = json!(s.to_array());
+        }
+        // A skinned mesh's node belongs at the scene's root with no transform of its own:
+        // glTF applies neither to it (skinning places it), and the validator warns of both.
+        let scene = doc.get("scene").and_then(Value::as_u64).unwrap_or(0) as usize;
+        for &i in skinned {
+            if let Some(p) = parent[i] {
+                if let Some(children) = doc["nodes"][p]["children"].as_array_mut() {
+                    children.retain(|c| c.as_u64() != Some(i as u64));
+                    if children.is_empty() {
+                        doc["nodes"][p].as_object_mut().expect("a node").remove("children");
+                    }
                 }
-                previous = q;
-                q.to_array()
+                if let Some(roots) = doc["scenes"][scene]["nodes"].as_array_mut() {
+                    roots.push(json!(i));
+                }
+            }
+            if let Some(o) = doc["nodes"][i].as_object_mut() {
+                for k in ["matrix", "translation", "rotation", "scale"] {
+                    o.remove(k);
+                }
+            }
+        }
+        // The closing: from the file's rest posture to the grasp.
+        let times: Vec<f32> = (0..KEYFRAMES)
+            .map(|f| SECONDS * f as f32 / (KEYFRAMES - 1) as f32)
+            .collect();
+        let keys: Vec<Vec<Mat4>> = (0..KEYFRAMES)
+            .map(|f| {
+                let t = f as f32 / (KEYFRAMES - 1) as f32;
+                let p: Posture = std::array::from_fn(|k| hand.rest_posture[k] + t * (grasp[k] - hand.rest_posture[k]));
+                rest.posed(hand, &p, wrist)
             })
             .collect();
-        let translations: Vec<f32> = keys
-            .iter()
-            .flat_map(|k| k[n].to_scale_rotation_translation().2.to_array())
-            .collect();
-        for (path, values, kind) in [("rotation", rotations, "VEC4"), ("translation", translations, "VEC3")] {
-            let output = accessor(&mut doc, &mut bin, &values, kind, None, false);
-            samplers.push(json!({"input": input, "output": output, "interpolation": "LINEAR"}));
-            channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": n, "path": path}}));
+        if !keys.iter().all(|k| finite(k)) {
+            return Err(RigError::NotFinite);
         }
+        let input = accessor(&mut doc, &mut bin, &times, "SCALAR", None, true);
+        let (mut samplers, mut channels) = (Vec::new(), Vec::new());
+        for &n in skin_joints {
+            // Each keyframe's quaternion on the same side as the one before, so that
+            // tools interpolating componentwise turn the short way too.
+            let mut previous = glam::Quat::IDENTITY;
+            let rotations: Vec<f32> = keys
+                .iter()
+                .flat_map(|k| {
+                    let mut q = k[n].to_scale_rotation_translation().1.normalize();
+                    if q.dot(previous) < 0.0 {
+                        q = -q;
+                    }
+                    previous = q;
+                    q.to_array()
+                })
+                .collect();
+            let translations: Vec<f32> = keys
+                .iter()
+                .flat_map(|k| k[n].to_scale_rotation_translation().2.to_array())
+                .collect();
+            for (path, values, kind) in [("rotation", rotations, "VEC4"), ("translation", translations, "VEC3")] {
+                let output = accessor(&mut doc, &mut bin, &values, kind, None, false);
+                samplers.push(json!({"input": input, "output": output, "interpolation": "LINEAR"}));
+                channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": n, "path": path}}));
+            }
+        }
+        push(
+            &mut doc,
+            "animations",
+            json!({"name": format!("{name} close"), "samplers": samplers, "channels": channels}),
+        );
+        // The object, in the object's frame (the scene's), grey.
+        let p = accessor(&mut doc, &mut bin, &self.positions, "VEC3", Some(34962), true);
+        let nrm = accessor(&mut doc, &mut bin, &self.normals, "VEC3", Some(34962), false);
+        let indices = &self.indices;
+        let iv = view(&mut doc, &mut bin, bytemuck::cast_slice(indices), Some(34963));
+        let ia = push(
+            &mut doc,
+            "accessors",
+            json!({"bufferView": iv, "componentType": 5125, "count": indices.len(), "type": "SCALAR"}),
+        );
+        let material = push(
+            &mut doc,
+            "materials",
+            json!({"name": "object", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.7, 0.72, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}}),
+        );
+        let mesh = push(
+            &mut doc,
+            "meshes",
+            json!({"name": "object", "primitives": [{"attributes": {"POSITION": p, "NORMAL": nrm}, "indices": ia, "material": material}]}),
+        );
+        let node = push(&mut doc, "nodes", json!({"name": "object", "mesh": mesh}));
+        if doc["scenes"][scene]["nodes"].is_array() {
+            doc["scenes"][scene]["nodes"]
+                .as_array_mut()
+                .expect("an array")
+                .push(json!(node));
+        }
+        if doc["buffers"].get(0).is_none() {
+            doc["buffers"] = json!([{}]);
+        }
+        doc["buffers"][0]["byteLength"] = json!(bin.len());
+        Ok(super::gltf::container(&doc, &bin))
     }
-    push(
-        &mut doc,
-        "animations",
-        json!({"name": format!("{name} close"), "samplers": samplers, "channels": channels}),
-    );
-    // The object, in the object's frame (the scene's), grey.
-    let positions: Vec<f32> = object.positions.iter().flat_map(|p| p.to_array()).collect();
-    let normals: Vec<f32> = vertex_normals(object).iter().flat_map(|n| n.to_array()).collect();
-    let p = accessor(&mut doc, &mut bin, &positions, "VEC3", Some(34962), true);
-    let nrm = accessor(&mut doc, &mut bin, &normals, "VEC3", Some(34962), false);
-    let indices: Vec<u32> = object.triangles.iter().flatten().copied().collect();
-    let iv = view(&mut doc, &mut bin, bytemuck::cast_slice(&indices), Some(34963));
-    let ia = push(
-        &mut doc,
-        "accessors",
-        json!({"bufferView": iv, "componentType": 5125, "count": indices.len(), "type": "SCALAR"}),
-    );
-    let material = push(
-        &mut doc,
-        "materials",
-        json!({"name": "object", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.7, 0.72, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}}),
-    );
-    let mesh = push(
-        &mut doc,
-        "meshes",
-        json!({"name": "object", "primitives": [{"attributes": {"POSITION": p, "NORMAL": nrm}, "indices": ia, "material": material}]}),
-    );
-    let node = push(&mut doc, "nodes", json!({"name": "object", "mesh": mesh}));
-    if doc["scenes"][scene]["nodes"].is_array() {
-        doc["scenes"][scene]["nodes"]
-            .as_array_mut()
-            .expect("an array")
-            .push(json!(node));
-    }
-    if doc["buffers"].get(0).is_none() {
-        doc["buffers"] = json!([{}]);
-    }
-    doc["buffers"][0]["byteLength"] = json!(bin.len());
-    Ok(super::gltf::container(&doc, &bin))
 }

@@ -306,9 +306,10 @@ pub fn synthesize_object(
 /// for a glTF hand, its own rig posed and the closing animation ([`crate::io::rig`]).
 pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
     if let Some(rig) = outcome.rig.as_ref().filter(|r| crate::io::rig::writable(&r.bytes)) {
+        let scene = crate::io::rig::RigScene::new(&rig.bytes, &rig.hand, &outcome.mesh)?;
         return outcome.result.grasps.par_iter().enumerate().try_for_each(|(rank, g)| {
             let name = format!("grasp-{:02}", rank + 1);
-            let glb = crate::io::rig::posed_rig(&rig.bytes, &rig.hand, &outcome.mesh, &g.posture, &g.wrist, &name)?;
+            let glb = scene.posed(&g.posture, &g.wrist, &name)?;
             crate::io::write_atomically(&dir.join(format!("{name}.glb")), &glb)
         });
     }
