@@ -122,15 +122,7 @@ impl MeshArgs {
         }
         // Beside the records first, then as written (as a record's hand is found); the
         // first whose content is what the records were made on.
-        let given = Path::new(path);
-        let candidates: Vec<PathBuf> = grasps
-            .parent()
-            .filter(|_| given.is_relative())
-            .map(|b| b.join(given))
-            .into_iter()
-            .chain(std::iter::once(given.to_path_buf()))
-            .filter(|p| p.is_file())
-            .collect();
+        let candidates = graspforge::hand::file::candidates(Path::new(path), grasps.parent());
         if candidates.is_empty() {
             anyhow::bail!(
                 "{} line {line}: the records' object {path} is not found (beside the records, or as written); give the MESH",
@@ -298,14 +290,9 @@ impl SynthesisArgs {
 /// The rig of a record's hand when it is a glTF file, found as its hand is (beside the
 /// records, then as written).
 pub fn record_rig(spec: &str, grasps: &Path) -> Option<graspforge::hand::gltf_hand::Rig> {
-    let path = Path::new(spec);
-    grasps
-        .parent()
-        .filter(|_| path.is_relative())
-        .map(|b| b.join(path))
-        .filter(|p| p.is_file())
-        .and_then(|p| graspforge::hand::gltf_hand::rig_of(&p.display().to_string()))
-        .or_else(|| graspforge::hand::gltf_hand::rig_of(spec))
+    graspforge::hand::file::candidates(Path::new(spec), grasps.parent())
+        .iter()
+        .find_map(|p| graspforge::hand::gltf_hand::rig_of(&p.display().to_string()))
 }
 
 /// The hand of every record, by its spec (an id, or a file found beside the records):

@@ -232,13 +232,8 @@ impl Hand {
             "default-left" => return Ok(Hand::embedded_default().mirrored()),
             _ => {}
         }
-        let path = Path::new(spec);
-        let candidates: Vec<PathBuf> = match base {
-            Some(b) if path.is_relative() => vec![b.join(path), path.to_path_buf()],
-            _ => vec![path.to_path_buf()],
-        };
-        match candidates.into_iter().find(|p| p.is_file()) {
-            Some(p) => Hand::load(&p),
+        match candidates(Path::new(spec), base).first() {
+            Some(p) => Hand::load(p),
             None => Err(HandError::Unknown(spec.to_string())),
         }
     }
@@ -479,4 +474,16 @@ fn derived_collision(joints: &[Joint], tips: &[Vec3; 5], sensors: &[Sensor]) -> 
         .ok_or("no palm_center sensor, so the palm's collision slab cannot be derived")?;
     geometry.palm_half_thickness = palm.radius / 0.8;
     Ok(geometry.collision(sensors))
+}
+
+/// Where a file that another file names (a record's hand or object) is looked for: a
+/// relative `path` in `base` (the naming file's folder) first, then as written; the
+/// files that exist, in that order.
+pub fn candidates(path: &Path, base: Option<&Path>) -> Vec<PathBuf> {
+    base.filter(|_| path.is_relative())
+        .map(|b| b.join(path))
+        .into_iter()
+        .chain(std::iter::once(path.to_path_buf()))
+        .filter(|p| p.is_file())
+        .collect()
 }
