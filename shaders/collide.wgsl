@@ -1,5 +1,7 @@
 // Collision readings: one invocation per (candidate, collision primitive): a finger
 // segment's capsule (primitives 0..14, joint order) or the palm's rounded slab (15).
+// A candidate whose sensor part (score_sensors.wgsl) already reaches its bound (the
+// last float of its candidate record) gets no queries: readings that add nothing.
 // A bounded proximity query of the primitive's core (segment or quadrilateral): the
 // closest point of the mesh if it comes within the bound (radius + margin), pruning
 // every BVH node farther; its side by the closest feature's
@@ -21,7 +23,9 @@
 // Per (candidate, primitive): the core's points (xyz): a segment's two ends, or the
 // quadrilateral's four corners.
 @group(0) @binding(8) var<storage, read> cores: array<vec4<f32>>;
-@group(0) @binding(9) var<storage, read_write> collisions: array<CollisionReading>;
+@group(0) @binding(9) var<storage, read> candidates: array<f32>;
+@group(0) @binding(10) var<storage, read> records: array<Record>;
+@group(0) @binding(11) var<storage, read_write> collisions: array<CollisionReading>;
 
 var<private> core: array<vec3<f32>, 4>;
 var<private> is_quad: bool;
@@ -122,6 +126,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let a = readings[cand * params.sensors + anchor];
     let a_centre = centres[cand * params.sensors + anchor].xyz;
     let bound = radius + params.penetration_margin_m;
+    if records[cand].total >= candidates[(cand + 1u) * params.stride - 1u] {
+        collisions[id] = CollisionReading(vec3<f32>(0.0), bound, vec3<f32>(0.0), 0u);
+        return;
+    }
     // The anchor inside: the primitive is deep in the object, with the anchor's
     // signed distance. Far outside: the core cannot be within the bound.
     if a.closest.w < 0.0 {

@@ -6,7 +6,7 @@ mod common;
 use common::shared;
 
 use graspforge::eval::cpu::{CpuEvaluator, collide, kinematics, score, sensors};
-use graspforge::eval::throughput::random_candidates;
+use graspforge::eval::throughput::{columns, random_candidates};
 use graspforge::eval::{Batch, Evaluated, Evaluator, Intrinsics, Scene, gpu::GpuEvaluator};
 use graspforge::gpu::GpuContext;
 use graspforge::hand::Hand;
@@ -248,8 +248,7 @@ fn gpu_matches_cpu_on_ten_thousand_candidates_per_mesh() {
         let surface = Surface::new(m);
         let mut rng = rand_pcg::Pcg64::seed_from_u64(17);
         let cands = random_candidates(&surface, &hand, 10_000, &mut rng);
-        let postures: Vec<_> = cands.iter().map(|c| c.posture).collect();
-        let wrists: Vec<_> = cands.iter().map(|c| c.wrist).collect();
+        let (postures, wrists) = columns(&cands);
         let batch = Batch::new(Intrinsics::Postures(&postures), &wrists);
         let scene = Scene {
             surface: &surface,
@@ -468,4 +467,64 @@ fn long_traversals_are_exact_or_flagged_never_cut() {
         assert!(worst < 1e-4, "a reading {worst} m off the CPU's");
         assert_eq!(rechecked > 0, flagged, "{levels} levels: {rechecked} re-checked");
     }
+}
+
+/// The GPU's bounded candidates (collision queries skipped where the sensor part of M
+/// already reaches the bound, as on the CPU): a value below its bound is the exact
+/// one, bit for bit; one at or above it is at least the bound and at most the exact
+/// value; and the shortcut is taken.
+#[test]
+fn gpu_bounded_values_are_exact_below_and_lower_bounds_above() {
+    let Some(ctx) = context() else { return };
+    let hand = Hand::embedded_default();
+    let (m, _) = mesh::load(&shared("meshes/stanford/bunny_3851.ply"), &LoadOptions::default()).unwrap();
+    let surface = Surface::new(m);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(23);
+    let cands = random_candidates(&surface, &hand, 2_000, &mut rng);
+    let (postures, wrists) = columns(&cands);
+    let scene = Scene {
+        surface: &surface,
+        hand: &hand,
+        space: None,
+        config: MetricConfig::default(),
+    };
+    let mut gpu = GpuEvaluator::with_context(ctx, scene).unwrap();
+    let exact = gpu
+        .evaluate(&Batch::new(Intrinsics::Postures(&postures), &wrists), false)
+        .unwrap();
+    // Bounds from half to one and a half times the exact values.
+    let bounds: Vec<f32> = exact
+        .metrics
+        .iter()
+        .map(|m| m.total * rng.random_range(0.5..1.5f32))
+        .collect();
+    let bounded = gpu
+        .evaluate(
+            &Batch {
+                bounds: Some(&bounds),
+                ..Batch::new(Intrinsics::Postures(&postures), &wrists)
+            },
+            false,
+        )
+        .unwrap();
+    let (mut over, mut skipped) = (0, 0);
+    for ((v, e), &b) in bounded.metrics.iter().zip(&exact.metrics).zip(&bounds) {
+        if e.total < b {
+            assert_eq!(v, e, "a value below its bound is exact");
+        } else {
+            assert!(
+                v.total >= b && v.total <= e.total,
+                "{} for {} over bound {b}",
+                v.total,
+                e.total
+            );
+            over += 1;
+            skipped += (v.colliding < e.colliding) as usize;
+        }
+    }
+    eprintln!(
+        "{over} of {} candidates over their bounds, {skipped} with collisions left out",
+        bounds.len()
+    );
+    assert!(over > 100 && skipped > 10, "{over} over, {skipped} skipped");
 }

@@ -111,6 +111,11 @@ struct Record {
     flags: u32,
 }
 
+// As MetricConfig::penetrates.
+fn penetrates(depth: f32, p: Params) -> bool {
+    return depth + p.penetration_margin_m > p.penetration_allowance_m;
+}
+
 // Rodrigues' formula; the same branches as hand::posture::exp_map.
 fn exp_map(v: vec3<f32>) -> mat3x3<f32> {
     let t2 = dot(v, v);

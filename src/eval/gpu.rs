@@ -1,10 +1,11 @@
-//! The GPU evaluator: the host side of shaders/kinematics.wgsl, shaders/sensors.wgsl
-//! and shaders/score.wgsl. The mesh (BVH nodes, triangle corners and feature normals
-//! in leaf order, winding-number nodes), the hand and the grasp space are uploaded
-//! once; batch buffers are sized once for the largest batch the limits allow and
-//! reused; per batch one submission: the candidates go up, the four kernels run, and
-//! the records (and the readings, when asked for) are copied into one persistent
-//! staging buffer, mapped once. Candidates whose traversal ran out of stack
+//! The GPU evaluator: the host side of shaders/kinematics.wgsl, sensors.wgsl,
+//! score_sensors.wgsl, collide.wgsl and score.wgsl. The mesh (BVH nodes, triangle
+//! corners and feature normals in leaf order, winding-number nodes), the hand and the
+//! grasp space are uploaded once; batch buffers are sized once for the largest batch
+//! the limits allow and reused; per batch one submission: the candidates go up (each
+//! with its bound: see [`Batch::bounds`]), the five kernels run, and the records (and
+//! the readings, when asked for) are copied into one persistent staging buffer,
+//! mapped once. Candidates whose traversal ran out of stack
 //! or iteration budget are re-evaluated exactly on the CPU and counted.
 
 use std::time::Instant;
@@ -48,7 +49,7 @@ pub struct GpuEvaluator<'a> {
     /// Where a submission copies what comes back (records, then the readings, centres
     /// and collision readings when asked for), mapped once per submission.
     staging: wgpu::Buffer,
-    kernels: [Kernel; 4],
+    kernels: [Kernel; 5],
     collisions: wgpu::Buffer,
     stats: EvalStats,
 }
@@ -204,7 +205,7 @@ impl<'a> GpuEvaluator<'a> {
             .min(ctx.limits.max_buffer_size / staged_per_candidate)
             .min(MAX_BATCH as u64)
             .max(1) as usize;
-        let stride = (POSTURE_LEN + 6) as u64;
+        let stride = (POSTURE_LEN + 7) as u64;
         let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -293,10 +294,27 @@ impl<'a> GpuEvaluator<'a> {
             )?,
             kernel(&bindings::SENSORS, &mesh_queries)?,
             kernel(
+                &bindings::SCORE_SENSORS,
+                &[
+                    ("params", &params),
+                    ("hand", &hand_buf),
+                    ("centres", &centres),
+                    ("readings", &readings),
+                    ("posture_terms", &posture_terms),
+                    ("records", &records),
+                ],
+            )?,
+            kernel(
                 &bindings::COLLIDE,
                 &[
                     &mesh_queries[..],
-                    &[("hand", &hand_buf), ("cores", &cores), ("collisions", &collisions)],
+                    &[
+                        ("hand", &hand_buf),
+                        ("cores", &cores),
+                        ("candidates", &candidates),
+                        ("records", &records),
+                        ("collisions", &collisions),
+                    ],
                 ]
                 .concat(),
             )?,
@@ -305,9 +323,6 @@ impl<'a> GpuEvaluator<'a> {
                 &[
                     ("params", &params),
                     ("hand", &hand_buf),
-                    ("centres", &centres),
-                    ("readings", &readings),
-                    ("posture_terms", &posture_terms),
                     ("collisions", &collisions),
                     ("records", &records),
                 ],
@@ -385,14 +400,21 @@ impl<'a> GpuEvaluator<'a> {
                 )
             }
         };
-        let stride = if dims == 0 { POSTURE_LEN } else { dims } + 6;
+        // Per candidate: the intrinsics, the wrist (rotation, translation), the bound.
+        let stride = if dims == 0 { POSTURE_LEN } else { dims } + 7;
         debug_assert!(dims <= MAX_DIMS);
+        // As the CPU's: a bound only where the values alone are asked for.
+        let bound = |i: usize| match batch.bounds {
+            Some(b) if !want_sensors => b[i],
+            _ => f32::INFINITY,
+        };
         let mut data = Vec::with_capacity(n * stride);
         for i in start..start + n {
             intr(i, &mut data);
             let w = &batch.wrists[i];
             data.extend_from_slice(&w.rotation.to_array());
             data.extend_from_slice(&w.translation.to_array());
+            data.push(bound(i));
         }
         let q = &self.ctx.queue;
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&self.params(n, dims, stride)));
@@ -416,10 +438,10 @@ impl<'a> GpuEvaluator<'a> {
             ));
         }
         let staging = &self.staging;
-        // One submission: the four kernels and the copies back.
+        // One submission: the five kernels and the copies back.
         self.ctx.checked(|| {
             let mut encoder = device.create_command_encoder(&Default::default());
-            for (k, invocations) in kernels.iter().zip([n, n * s, n * PRIMITIVES, n]) {
+            for (k, invocations) in kernels.iter().zip([n, n * s, n, n * PRIMITIVES, n]) {
                 let groups = (invocations as u32).div_ceil(WORKGROUP);
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 pass.set_pipeline(&k.pipeline);

@@ -68,6 +68,11 @@ pub fn random_candidates(surface: &Surface, hand: &Hand, n: usize, rng: &mut imp
         .collect()
 }
 
+/// Candidates as a batch's columns: their postures and their wrist poses.
+pub fn columns(cands: &[Candidate]) -> (Vec<Posture>, Vec<WristPose>) {
+    cands.iter().map(|c| (c.posture, c.wrist)).unzip()
+}
+
 /// The point a palm-centred candidate aims at, for checks.
 pub fn palm_target(hand: &Hand, c: &Candidate) -> Vec3 {
     c.wrist.matrix().transform_point3(hand.palm().0)
@@ -129,8 +134,7 @@ pub fn run_mesh(path: &Path, batches: &[usize], runs: usize) -> anyhow::Result<E
     let largest = batches.iter().copied().max().unwrap_or(1024).max(1);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
     let cands = random_candidates(&surface, &hand, largest, &mut rng);
-    let postures: Vec<_> = cands.iter().map(|c| c.posture).collect();
-    let wrists: Vec<_> = cands.iter().map(|c| c.wrist).collect();
+    let (postures, wrists) = columns(&cands);
     let scene = Scene {
         surface: &surface,
         hand: &hand,

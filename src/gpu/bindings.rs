@@ -87,7 +87,21 @@ pub const COLLIDE: Layout = Layout {
         read("readings"),
         read("hand"),
         read("cores"),
+        read("candidates"),
+        read("records"),
         read_write("collisions"),
+    ],
+};
+
+pub const SCORE_SENSORS: Layout = Layout {
+    shader: "score_sensors",
+    bindings: &[
+        uniform("params"),
+        read("hand"),
+        read("centres"),
+        read("readings"),
+        read("posture_terms"),
+        read_write("records"),
     ],
 };
 
@@ -96,9 +110,6 @@ pub const SCORE: Layout = Layout {
     bindings: &[
         uniform("params"),
         read("hand"),
-        read("centres"),
-        read("readings"),
-        read("posture_terms"),
         read("collisions"),
         read_write("records"),
     ],
@@ -134,6 +145,7 @@ pub const ALL: &[Layout] = &[
     KINEMATICS,
     SENSORS,
     COLLIDE,
+    SCORE_SENSORS,
     SCORE,
     POINT_TRIANGLE_DISTANCE,
     THUMBNAIL_VERTEX,

@@ -20,6 +20,7 @@ pub const SHADERS: &[(&str, &str)] = &[
         include_str!("../../shaders/point_triangle_distance.wgsl"),
     ),
     ("score", include_str!("../../shaders/score.wgsl")),
+    ("score_sensors", include_str!("../../shaders/score_sensors.wgsl")),
     ("sensors", include_str!("../../shaders/sensors.wgsl")),
     (
         "thumbnail_fragment",
