@@ -65,6 +65,8 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
     let closed = s["force_closure_grasps"].as_u64().unwrap();
     assert!((1..=12).contains(&closed), "{s}");
     assert!(String::from_utf8_lossy(&o.stderr).contains("broken.ply: skipped"));
+    // The thumbnails of every object on one device.
+    assert_eq!(s["gpu_devices_opened"], 1, "{s}");
     let failures = std::fs::read_to_string(out.join("failures.jsonl")).unwrap();
     assert!(
         failures.contains("broken.ply") && failures.contains("PLY"),
@@ -99,6 +101,46 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
     assert_eq!(
         (s["already_done"].as_u64(), s["synthesized"].as_u64()),
         (Some(4), Some(0))
+    );
+}
+
+/// Evaluators (the proxy's, the object's) and thumbnails of every object on the GPU:
+/// one device for the whole run.
+#[test]
+fn one_gpu_device_serves_every_object() {
+    let inp = tempdir("input-one-device");
+    for m in ["ycb/banana.obj", "stanford/bunny_1000.ply"] {
+        std::fs::copy(
+            shared(&format!("meshes/{m}")),
+            inp.join(Path::new(m).file_name().unwrap()),
+        )
+        .unwrap();
+    }
+    let out = tempdir("one-device");
+    let o = bin()
+        .arg("library")
+        .arg(&inp)
+        .arg("-o")
+        .arg(&out)
+        .args([
+            "--grasps-per-object",
+            "1",
+            "--budget",
+            "60",
+            "--backend",
+            "gpu",
+            "--require",
+            "sound",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        (s["synthesized"].as_u64(), s["gpu_devices_opened"].as_u64()),
+        (Some(2), Some(1)),
+        "{s}"
     );
 }
 

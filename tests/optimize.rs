@@ -19,7 +19,7 @@ fn rosenbrock(x: &[f64]) -> f64 {
 
 fn minimise(kind: OptimizerKind, dims: usize, budget: usize, seed: u64, f: fn(&[f64]) -> f64) -> (f64, usize) {
     let mut runs: Vec<Box<dyn Optimizer>> = vec![kind.create(dims, budget, seed)];
-    run_lockstep::<()>(&mut runs, |xs, _| Ok(xs.iter().map(|x| f(x)).collect()), |_| {}).unwrap();
+    run_lockstep::<()>(&mut runs, false, |xs, _| Ok(xs.iter().map(|x| f(x)).collect()), |_| {}).unwrap();
     (runs[0].optima()[0].1, runs[0].evaluations())
 }
 
@@ -48,6 +48,7 @@ fn runs_are_deterministic_and_lockstep_respects_every_budget() {
         let mut batches = Vec::new();
         run_lockstep::<()>(
             &mut runs,
+            false,
             |xs, _| {
                 batches.push(xs.len());
                 Ok(xs.iter().map(|x| sphere(x)).collect())
@@ -64,6 +65,55 @@ fn runs_are_deterministic_and_lockstep_respects_every_budget() {
     assert_eq!(batches[0], 7, "one round carries every run's move: {batches:?}");
     assert_eq!(run(4).0, a);
     assert_ne!(run(5).0, a);
+}
+
+/// Chains (DHC's next moves) sent whole, as to a GPU, or one move a round, as to the
+/// CPU: every run takes the same steps and finds the same optima with the same
+/// evaluations counted; whole chains need fewer, larger batches and evaluate more
+/// points than are counted; in turn, no point is wasted.
+#[test]
+fn chains_whole_or_in_turn_give_the_same_runs() {
+    for kind in OptimizerKind::ALL {
+        let run = |speculate: bool| {
+            let mut runs: Vec<Box<dyn Optimizer>> =
+                (0..7).map(|r| kind.create(4, 150 + 10 * r, 11 + r as u64)).collect();
+            let mut batches = Vec::new();
+            run_lockstep::<()>(
+                &mut runs,
+                speculate,
+                |xs, _| {
+                    batches.push(xs.len());
+                    Ok(xs.iter().map(|x| rosenbrock(x) + sphere(&x[2..])).collect())
+                },
+                |_| {},
+            )
+            .unwrap();
+            let optima: Vec<_> = runs.iter().map(|r| r.optima()).collect();
+            let evals: Vec<usize> = runs.iter().map(|r| r.evaluations()).collect();
+            (optima, evals, batches)
+        };
+        let (o_turn, e_turn, b_turn) = run(false);
+        let (o_whole, e_whole, b_whole) = run(true);
+        assert_eq!(o_turn, o_whole, "{kind}: the same optima");
+        assert_eq!(e_turn, e_whole, "{kind}: the same evaluations counted");
+        assert_eq!(e_turn, (0..7).map(|r| 150 + 10 * r).collect::<Vec<_>>(), "{kind}");
+        let (sent_turn, sent_whole) = (b_turn.iter().sum::<usize>(), b_whole.iter().sum::<usize>());
+        assert_eq!(
+            sent_turn,
+            e_turn.iter().sum::<usize>(),
+            "{kind}: in turn, nothing is wasted"
+        );
+        if kind == OptimizerKind::Dhc {
+            assert!(
+                b_whole.len() * 2 < b_turn.len() && sent_whole > sent_turn,
+                "{kind}: {} batches of {sent_whole} points whole, {} of {sent_turn} in turn",
+                b_whole.len(),
+                b_turn.len()
+            );
+        } else {
+            assert_eq!(b_turn, b_whole, "{kind} asks for no chains");
+        }
+    }
 }
 
 #[test]
@@ -122,6 +172,7 @@ fn bounds_change_no_run_and_bounded_values_are_lower_bounds() {
         let mut free = runs(7);
         run_lockstep(
             &mut free,
+            false,
             |xs, _| {
                 let inf = vec![f64::INFINITY; xs.len()];
                 Ok::<_, graspforge::eval::EvalError>(
@@ -137,6 +188,7 @@ fn bounds_change_no_run_and_bounded_values_are_lower_bounds() {
         let mut bounded = runs(7);
         run_lockstep(
             &mut bounded,
+            false,
             |xs, bounds| {
                 let values = evaluate_points(&search, &mut bounded_ev, xs, bounds)?;
                 let exact = evaluate_points(&search, &mut exact_ev, xs, &vec![f64::INFINITY; xs.len()])?;

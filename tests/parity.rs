@@ -528,3 +528,67 @@ fn gpu_bounded_values_are_exact_below_and_lower_bounds_above() {
     );
     assert!(over > 100 && skipped > 10, "{over} over, {skipped} skipped");
 }
+
+/// Synthesis's search on the GPU with DHC's chains sent whole (as on a hardware GPU)
+/// and one move a round: the same runs, optima and evaluations counted, in fewer and
+/// larger batches.
+#[test]
+fn gpu_search_with_whole_chains_is_the_search_in_turn() {
+    use graspforge::optimize::params::{Fixed, SearchSpace};
+    use graspforge::optimize::population::run_lockstep;
+    use graspforge::optimize::synth::{evaluate_points, run_seed};
+    use graspforge::optimize::{Optimizer, OptimizerKind};
+
+    let Some(ctx) = context() else { return };
+    let hand = Hand::embedded_default();
+    let set = ModelSet::embedded_default();
+    let space = set.get(None, std::path::Path::new("default")).unwrap();
+    let (m, _) = mesh::load(&shared("meshes/stanford/bunny_3851.ply"), &LoadOptions::default()).unwrap();
+    let surface = Surface::new(m);
+    let search = SearchSpace::new(&hand, space, &surface, None, Fixed::default());
+    let scene = Scene {
+        surface: &surface,
+        hand: &hand,
+        space: Some(space),
+        config: MetricConfig::default(),
+    };
+    let mut gpu = GpuEvaluator::with_context(ctx, scene).unwrap();
+    let mut search_with = |speculate: bool| {
+        let mut runs: Vec<Box<dyn Optimizer>> = (0..16)
+            .map(|r| OptimizerKind::Dhc.create(search.dims(), 120, run_seed(9, r)))
+            .collect();
+        let before = gpu.stats();
+        run_lockstep(
+            &mut runs,
+            speculate,
+            |xs, bounds| {
+                Ok::<_, graspforge::eval::EvalError>(
+                    evaluate_points(&search, &mut gpu, xs, bounds)?
+                        .iter()
+                        .map(|m| m.total as f64)
+                        .collect(),
+                )
+            },
+            |_| {},
+        )
+        .unwrap();
+        let after = gpu.stats();
+        let optima: Vec<_> = runs.iter().map(|r| r.optima()).collect();
+        let evals: Vec<usize> = runs.iter().map(|r| r.evaluations()).collect();
+        (
+            optima,
+            evals,
+            after.submissions - before.submissions,
+            after.candidates - before.candidates,
+        )
+    };
+    let (o_turn, e_turn, calls_turn, cands_turn) = search_with(false);
+    let (o_whole, e_whole, calls_whole, cands_whole) = search_with(true);
+    eprintln!(
+        "in turn: {calls_turn} calls, {cands_turn} candidates; whole chains: {calls_whole} calls, {cands_whole} candidates"
+    );
+    assert_eq!(e_turn, e_whole);
+    assert_eq!(o_turn, o_whole);
+    assert_eq!(cands_turn, e_turn.iter().sum::<usize>() as u64);
+    assert!(calls_whole * 3 < calls_turn && cands_whole > cands_turn);
+}

@@ -137,6 +137,13 @@ pub trait Evaluator {
     /// Scores a batch; `sensors` asks for every sensor's reading too.
     fn evaluate(&mut self, batch: &Batch, sensors: bool) -> Result<Evaluated, EvalError>;
     fn stats(&self) -> EvalStats;
+    /// Whether an optimizer's chain of moves (see
+    /// [`crate::optimize::Optimizer::chained`]) costs less evaluated in one batch,
+    /// the moves past its first success wasted, than in turn: the GPU, whose cost is
+    /// per submission; not the CPU, which wastes nothing in turn.
+    fn speculates(&self) -> bool {
+        false
+    }
 }
 
 /// Checks a batch against a scene.

@@ -125,9 +125,9 @@ fn gpu_hand(hand: &Hand) -> Result<GpuHand, EvalError> {
 }
 
 impl<'a> GpuEvaluator<'a> {
-    /// Opens a GPU (see [`GpuContext::new`]) and uploads the scene.
+    /// Uploads the scene to the process's GPU ([`GpuContext::shared`]).
     pub fn new(scene: Scene<'a>) -> Result<GpuEvaluator<'a>, EvalError> {
-        GpuEvaluator::with_context(GpuContext::new()?, scene)
+        GpuEvaluator::with_context(GpuContext::shared()?, scene)
     }
 
     pub fn with_context(ctx: GpuContext, scene: Scene<'a>) -> Result<GpuEvaluator<'a>, EvalError> {
@@ -591,6 +591,14 @@ impl Evaluator for GpuEvaluator<'_> {
             start += n;
         }
         Ok(all)
+    }
+
+    /// On a hardware GPU, whose cost is per submission. Not on a software rasterizer
+    /// (lavapipe), whose cost is per candidate like the CPU's: there whole chains
+    /// evaluate 2.5 times the candidates for the same runs (305,000 against 120,000
+    /// for 100 grasps of bunny_146148) and took 2.3 times as long.
+    fn speculates(&self) -> bool {
+        self.ctx.info.device_type != wgpu::DeviceType::Cpu
     }
 
     fn stats(&self) -> EvalStats {

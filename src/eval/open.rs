@@ -14,7 +14,7 @@ pub fn open<'a>(backend: Backend, scene: Scene<'a>) -> Result<Box<dyn Evaluator 
         Backend::Gpu => Ok(Box::new(gpu::GpuEvaluator::new(scene)?)),
         // The adapter is looked at before anything is uploaded or compiled: a
         // software rasterizer is passed over at the cost of opening a device.
-        Backend::Auto => match crate::gpu::GpuContext::new() {
+        Backend::Auto => match crate::gpu::GpuContext::shared() {
             Ok(ctx) if ctx.info.device_type == wgpu::DeviceType::Cpu => {
                 static SAID: std::sync::Once = std::sync::Once::new();
                 SAID.call_once(|| {
@@ -71,6 +71,10 @@ impl Evaluator for Fallback<'_> {
             }
         }
         self.cpu.evaluate(batch, sensors)
+    }
+
+    fn speculates(&self) -> bool {
+        self.gpu.is_some()
     }
 
     fn stats(&self) -> EvalStats {

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 /// Why the GPU path cannot be used, or failed.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, thiserror::Error)]
 pub enum GpuError {
     #[error(
         "no GPU adapter found (backends tried: {backends}). Install a Vulkan driver — on Debian \
@@ -22,7 +22,9 @@ pub enum GpuError {
     Validation(String),
 }
 
-/// A wgpu device and queue with the adapter's full limits.
+/// A wgpu device and queue with the adapter's full limits. A clone is the same device
+/// and queue.
+#[derive(Clone)]
 pub struct GpuContext {
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
@@ -70,6 +72,19 @@ impl GpuContext {
             None => vec![wgpu::Backends::PRIMARY, wgpu::Backends::GL],
         };
         pollster::block_on(Self::first_of(attempts))
+    }
+
+    /// The process's GPU context: opened on first use (as [`GpuContext::new`]), then
+    /// the same device and queue for every evaluator and thumbnailer, so that a
+    /// library of many objects opens one device. A failure to open is kept too.
+    pub fn shared() -> Result<GpuContext, GpuError> {
+        static SHARED: std::sync::OnceLock<Result<GpuContext, GpuError>> = std::sync::OnceLock::new();
+        SHARED.get_or_init(GpuContext::new).clone()
+    }
+
+    /// Devices this process has opened so far.
+    pub fn devices_opened() -> usize {
+        DEVICES_OPENED.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Like [`GpuContext::new`], but only on the primary backends (Vulkan, Metal, DX12)
@@ -199,7 +214,10 @@ async fn pick_adapter(instance: &wgpu::Instance, backends: wgpu::Backends) -> Re
     Ok(instance.request_adapter(&options).await.ok())
 }
 
+static DEVICES_OPENED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
 async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
+    DEVICES_OPENED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let info = adapter.get_info();
     let limits = adapter.limits();
     let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;

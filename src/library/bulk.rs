@@ -370,6 +370,7 @@ pub fn run(
     finish(out, &records, &mut summary)?;
     summary.seconds = start.elapsed().as_secs_f64();
     summary.grasps_per_s = made as f64 / summary.seconds;
+    summary.gpu_devices_opened = crate::gpu::GpuContext::devices_opened();
     write_report(out, entries.iter().map(|e| e.id.as_str()), &summary)?;
     write_atomically(
         &out.join("summary.json"),

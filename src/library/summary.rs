@@ -23,6 +23,10 @@ pub struct Summary {
     pub m_quartiles: Vec<f64>,
     pub seconds: f64,
     pub grasps_per_s: f64,
+    /// GPU devices the run opened: one for the whole library, shared by its objects'
+    /// evaluators and thumbnails ([`crate::gpu::GpuContext::shared`]); none on the CPU
+    /// without thumbnails. A merge opens none.
+    pub gpu_devices_opened: usize,
     pub failures: Vec<(String, String)>,
 }
 

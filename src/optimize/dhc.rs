@@ -7,6 +7,11 @@
 //! records its local optimum and restarts at the point, among several random ones,
 //! farthest from the optima found so far. Runs advance in lockstep
 //! ([`super::population`]), so their moves share evaluator batches.
+//!
+//! A run asks for a chain ([`Optimizer::chained`]): the moves it would try in turn
+//! were each to fail, up to [`CHAIN`] of them, ending where a failure would restart
+//! it. Told the values, it replays them in order up to the first success: the run is
+//! that of sequential DHC whether the chain was evaluated whole or in turn.
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -19,13 +24,18 @@ pub const INITIAL_STEP: f64 = 0.25;
 pub const MIN_STEP: f64 = 2e-3;
 /// Random points considered for a restart.
 pub const RESTART_CANDIDATES: usize = 16;
+/// The longest chain, in passes over the directions (each pass: every direction
+/// once, and a combined move).
+pub const CHAIN_PASSES: usize = 1;
 
+#[derive(Clone, Copy, Debug, PartialEq)]
 enum Pending {
     Start,
     Direction(usize),
     Combined,
 }
 
+#[derive(Clone)]
 pub struct Dhc {
     rng: Pcg64,
     budget: usize,
@@ -37,7 +47,8 @@ pub struct Dhc {
     next: usize,
     last_move: Option<Vec<f64>>,
     combined: Option<Vec<f64>>,
-    pending: Option<(Pending, Vec<f64>)>,
+    /// The chain asked for: each move and its point.
+    pending: Vec<(Pending, Vec<f64>)>,
     optima: Vec<(Vec<f64>, f64)>,
 }
 
@@ -55,7 +66,7 @@ impl Dhc {
             next: 0,
             last_move: None,
             combined: None,
-            pending: None,
+            pending: Vec::new(),
             optima: Vec::new(),
         }
     }
@@ -108,35 +119,14 @@ impl Dhc {
         self.restart();
         (Pending::Start, self.x.clone())
     }
-}
 
-impl Optimizer for Dhc {
-    fn ask(&mut self) -> Vec<Vec<f64>> {
-        if self.used >= self.budget {
-            return Vec::new();
-        }
-        let (kind, p) = self.propose();
-        self.used += 1;
-        self.pending = Some((kind, p.clone()));
-        vec![p]
-    }
-
-    /// A move matters only when it beats the current point; the start, always.
-    fn bounds(&self) -> Vec<f64> {
-        match &self.pending {
-            Some((Pending::Start, _)) | None => vec![f64::INFINITY],
-            Some(_) => vec![self.fx],
-        }
-    }
-
-    fn tell(&mut self, values: &[f64]) {
-        let (Some((kind, p)), Some(&f)) = (self.pending.take(), values.first()) else {
-            return;
-        };
+    /// Takes the value `f` of move `kind` to `p` (the last proposed): true when it
+    /// ends a chain, by starting, succeeding or restarting the run.
+    fn take(&mut self, kind: Pending, p: Vec<f64>, f: f64) -> bool {
         if let Pending::Start = kind {
             self.x = p;
             self.fx = f;
-            return;
+            return true;
         }
         if f < self.fx {
             let mv: Vec<f64> = p.iter().zip(&self.x).map(|(a, b)| a - b).collect();
@@ -157,13 +147,63 @@ impl Optimizer for Dhc {
             self.last_move = Some(mv);
             self.x = p;
             self.fx = f;
-        } else {
-            match kind {
-                Pending::Direction(k) => self.steps[k] *= 0.5,
-                _ => self.combined = None,
+            return true;
+        }
+        match kind {
+            Pending::Direction(k) => self.steps[k] *= 0.5,
+            _ => self.combined = None,
+        }
+        if self.steps.iter().copied().fold(0.0, f64::max) < MIN_STEP {
+            self.restart();
+            return true;
+        }
+        false
+    }
+}
+
+impl Optimizer for Dhc {
+    /// The moves sequential DHC would try in turn were each to fail (found by trying
+    /// them on a copy), at most [`CHAIN_PASSES`] passes and the budget left.
+    fn ask(&mut self) -> Vec<Vec<f64>> {
+        let left = self.budget.saturating_sub(self.used);
+        let longest = left.min(CHAIN_PASSES * (self.steps.len() + 1));
+        let mut trial = self.clone();
+        self.pending.clear();
+        while self.pending.len() < longest {
+            let (kind, p) = trial.propose();
+            self.pending.push((kind, p.clone()));
+            if trial.take(kind, p, f64::INFINITY) {
+                break;
             }
-            if self.steps.iter().copied().fold(0.0, f64::max) < MIN_STEP {
-                self.restart();
+        }
+        self.pending.iter().map(|(_, p)| p.clone()).collect()
+    }
+
+    fn chained(&self) -> bool {
+        true
+    }
+
+    /// A move matters only when it beats the current point; the start, always.
+    fn bounds(&self) -> Vec<f64> {
+        self.pending
+            .iter()
+            .map(|(kind, _)| match kind {
+                Pending::Start => f64::INFINITY,
+                _ => self.fx,
+            })
+            .collect()
+    }
+
+    /// Replays the chain's moves on the run, one evaluation each, up to the first
+    /// that ends it; the rest are neither used nor counted.
+    fn tell(&mut self, values: &[f64]) {
+        let pending = std::mem::take(&mut self.pending);
+        for ((kind, p), &f) in pending.into_iter().zip(values) {
+            let (again, q) = self.propose();
+            debug_assert!(again == kind && q == p, "a chain replays as it was asked");
+            self.used += 1;
+            if self.take(kind, p, f) {
+                break;
             }
         }
     }

@@ -90,8 +90,10 @@ pub fn optimizers(
             .map(|t| kind.create(dims, budget, run_seed(seed, t)))
             .collect();
         let mut sound_of: std::collections::HashMap<Vec<u64>, bool> = Default::default();
+        let speculate = evaluator.speculates();
         run_lockstep(
             &mut runs,
+            speculate,
             |xs, _| {
                 // Every value exactly: the experiment records soundness per point.
                 let exact = vec![f64::INFINITY; xs.len()];

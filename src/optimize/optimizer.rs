@@ -12,7 +12,17 @@ pub trait Optimizer: Send {
     fn bounds(&self) -> Vec<f64> {
         Vec::new()
     }
-    /// The values of the points of the last `ask`, in order.
+    /// Whether the points of the last `ask` form a chain: moves tried in turn, each
+    /// mattering only when none before it beat its bound. `tell` then takes the values
+    /// of any prefix that reaches the first point beating its bound, or of them all:
+    /// the run goes on the same either way, and counts only the evaluations it used.
+    /// An evaluator that prefers batches evaluates a chain at once; one that does not
+    /// evaluates it in turn and stops at the first success ([`super::population`]).
+    fn chained(&self) -> bool {
+        false
+    }
+    /// The values of the points of the last `ask`, in order (of a prefix of them, for
+    /// a chain: see [`Optimizer::chained`]).
     fn tell(&mut self, values: &[f64]);
     /// Every local optimum found (a run may restart), best first; the overall best is
     /// the first.

@@ -497,8 +497,10 @@ pub fn synthesize(
             .collect();
         let total = (first + count) * cfg.budget;
         let done_before = evaluations;
+        let speculate = evaluator.speculates();
         run_lockstep(
             &mut runs,
+            speculate,
             |xs, bounds| {
                 Ok::<_, EvalError>(
                     evaluate_points(&search, evaluator.as_mut(), xs, bounds)?

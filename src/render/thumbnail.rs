@@ -76,9 +76,9 @@ pub struct Thumbnailer {
 }
 
 impl Thumbnailer {
-    /// Opens a GPU ([`GpuContext::new`]) and uploads the object.
+    /// Uploads the object to the process's GPU ([`GpuContext::shared`]).
     pub fn new(object: &Mesh, size: u32) -> Result<Thumbnailer, GpuError> {
-        Thumbnailer::with_context(GpuContext::new()?, object, size)
+        Thumbnailer::with_context(GpuContext::shared()?, object, size)
     }
 
     pub fn with_context(ctx: GpuContext, object: &Mesh, size: u32) -> Result<Thumbnailer, GpuError> {
