@@ -154,9 +154,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var stack: array<u32, STACK>;
     var dist: array<f32, STACK>;
     var top = 1u;
-    stack[0] = 0u;
+    stack[0] = stack_entry(0u);
     dist[0] = node_bound(0u);
-    // The triangles of the leaf being tested: slots slot..slot_end.
+    // The triangles of the leaf being tested: slots slot..slot_end. A trip tests one
+    // and takes one node beside it (see takes_node).
     var slot = 0u;
     var slot_end = 0u;
     var trips = 0u;
@@ -170,13 +171,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 on_mesh = x.on_b;
             }
             slot += 1u;
-        } else {
-            if top == 0u {
-                break;
-            }
+        }
+        if takes_node(&stack, top, slot < slot_end) {
             top -= 1u;
             if dist[top] < best {
-                let node = nodes[stack[top]];
+                let node = nodes[stack[top] & ~LEAF_ENTRY];
                 if node.count > 0u {
                     slot = node.left_first;
                     slot_end = node.left_first + node.count;
@@ -188,6 +187,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     }
                 }
             }
+        } else if top == 0u && slot >= slot_end {
+            break;
         }
         if out_of_trips(&trips, TRAVERSAL_TRIPS, slot < slot_end || top > 0u, &flags) {
             break;

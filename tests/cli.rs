@@ -579,3 +579,41 @@ fn edited_webxr_hand(edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
     out.extend_from_slice(rest);
     out
 }
+
+/// `bench` times the raw batches and synthesis's search on each evaluator: every path
+/// counts the same evaluations (the runs are the same), and whole chains send more
+/// candidates in fewer calls.
+#[test]
+fn bench_times_the_search_on_every_path() {
+    let o = common::bin()
+        .arg("bench")
+        .arg(common::shared("meshes/stanford/bunny_453.ply"))
+        .args([
+            "--batches",
+            "64",
+            "--runs",
+            "1",
+            "--search-runs",
+            "6",
+            "--search-budget",
+            "40",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let paths = v["search"]["paths"].as_array().unwrap();
+    let field = |i: usize, k: &str| paths[i][k].as_f64().unwrap();
+    assert_eq!(paths[0]["path"], "cpu");
+    assert!(paths.len() >= 2, "{v}");
+    for i in 0..paths.len() {
+        assert_eq!(field(i, "evaluations"), 240.0, "{}", paths[i]);
+    }
+    assert_eq!(field(0, "candidates"), 240.0);
+    let whole = paths.iter().position(|p| p["speculate"] == true).unwrap();
+    assert!(
+        field(whole, "candidates") > 240.0 && field(whole, "calls") < field(0, "calls"),
+        "{v}"
+    );
+}

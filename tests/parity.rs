@@ -414,16 +414,17 @@ fn icosphere(levels: usize, r: f32) -> mesh::Mesh {
 /// over every loop of an invocation. Hands at the centre of a large, finely divided
 /// sphere are nearly equidistant from every triangle, so each sensor's traversal
 /// visits most of the tree, each lane in its own order. The traversal is one flat loop
-/// (one node or one triangle a trip) under a budget that keeps an invocation's loops
-/// under the cap: on 5,120 triangles every reading is computed on the GPU; on 20,480
-/// the traversals run past the budget and are flagged and re-checked on the CPU. Every
-/// reading is the CPU's, never cut short.
+/// (at most one node and one triangle a trip) under a budget that keeps an
+/// invocation's loops under the cap: on 20,480 triangles every reading is computed on
+/// the GPU; on 81,920 the traversals run past the budget and are flagged and
+/// re-checked on the CPU. Every reading is the CPU's, never cut short. (With one node
+/// or one triangle a trip, 20,480 triangles already ran past the budget.)
 #[test]
 fn long_traversals_are_exact_or_flagged_never_cut() {
     use glam::Vec3;
     let Some(_probe) = context() else { return };
     let hand = Hand::embedded_default();
-    for (levels, flagged) in [(4, false), (5, true)] {
+    for (levels, flagged) in [(5, false), (6, true)] {
         let surface = Surface::new(icosphere(levels, 10.0));
         let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
         let n = 64;

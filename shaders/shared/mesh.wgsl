@@ -75,8 +75,8 @@ fn feature_normal(slot: u32, feature: u32) -> FeatureNormal {
 }
 
 // Mesa 22.3 (lavapipe) cuts loops silently after 65,535 trips, counted per vector of
-// 8 lanes over every loop of an invocation. Each traversal here is one flat loop, one
-// BVH node or one triangle a trip, so a vector's trips in it are its slowest lane's:
+// 8 lanes over every loop of an invocation. Each traversal here is one flat loop, at
+// most one BVH node and one triangle a trip, so a vector's trips in it are its slowest lane's:
 // at most the loop's budget. An invocation runs one query traversal (at most
 // TRAVERSAL_TRIPS) and at most one winding number (WINDING_TRIPS), after at most 12
 // set-up trips: 40,000 + 24,000 + 12 < 65,535. A lane that reaches a budget with work
@@ -96,6 +96,14 @@ fn out_of_trips(trips: ptr<function, u32>, budget: u32, pending: bool, flags: pt
         *flags |= FLAG_BUDGET;
     }
     return true;
+}
+
+// A traversal stack entry: a node's index, with LEAF_ENTRY set for a leaf, so that a
+// traversal knows a leaf before it loads it.
+const LEAF_ENTRY: u32 = 0x80000000u;
+
+fn stack_entry(i: u32) -> u32 {
+    return select(i, i | LEAF_ENTRY, nodes[i].count > 0u);
 }
 
 // Pushes the children l and l + 1 of a node, with lower bounds dl and dr, that can
@@ -124,16 +132,22 @@ fn push_children(
         df = dl;
     }
     if df < best {
-        (*stack)[*top] = far;
+        (*stack)[*top] = stack_entry(far);
         (*dist)[*top] = df;
         *top += 1u;
     }
     if dn < best {
-        (*stack)[*top] = near;
+        (*stack)[*top] = stack_entry(near);
         (*dist)[*top] = dn;
         *top += 1u;
     }
     return true;
+}
+
+// Whether a traversal takes its top stack entry this trip: an interior node beside
+// the triangle under test, a leaf once the last leaf's triangles are done.
+fn takes_node(stack: ptr<function, array<u32, STACK>>, top: u32, leaf_pending: bool) -> bool {
+    return top > 0u && (!leaf_pending || ((*stack)[top - 1u] & LEAF_ENTRY) == 0u);
 }
 
 // The winding number at q, as Surface::winding_number (second-order far field).

@@ -127,16 +127,20 @@ fn rates(n: usize, seconds: &mut [f64]) -> (f64, [f64; 2]) {
 /// candidates, each warmed up once and then timed `runs` times (the median is the
 /// figure, the slowest and fastest its spread).
 pub fn run_mesh(path: &Path, batches: &[usize], runs: usize) -> anyhow::Result<EvaluatorReport> {
-    let runs = runs.max(1);
     let (m, _) = mesh::load(path, &LoadOptions::default())?;
-    let surface = Surface::new(m);
+    run_surface(&display_name(path), &Surface::new(m), batches, runs)
+}
+
+/// [`run_mesh`] on a loaded surface, named `mesh` in the report.
+pub fn run_surface(mesh: &str, surface: &Surface, batches: &[usize], runs: usize) -> anyhow::Result<EvaluatorReport> {
+    let runs = runs.max(1);
     let hand = Hand::embedded_default();
     let largest = batches.iter().copied().max().unwrap_or(1024).max(1);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(5);
-    let cands = random_candidates(&surface, &hand, largest, &mut rng);
+    let cands = random_candidates(surface, &hand, largest, &mut rng);
     let (postures, wrists) = columns(&cands);
     let scene = Scene {
-        surface: &surface,
+        surface,
         hand: &hand,
         space: None,
         config: MetricConfig::default(),
@@ -178,7 +182,7 @@ pub fn run_mesh(path: &Path, batches: &[usize], runs: usize) -> anyhow::Result<E
     let (cpu_rate, cpu_spread) = rates(largest, &mut seconds);
     let gpu_rate = results.last().map_or(0.0, |r| r.gpu_candidates_per_s);
     Ok(EvaluatorReport {
-        mesh: display_name(path),
+        mesh: mesh.to_string(),
         triangles: surface.mesh.triangles.len(),
         adapter: gpu.adapter(),
         sensors_per_candidate: hand.sensors.len(),

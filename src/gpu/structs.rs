@@ -25,7 +25,7 @@ pub const FLAG_FOUND: u32 = 8;
 /// Entries of a traversal stack in shaders/sensors.wgsl (the BVH is at most
 /// [`crate::mesh::bvh::MAX_DEPTH`] deep; deeper would be flagged).
 pub const SENSOR_STACK: usize = 64;
-/// Trips (one BVH node or one triangle each) a sensor's or a collision primitive's
+/// Trips (at most one BVH node and one triangle each) a sensor's or a collision primitive's
 /// query traversal may take (shaders/shared/mesh.wgsl); one more lands in
 /// FLAG_BUDGET and the CPU.
 pub const TRAVERSAL_TRIPS: u32 = 40_000;

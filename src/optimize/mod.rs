@@ -15,6 +15,7 @@ pub mod optimizer;
 pub mod params;
 pub mod population;
 pub mod synth;
+pub mod throughput;
 
 pub use kind::OptimizerKind;
 pub use optimizer::Optimizer;
