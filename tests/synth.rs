@@ -50,6 +50,7 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
             "optimizer",
             "seed",
             "evaluations",
+            "scored_by",
             "closing",
             "penetration_allowance_m",
             "program_version",
@@ -89,6 +90,55 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
         );
         // eval has no grasp space: the same M less the (zero) feasibility term.
         assert!((x - y).abs() <= 1e-4 * y.max(1.0), "{x} vs {y}");
+    }
+}
+
+/// `synth --backend gpu` (lavapipe in CI): the grasps are sound, and the CPU's
+/// re-evaluation of the records gives their metrics.
+#[test]
+fn synth_on_the_gpu_is_sound_and_the_cpu_agrees() {
+    if common::gpu_tests_skipped() {
+        return;
+    }
+    let dir = tempdir("gpu-synth");
+    let mesh = shared("meshes/stanford/bunny_3851.ply");
+    let args = [
+        mesh.to_str().unwrap(),
+        "--grasps",
+        "4",
+        "--budget",
+        "200",
+        "--backend",
+        "gpu",
+        "--require",
+        "sound",
+        "--no-thumbnails",
+        "--no-scenes",
+    ];
+    let records = synth(&args, &dir);
+    assert_eq!(records.len(), 4);
+    let out = bin()
+        .args(["eval", "--json", "--backend", "cpu", "--grasps"])
+        .arg(dir.join("grasps.jsonl"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines = String::from_utf8(out.stdout).unwrap();
+    for (line, r) in lines.lines().zip(&records) {
+        assert_eq!(r["sound"], true);
+        assert!(
+            r["scored_by"].as_str().unwrap().starts_with("gpu: "),
+            "{}",
+            r["scored_by"]
+        );
+        let v: Value = serde_json::from_str(line).unwrap();
+        for key in ["total", "distance", "angle", "hand_penetration_m"] {
+            let (x, y) = (v["metric"][key].as_f64().unwrap(), r["metric"][key].as_f64().unwrap());
+            assert!((x - y).abs() <= 1e-4 * y.abs().max(1.0), "{key}: CPU {x}, GPU {y}");
+        }
+        for key in ["penetrating", "colliding", "contacts", "contact_groups"] {
+            assert_eq!(v["metric"][key], r["metric"][key], "{key}");
+        }
     }
 }
 

@@ -182,7 +182,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
                 .count()
         }),
         outside_aoi: result.outside_aoi,
-        backend: result.evaluator.split(':').next().unwrap_or(""),
+        backend: result.backend(),
         evaluator: &result.evaluator,
         evaluator_calls: result.evaluator_calls,
         candidates_per_call: result.evaluated_candidates as f64 / result.evaluator_calls.max(1) as f64,

@@ -268,6 +268,7 @@ pub fn synthesize_object(
         e.insert("seed".into(), settings.synth.seed.into());
         e.insert("run".into(), g.run.into());
         e.insert("evaluations".into(), g.evaluations.into());
+        e.insert("scored_by".into(), result.scored_by().into());
         e.insert("object".into(), object.clone());
         if let Some(a) = &job.aoi {
             e.insert(

@@ -156,6 +156,22 @@ pub struct SynthResult {
     pub total_s: f64,
 }
 
+impl SynthResult {
+    /// Which backend scored the grasps: "cpu" or "gpu".
+    pub fn backend(&self) -> &str {
+        self.evaluator.split(':').next().unwrap_or("")
+    }
+
+    /// What the records say scored them: "cpu" (the same on any machine, whatever its
+    /// threads), or the GPU evaluator in words (adapter and graphics backend).
+    pub fn scored_by(&self) -> &str {
+        match self.backend() {
+            "gpu" => &self.evaluator,
+            other => other,
+        }
+    }
+}
+
 /// Added to the ranking value of a grasp that is not sound, when unsound grasps are
 /// kept: they come after every sound one.
 pub const UNSOUND: f64 = 1e6;
