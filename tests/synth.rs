@@ -93,6 +93,60 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
     }
 }
 
+/// `--runs-per-grasp`: that many runs per grasp asked for, in the same batches (each
+/// that many times larger), the best distinct optima closed; the grasps sound.
+#[test]
+fn several_runs_per_grasp_fill_larger_batches() {
+    let run = |per: &str| {
+        let dir = tempdir(&format!("per-{per}"));
+        let o = bin()
+            .args([
+                "synth",
+                "--grasps",
+                "4",
+                "--budget",
+                "120",
+                "--backend",
+                "cpu",
+                "--require",
+                "sound",
+            ])
+            .args([
+                "--runs-per-grasp",
+                per,
+                "--no-thumbnails",
+                "--no-scenes",
+                "--json",
+                "-o",
+            ])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let records: Vec<Value> = std::fs::read_to_string(dir.join("grasps.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        (v, records)
+    };
+    let (one, _) = run("1");
+    let (three, records) = run("3");
+    assert!(three["runs"].as_u64().unwrap() >= 12, "{three}");
+    let per_call = |v: &Value| v["candidates_per_call"].as_f64().unwrap();
+    assert!(
+        per_call(&three) > 2.0 * per_call(&one),
+        "{} vs {}",
+        per_call(&three),
+        per_call(&one)
+    );
+    assert_eq!(records.len(), 4);
+    assert!(records.iter().all(|r| r["sound"] == true));
+    let o = bin().args(["synth", "--runs-per-grasp", "0"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
 /// `synth --backend gpu` (lavapipe in CI): the grasps are sound, and the CPU's
 /// re-evaluation of the records gives their metrics.
 #[test]

@@ -209,9 +209,14 @@ pub struct SynthesisArgs {
     /// The hand (default-right, default-left, or a hand file); default: the model's.
     #[arg(long)]
     pub hand: Option<String>,
-    /// Evaluations per grasp.
+    /// Evaluations per optimizer run (the runs count those they use).
     #[arg(long, default_value_t = 600)]
     pub budget: usize,
+    /// Independent optimizer runs per grasp asked for: better optima and larger
+    /// evaluator batches for that many times the search; with more than one, the best
+    /// distinct 8 optima per grasp are closed.
+    #[arg(long, default_value_t = 1)]
+    pub runs_per_grasp: usize,
     #[arg(long, value_parser = one_of(&OptimizerKind::ALL, OptimizerKind::name), default_value_t = OptimizerKind::Dhc)]
     pub optimizer: OptimizerKind,
     #[arg(long, default_value_t = 1)]
@@ -264,7 +269,10 @@ impl SynthesisArgs {
             anyhow::bail!("the number of grasps must be at least 1");
         }
         if self.budget == 0 {
-            anyhow::bail!("--budget must be at least 1 evaluation per grasp");
+            anyhow::bail!("--budget must be at least 1 evaluation per run");
+        }
+        if !(1..=64).contains(&self.runs_per_grasp) {
+            anyhow::bail!("--runs-per-grasp must be 1 to 64, not {}", self.runs_per_grasp);
         }
         Ok(graspforge::library::object::Settings {
             models,
@@ -273,6 +281,7 @@ impl SynthesisArgs {
             synth: graspforge::optimize::synth::SynthConfig {
                 grasps,
                 budget: self.budget,
+                runs_per_grasp: self.runs_per_grasp,
                 optimizer: self.optimizer,
                 seed: self.seed,
                 backend: self.backend,

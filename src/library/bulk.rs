@@ -212,7 +212,7 @@ fn done(dir: &Path, id: &str) -> bool {
 /// grasps to within rounding), stored in `run.json` and checked by `--resume`.
 fn run_settings(settings: &Settings) -> serde_json::Value {
     let s = &settings.synth;
-    serde_json::json!({
+    let mut v = serde_json::json!({
         "model": settings.model_name,
         "hand": settings.hand,
         "grasps": s.grasps,
@@ -229,7 +229,12 @@ fn run_settings(settings: &Settings) -> serde_json::Value {
         // The models themselves, so that a model file edited in place is noticed.
         "models_sha256": format!("{:x}", Sha256::digest(settings.models.to_json().as_bytes())),
         "program_version": env!("CARGO_PKG_VERSION"),
-    })
+    });
+    // Only when not one, so that the libraries made before it resume.
+    if s.runs_per_grasp != 1 {
+        v["runs_per_grasp"] = s.runs_per_grasp.into();
+    }
+    v
 }
 
 /// Runs a library over `entries` into `out`.

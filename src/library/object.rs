@@ -117,6 +117,7 @@ impl<'a> Settings<'a> {
             synth: SynthConfig {
                 grasps,
                 budget: 600,
+                runs_per_grasp: 1,
                 optimizer: crate::optimize::OptimizerKind::Dhc,
                 seed: 1,
                 backend,

@@ -188,6 +188,7 @@ pub fn scaling_row(
     let mut cfg = SynthConfig {
         grasps: 1,
         budget,
+        runs_per_grasp: 1,
         optimizer: OptimizerKind::Dhc,
         seed: 1,
         backend,

@@ -70,10 +70,14 @@ impl std::fmt::Display for Require {
 #[derive(Clone, Copy, Debug)]
 pub struct SynthConfig {
     pub grasps: usize,
-    /// Evaluations per optimizer run. A round runs one per grasp asked for; while
-    /// fewer sound grasps than that are found, another round runs (at most
+    /// Evaluations per optimizer run. A round runs `runs_per_grasp` per grasp asked
+    /// for; while fewer sound grasps than that are found, another round runs (at most
     /// [`MAX_ROUNDS`]).
     pub budget: usize,
+    /// Independent runs per grasp asked for (at least 1): more runs, better optima,
+    /// larger evaluator batches. With more than one, the optima closed are the best
+    /// distinct [`CLOSED_PER_GRASP`] per grasp asked for of the round.
+    pub runs_per_grasp: usize,
     pub optimizer: OptimizerKind,
     pub seed: u64,
     pub backend: Backend,
@@ -225,6 +229,10 @@ pub fn evaluate_points(
 /// round (new seeds) searches, with as many runs as the rounds so far needed per
 /// sound grasp times the shortfall, a quarter more, and at most one per grasp asked.
 pub const MAX_ROUNDS: usize = 4;
+
+/// With several runs per grasp, the optima a round closes: the best distinct this
+/// many per grasp the round searches for (one run per grasp finds about 7).
+pub const CLOSED_PER_GRASP: usize = 8;
 
 /// The runs of the next round: enough, at the yield so far, for the shortfall.
 fn next_round_runs(asked: usize, found: usize, runs_so_far: usize) -> usize {
@@ -503,15 +511,17 @@ pub fn synthesize(
         held: Vec::new(),
     };
     let (mut rounds, mut evaluations, mut search_s, mut optima) = (0, 0, 0.0, 0);
+    // Rounds search for `count` grasps with `count * per` runs; `first` is the next
+    // run's index.
+    let per = cfg.runs_per_grasp.max(1);
     let (mut first, mut count, mut runs_total) = (0, cfg.grasps, 0);
     let mut keep = Vec::new();
     while rounds < MAX_ROUNDS {
-        // A round: `count` runs in lockstep (one per grasp asked for, the first time).
         let t = Instant::now();
-        let mut runs: Vec<Box<dyn Optimizer>> = (first..first + count)
+        let mut runs: Vec<Box<dyn Optimizer>> = (first..first + count * per)
             .map(|r| cfg.optimizer.create(dims, cfg.budget, run_seed(cfg.seed, r)))
             .collect();
-        let total = (first + count) * cfg.budget;
+        let total = (first + count * per) * cfg.budget;
         let done_before = evaluations;
         let speculate = evaluator.speculates();
         run_lockstep(
@@ -529,24 +539,24 @@ pub fn synthesize(
         )?;
         search_s += t.elapsed().as_secs_f64();
         rounds += 1;
-        runs_total += count;
+        runs_total += runs.len();
         evaluations += runs.iter().map(|r| r.evaluations()).sum::<usize>();
         // Every optimum of the round (a run restarts), closed and scored.
         let mut xs = Vec::new();
-        let mut which = Vec::new();
+        let mut found = Vec::new();
         for (k, run) in runs.iter().enumerate() {
-            for (x, _) in run.optima() {
+            for (x, f) in run.optima() {
                 xs.push(x);
-                which.push((first + k, run.evaluations()));
+                found.push((first + k, run.evaluations(), f));
             }
         }
         // A posture is natural when the searched point is, so an optimum below tau
         // can never be sound: it is closed only to be kept as unsound.
         optima += xs.len();
         let log_tau = input.space.log_tau;
-        let (decoded, which): (Vec<_>, Vec<_>) = decode_all(&search, &xs)
+        let (mut decoded, mut found): (Vec<_>, Vec<_>) = decode_all(&search, &xs)
             .into_iter()
-            .zip(which)
+            .zip(found)
             .filter(|((c, _), _)| {
                 cfg.keep_unsound
                     || input
@@ -555,6 +565,14 @@ pub fn synthesize(
                         >= log_tau
             })
             .unzip();
+        if per > 1 {
+            let values: Vec<f64> = found.iter().map(|f| f.2).collect();
+            let mut best = best_distinct(&values, &decoded, &sigmas, count * CLOSED_PER_GRASP);
+            best.sort_unstable();
+            decoded = best.iter().map(|&i| decoded[i].clone()).collect();
+            found = best.iter().map(|&i| found[i]).collect();
+        }
+        let which: Vec<(usize, usize)> = found.iter().map(|f| (f.0, f.1)).collect();
         let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
         close_and_score(input, &extent, cfg.require, scorer, decoded, which, &mut pool)?;
         keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
@@ -585,8 +603,8 @@ pub fn synthesize(
         if keep.len() >= cfg.grasps {
             break;
         }
-        first += count;
-        count = next_round_runs(cfg.grasps, keep.len(), first);
+        first += count * per;
+        count = next_round_runs(cfg.grasps, keep.len(), first / per);
     }
     if cfg.keep_unsound && keep.len() < cfg.grasps {
         keep = select(&pool, cfg.require, true, &sigmas, cfg.grasps);
