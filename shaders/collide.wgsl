@@ -1,7 +1,8 @@
 // Collision readings: one invocation per (candidate, collision primitive): a finger
 // segment's capsule (primitives 0..14, joint order) or the palm's rounded slab (15).
 // A candidate whose sensor part (score_sensors.wgsl) already reaches its bound (the
-// last float of its candidate record) gets no queries: readings that add nothing.
+// last float of its candidate record; 3e38 or more: none) gets no queries: readings
+// that add nothing.
 // A bounded proximity query of the primitive's core (segment or quadrilateral): the
 // closest point of the mesh if it comes within the bound (radius + margin), pruning
 // every BVH node farther; its side by the closest feature's
@@ -126,7 +127,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let a = readings[cand * params.sensors + anchor];
     let a_centre = centres[cand * params.sensors + anchor].xyz;
     let bound = radius + params.penetration_margin_m;
-    if records[cand].total >= candidates[(cand + 1u) * params.stride - 1u] {
+    let must_beat = candidates[(cand + 1u) * params.stride - 1u];
+    if must_beat < 3.0e38 && records[cand].total >= must_beat {
         collisions[id] = CollisionReading(vec3<f32>(0.0), bound, vec3<f32>(0.0), 0u);
         return;
     }
@@ -157,7 +159,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     stack[0] = stack_entry(0u);
     dist[0] = node_bound(0u);
     // The triangles of the leaf being tested: slots slot..slot_end. A trip tests one
-    // and takes one node beside it (see takes_node).
+    // and takes at most one node beside it (see takes_node).
     var slot = 0u;
     var slot_end = 0u;
     var trips = 0u;

@@ -35,7 +35,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     stack[0] = stack_entry(0u);
     dist[0] = node_d2(q, 0u);
     // The triangles of the leaf being tested: slots slot..slot_end. A trip tests one
-    // and takes one node beside it (see takes_node).
+    // and takes at most one node beside it (see takes_node).
     var slot = 0u;
     var slot_end = 0u;
     var trips = 0u;

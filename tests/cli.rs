@@ -585,6 +585,9 @@ fn edited_webxr_hand(edit: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
 /// candidates in fewer calls.
 #[test]
 fn bench_times_the_search_on_every_path() {
+    if common::gpu_tests_skipped() {
+        return;
+    }
     let o = common::bin()
         .arg("bench")
         .arg(common::shared("meshes/stanford/bunny_453.ply"))

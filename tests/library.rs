@@ -66,7 +66,9 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
     assert!((1..=12).contains(&closed), "{s}");
     assert!(String::from_utf8_lossy(&o.stderr).contains("broken.ply: skipped"));
     // The thumbnails of every object on one device.
-    assert_eq!(s["gpu_devices_opened"], 1, "{s}");
+    if !common::gpu_tests_skipped() {
+        assert_eq!(s["gpu_devices_opened"], 1, "{s}");
+    }
     let failures = std::fs::read_to_string(out.join("failures.jsonl")).unwrap();
     assert!(
         failures.contains("broken.ply") && failures.contains("PLY"),
@@ -108,6 +110,9 @@ fn a_folder_becomes_a_library_and_a_bad_mesh_is_skipped() {
 /// one device for the whole run.
 #[test]
 fn one_gpu_device_serves_every_object() {
+    if common::gpu_tests_skipped() {
+        return;
+    }
     let inp = tempdir("input-one-device");
     for m in ["ycb/banana.obj", "stanford/bunny_1000.ply"] {
         std::fs::copy(

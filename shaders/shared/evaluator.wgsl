@@ -1,4 +1,5 @@
-// Data shared by the grasp evaluator's kernels (kinematics, sensors, collide, score).
+// Data shared by the grasp evaluator's kernels (kinematics, sensors, score_sensors,
+// collide, score).
 // Twins: src/gpu/structs.rs (EvalParams, GpuHand, SensorOut, CollisionOut, GpuRecord).
 
 const MAX_SENSORS: u32 = 32u;
@@ -29,7 +30,8 @@ struct Params {
     // 0: candidates carry 45-number postures; else: `dims` grasp-space coordinates.
     dims: u32,
     components: u32,
-    // Floats per candidate: the intrinsics (45 or dims), then the wrist's rotation (3) and translation (3).
+    // Floats per candidate: the intrinsics (45 or dims), then the wrist's rotation (3)
+    // and translation (3), then the bound its value must beat (3e38 or more: none).
     stride: u32,
     // Invocations per row of a 2-D dispatch.
     row_stride: u32,

@@ -139,8 +139,9 @@ pub trait Evaluator {
     fn stats(&self) -> EvalStats;
     /// Whether an optimizer's chain of moves (see
     /// [`crate::optimize::Optimizer::chained`]) costs less evaluated in one batch,
-    /// the moves past its first success wasted, than in turn: the GPU, whose cost is
-    /// per submission; not the CPU, which wastes nothing in turn.
+    /// the moves past its first success wasted, than in turn: a hardware GPU, whose
+    /// cost is per submission; not the CPU or a software GPU (lavapipe), whose cost is
+    /// per candidate.
     fn speculates(&self) -> bool {
         false
     }

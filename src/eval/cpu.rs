@@ -1,7 +1,8 @@
 //! The CPU evaluator and the CPU twins of the evaluator's kernels, with the same names
 //! and the same data in and out: [`kinematics`] (shaders/kinematics.wgsl), [`sensors`]
 //! (shaders/sensors.wgsl), [`collide`] (shaders/collide.wgsl) and [`score`]
-//! (shaders/score.wgsl). They are the reference the GPU is tested against, and
+//! (shaders/score_sensors.wgsl and score.wgsl: with no collision readings, the lower
+//! bound the first writes). They are the reference the GPU is tested against, and
 //! [`evaluate`] composes them: the one way a grasp is scored.
 
 use glam::Vec3;
@@ -200,7 +201,7 @@ pub fn collide(scene: &Scene, primitives: &[Primitive], readings: &[SensorReadin
         .collect()
 }
 
-/// Twin of score.wgsl: the metric of one candidate.
+/// Twin of score_sensors.wgsl and score.wgsl: the metric of one candidate.
 pub fn score(
     scene: &Scene,
     readings: &[SensorReading],

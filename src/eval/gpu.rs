@@ -248,6 +248,15 @@ impl<'a> GpuEvaluator<'a> {
 
         let kernel = |layout: &bindings::Layout, buffers: &[(&str, &wgpu::Buffer)]| -> Result<Kernel, EvalError> {
             let name = layout.shader;
+            let (wanted, allowed) = (
+                layout.storage_buffers(),
+                ctx.limits.max_storage_buffers_per_shader_stage,
+            );
+            if wanted > allowed {
+                return Err(EvalError::Unsupported(format!(
+                    "the {name} kernel binds {wanted} storage buffers, the adapter allows {allowed} (use --backend cpu)"
+                )));
+            }
             let entries = layout.entries(buffers).map_err(GpuError::Validation)?;
             let module =
                 crate::gpu::shaders::trusted_module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
@@ -404,9 +413,11 @@ impl<'a> GpuEvaluator<'a> {
         let stride = if dims == 0 { POSTURE_LEN } else { dims } + 7;
         debug_assert!(dims <= MAX_DIMS);
         // As the CPU's: a bound only where the values alone are asked for.
+        // f32::MAX where there is none (collide.wgsl skips nothing at or above 3e38:
+        // WGSL may assume that no value is infinite or NaN).
         let bound = |i: usize| match batch.bounds {
-            Some(b) if !want_sensors => b[i],
-            _ => f32::INFINITY,
+            Some(b) if !want_sensors && b[i] < 3.0e38 => b[i],
+            _ => f32::MAX,
         };
         let mut data = Vec::with_capacity(n * stride);
         for i in start..start + n {

@@ -1,7 +1,7 @@
 //! Candidate evaluations per second, GPU and CPU measured side by side in one run on
 //! the same seeded candidates, over batch sizes; the GPU time split into upload,
-//! dispatch and readback. `graspforge bench` and `cargo bench --bench evaluator` both
-//! run [`run_mesh`].
+//! dispatch and readback. `graspforge bench` runs [`run_surface`] (and then the
+//! search: `optimize::throughput`), `cargo bench --bench evaluator` [`run_mesh`].
 //!
 //! The workload is [`random_candidates`]: seeded random grasp candidates around the
 //! object, each facing a random surface point with the palm at a stand-off of up to

@@ -154,6 +154,11 @@ pub const ALL: &[Layout] = &[
 ];
 
 impl Layout {
+    /// Its storage buffers (what `max_storage_buffers_per_shader_stage` limits).
+    pub fn storage_buffers(&self) -> u32 {
+        self.bindings.iter().filter(|b| b.access != Access::Uniform).count() as u32
+    }
+
     /// Bind-group entries for `buffers`, given by binding name; an error when a name
     /// is missing, extra or out of order.
     pub fn entries<'a>(&self, buffers: &[(&str, &'a wgpu::Buffer)]) -> Result<Vec<wgpu::BindGroupEntry<'a>>, String> {

@@ -31,6 +31,8 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
+    /// Set when the device is lost.
+    lost: Arc<std::sync::atomic::AtomicBool>,
 }
 
 /// What `graspforge info` prints about an adapter.
@@ -76,10 +78,20 @@ impl GpuContext {
 
     /// The process's GPU context: opened on first use (as [`GpuContext::new`]), then
     /// the same device and queue for every evaluator and thumbnailer, so that a
-    /// library of many objects opens one device. A failure to open is kept too.
+    /// library of many objects opens one device. A failure to open is kept too; a
+    /// device that was lost is opened afresh.
     pub fn shared() -> Result<GpuContext, GpuError> {
-        static SHARED: std::sync::OnceLock<Result<GpuContext, GpuError>> = std::sync::OnceLock::new();
-        SHARED.get_or_init(GpuContext::new).clone()
+        static SHARED: std::sync::Mutex<Option<Result<GpuContext, GpuError>>> = std::sync::Mutex::new(None);
+        let mut shared = SHARED.lock().unwrap_or_else(|e| e.into_inner());
+        if matches!(&*shared, Some(Ok(c)) if c.is_lost()) {
+            *shared = None;
+        }
+        shared.get_or_insert_with(GpuContext::new).clone()
+    }
+
+    /// Whether the device was lost (a driver reset, a hung kernel).
+    pub fn is_lost(&self) -> bool {
+        self.lost.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Devices this process has opened so far.
@@ -217,7 +229,6 @@ async fn pick_adapter(instance: &wgpu::Instance, backends: wgpu::Backends) -> Re
 static DEVICES_OPENED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
-    DEVICES_OPENED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let info = adapter.get_info();
     let limits = adapter.limits();
     let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
@@ -233,11 +244,16 @@ async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
             adapter: info.name.clone(),
             reason: e.to_string(),
         })?;
+    DEVICES_OPENED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let lost = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = lost.clone();
+    device.set_device_lost_callback(move |_, _| flag.store(true, std::sync::atomic::Ordering::Relaxed));
     Ok(GpuContext {
         adapter,
         device,
         queue,
         info,
         limits,
+        lost,
     })
 }

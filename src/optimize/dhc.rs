@@ -9,7 +9,8 @@
 //! ([`super::population`]), so their moves share evaluator batches.
 //!
 //! A run asks for a chain ([`Optimizer::chained`]): the moves it would try in turn
-//! were each to fail, up to [`CHAIN`] of them, ending where a failure would restart
+//! were each to fail, [`CHAIN_PASSES`] passes over the directions (each direction
+//! once, and the combined move) at most, ending where a failure would restart
 //! it. Told the values, it replays them in order up to the first success: the run is
 //! that of sequential DHC whether the chain was evaluated whole or in turn.
 
@@ -167,8 +168,11 @@ impl Optimizer for Dhc {
     fn ask(&mut self) -> Vec<Vec<f64>> {
         let left = self.budget.saturating_sub(self.used);
         let longest = left.min(CHAIN_PASSES * (self.steps.len() + 1));
-        let mut trial = self.clone();
         self.pending.clear();
+        if longest == 0 {
+            return Vec::new();
+        }
+        let mut trial = self.clone();
         while self.pending.len() < longest {
             let (kind, p) = trial.propose();
             self.pending.push((kind, p.clone()));

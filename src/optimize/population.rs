@@ -1,10 +1,10 @@
 //! Many independent optimizer runs advanced in lockstep: every round gathers the asks
 //! of every run into one batch for the evaluator and hands each run its values back.
 //! A chained ask ([`Optimizer::chained`]: DHC's next moves, tried in turn) goes into
-//! the batch whole when the evaluator prefers large batches (`speculate`: the GPU),
-//! the values past its first success unused and uncounted; otherwise one point a
+//! the batch whole when the evaluator prefers large batches (`speculate`: a hardware
+//! GPU), the values past its first success unused and uncounted; otherwise one point a
 //! round, the chain ending at its first success, so that no evaluation is wasted (the
-//! CPU). The runs are the same either way.
+//! CPU, lavapipe). The runs are the same either way.
 
 use super::Optimizer;
 

@@ -151,7 +151,11 @@ pub struct SynthResult {
     pub force_closure_optima: usize,
     /// Optima dropped because a contact lay outside the area of interest.
     pub outside_aoi: usize,
+    /// The search's evaluator, in words.
     pub evaluator: String,
+    /// The evaluator that scored the grasps (the full object's when the search ran on
+    /// a proxy), in words.
+    pub scorer: String,
     /// The evaluators' calls (batches submitted, the search's and the scoring's) and
     /// the candidates in them.
     pub evaluator_calls: u64,
@@ -163,14 +167,14 @@ pub struct SynthResult {
 impl SynthResult {
     /// Which backend scored the grasps: "cpu" or "gpu".
     pub fn backend(&self) -> &str {
-        self.evaluator.split(':').next().unwrap_or("")
+        self.scorer.split(':').next().unwrap_or("")
     }
 
     /// What the records say scored them: "cpu" (the same on any machine, whatever its
     /// threads), or the GPU evaluator in words (adapter and graphics backend).
     pub fn scored_by(&self) -> &str {
         match self.backend() {
-            "gpu" => &self.evaluator,
+            "gpu" => &self.scorer,
             other => other,
         }
     }
@@ -227,7 +231,8 @@ pub fn evaluate_points(
 
 /// Rounds of runs at most: while fewer sound grasps than asked for are found, another
 /// round (new seeds) searches, with as many runs as the rounds so far needed per
-/// sound grasp times the shortfall, a quarter more, and at most one per grasp asked.
+/// sound grasp times the shortfall, a quarter more, and at most `runs_per_grasp` per
+/// grasp asked.
 pub const MAX_ROUNDS: usize = 4;
 
 /// With several runs per grasp, the optima a round closes: the best distinct this
@@ -644,6 +649,9 @@ pub fn synthesize(
             .count(),
         outside_aoi: pool.outside_aoi.iter().filter(|&&o| o).count(),
         evaluator: evaluator.describe(),
+        scorer: full_evaluator
+            .as_ref()
+            .map_or_else(|| evaluator.describe(), |e| e.describe()),
         evaluator_calls: evaluator.stats().submissions + full_evaluator.as_ref().map_or(0, |e| e.stats().submissions),
         evaluated_candidates: evaluator.stats().candidates
             + full_evaluator.as_ref().map_or(0, |e| e.stats().candidates),
