@@ -1,7 +1,7 @@
 //! Candidate evaluations per second, GPU and CPU measured side by side in one run on
 //! the same seeded candidates, over batch sizes; the GPU time split into upload,
-//! dispatch and readback. `graspforge bench` runs [`run_surface`] (and then the
-//! search: `optimize::throughput`), `cargo bench --bench evaluator` [`run_mesh`].
+//! dispatch and readback. `graspforge bench` and `cargo bench --bench evaluator` both
+//! run [`run_surface`], and then the search (`optimize::throughput`).
 //!
 //! The workload is [`random_candidates`]: seeded random grasp candidates around the
 //! object, each facing a random surface point with the palm at a stand-off of up to
@@ -18,7 +18,7 @@ use super::batch::{Batch, Evaluator, Intrinsics, Scene};
 use super::cpu::CpuEvaluator;
 use super::gpu::GpuEvaluator;
 use crate::hand::{Hand, JOINT_COUNT, POSTURE_LEN, Posture, WristPose};
-use crate::mesh::{self, LoadOptions, Surface, sample};
+use crate::mesh::{Surface, sample};
 use crate::metric::MetricConfig;
 
 /// A posture and a wrist pose.
@@ -123,15 +123,9 @@ fn rates(n: usize, seconds: &mut [f64]) -> (f64, [f64; 2]) {
     (rate(median), [rate(seconds[seconds.len() - 1]), rate(seconds[0])])
 }
 
-/// Measures one mesh: each batch size on the GPU, then the CPU on the largest batch's
-/// candidates, each warmed up once and then timed `runs` times (the median is the
-/// figure, the slowest and fastest its spread).
-pub fn run_mesh(path: &Path, batches: &[usize], runs: usize) -> anyhow::Result<EvaluatorReport> {
-    let (m, _) = mesh::load(path, &LoadOptions::default())?;
-    run_surface(&display_name(path), &Surface::new(m), batches, runs)
-}
-
-/// [`run_mesh`] on a loaded surface, named `mesh` in the report.
+/// Measures one mesh (named `mesh` in the report): each batch size on the GPU, then
+/// the CPU on the largest batch's candidates, each warmed up once and then timed
+/// `runs` times (the median is the figure, the slowest and fastest its spread).
 pub fn run_surface(mesh: &str, surface: &Surface, batches: &[usize], runs: usize) -> anyhow::Result<EvaluatorReport> {
     let runs = runs.max(1);
     let hand = Hand::embedded_default();
