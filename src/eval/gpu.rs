@@ -261,14 +261,7 @@ impl<'a> GpuEvaluator<'a> {
             let module =
                 crate::gpu::shaders::trusted_module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
             ctx.checked(|| {
-                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(name),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                });
+                let pipeline = ctx.compute_pipeline(name, &module);
                 let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some(name),
                     layout: &pipeline.get_bind_group_layout(0),

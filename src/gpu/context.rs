@@ -178,6 +178,19 @@ impl GpuContext {
         }
     }
 
+    /// The compute pipeline of `module`'s entry point `main`, its layout derived from
+    /// the shader. Inside no error scope: call it within [`GpuContext::checked`].
+    pub fn compute_pipeline(&self, label: &str, module: &wgpu::ShaderModule) -> wgpu::ComputePipeline {
+        self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: None,
+            module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    }
+
     pub fn report(&self) -> AdapterReport {
         let l = &self.limits;
         AdapterReport {

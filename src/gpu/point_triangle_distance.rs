@@ -30,16 +30,7 @@ pub fn point_triangle_distance(
     }
     let module =
         super::shaders::module(device, "point_triangle_distance").map_err(|e| GpuError::Validation(e.to_string()))?;
-    let pipeline = ctx.checked(|| {
-        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("point_triangle_distance"),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        })
-    })?;
+    let pipeline = ctx.checked(|| ctx.compute_pipeline("point_triangle_distance", &module))?;
     let tris: Vec<GpuTriangle> = triangles.iter().map(|&t| GpuTriangle::new(t)).collect();
     let tri_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("triangles"),
