@@ -159,7 +159,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     stack[0] = stack_entry(0u);
     dist[0] = node_bound(0u);
     // The triangles of the leaf being tested: slots slot..slot_end. A trip tests one
-    // and takes at most one node beside it (see takes_node).
+    // and takes at most one node beside it (see take_node).
     var slot = 0u;
     var slot_end = 0u;
     var trips = 0u;
@@ -174,22 +174,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             slot += 1u;
         }
-        if takes_node(&stack, top, slot < slot_end) {
-            top -= 1u;
-            if dist[top] < best {
-                let node = nodes[stack[top] & ~LEAF_ENTRY];
-                if node.count > 0u {
-                    slot = node.left_first;
-                    slot_end = node.left_first + node.count;
-                } else {
-                    let l = node.left_first;
-                    if !push_children(&stack, &dist, &top, l, node_bound(l), node_bound(l + 1u), best) {
-                        flags |= FLAG_STACK_OVERFLOW;
-                        break;
-                    }
-                }
-            }
-        } else if top == 0u && slot >= slot_end {
+        let l = take_node(&stack, &dist, &top, &slot, &slot_end, best);
+        if l == TRAVERSAL_DONE {
+            break;
+        }
+        if l != NO_CHILDREN && !push_children(&stack, &dist, &top, l, node_bound(l), node_bound(l + 1u), best) {
+            flags |= FLAG_STACK_OVERFLOW;
             break;
         }
         if out_of_trips(&trips, TRAVERSAL_TRIPS, slot < slot_end || top > 0u, &flags) {

@@ -144,10 +144,40 @@ fn push_children(
     return true;
 }
 
-// Whether a traversal takes its top stack entry this trip: an interior node beside
-// the triangle under test, a leaf once the last leaf's triangles are done.
-fn takes_node(stack: ptr<function, array<u32, STACK>>, top: u32, leaf_pending: bool) -> bool {
-    return top > 0u && (!leaf_pending || ((*stack)[top - 1u] & LEAF_ENTRY) == 0u);
+// What take_node returns when the traversal is done, and when it has no interior
+// node to expand this trip.
+const TRAVERSAL_DONE: u32 = 0xffffffffu;
+const NO_CHILDREN: u32 = 0xfffffffeu;
+
+// A query traversal's stack step, once a trip: takes the top entry where it is an
+// interior node (beside the triangle under test) or a leaf once the last leaf's
+// triangles are done, and passes it over unless its bound beats `best`. A leaf's
+// triangles become slots slot..slot_end; an interior node's first child is returned
+// for the caller to push with its own bounds (push_children). TRAVERSAL_DONE when
+// nothing is left, NO_CHILDREN when there is nothing to push.
+fn take_node(
+    stack: ptr<function, array<u32, STACK>>,
+    dist: ptr<function, array<f32, STACK>>,
+    top: ptr<function, u32>,
+    slot: ptr<function, u32>,
+    slot_end: ptr<function, u32>,
+    best: f32,
+) -> u32 {
+    let leaf_pending = *slot < *slot_end;
+    if *top == 0u || (leaf_pending && ((*stack)[*top - 1u] & LEAF_ENTRY) != 0u) {
+        return select(TRAVERSAL_DONE, NO_CHILDREN, leaf_pending || *top > 0u);
+    }
+    *top -= 1u;
+    if (*dist)[*top] >= best {
+        return NO_CHILDREN;
+    }
+    let node = nodes[(*stack)[*top] & ~LEAF_ENTRY];
+    if node.count > 0u {
+        *slot = node.left_first;
+        *slot_end = node.left_first + node.count;
+        return NO_CHILDREN;
+    }
+    return node.left_first;
 }
 
 // The winding number at q, as Surface::winding_number (second-order far field).

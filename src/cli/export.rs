@@ -54,8 +54,9 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     // A glTF hand is written as its own rig (found as its records' hand is; checked
     // once per hand that a scene can be written from it).
+    // With --up-z no rig is read.
     let mut rigs: std::collections::HashMap<&str, Option<graspforge::hand::gltf_hand::Rig>> = Default::default();
-    for (_, r) in &records {
+    for (_, r) in records.iter().filter(|_| !args.up_z) {
         rigs.entry(r.hand.as_str()).or_insert_with(|| {
             super::args::record_rig(&r.hand, &args.grasps).filter(|r| graspforge::io::rig::writable(&r.bytes))
         });
@@ -63,7 +64,6 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     // Each rig read, and the object encoded, once for all its scenes.
     let scenes: std::collections::HashMap<&str, graspforge::io::rig::RigScene> = rigs
         .iter()
-        .filter(|_| !args.up_z)
         .filter_map(|(&h, rig)| rig.as_ref().map(|rig| (h, rig)))
         .map(|(h, rig)| graspforge::io::rig::RigScene::new(&rig.bytes, &rig.hand, &mesh).map(|s| (h, s)))
         .collect::<Result<_, _>>()?;

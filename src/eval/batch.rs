@@ -79,6 +79,15 @@ impl<'a> Batch<'a> {
         }
     }
 
+    /// Candidate `i`'s bound as an evaluator may use it: infinite where there is none
+    /// or where readings are asked for (`want_sensors`).
+    pub fn bound(&self, i: usize, want_sensors: bool) -> f32 {
+        match self.bounds {
+            Some(b) if !want_sensors => b[i],
+            _ => f32::INFINITY,
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.wrists.len()
     }

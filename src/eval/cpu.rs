@@ -319,13 +319,9 @@ impl Evaluator for CpuEvaluator<'_> {
     fn evaluate(&mut self, batch: &Batch, want_sensors: bool) -> Result<Evaluated, EvalError> {
         check_batch(&self.scene, batch)?;
         let t = std::time::Instant::now();
-        let bound = |i: usize| match batch.bounds {
-            Some(b) if !want_sensors => b[i],
-            _ => f32::INFINITY,
-        };
         let all: Vec<Evaluation> = (0..batch.len())
             .into_par_iter()
-            .map(|i| self.one_bounded(batch, i, bound(i)))
+            .map(|i| self.one_bounded(batch, i, batch.bound(i, want_sensors)))
             .collect();
         self.stats.dispatch_s += t.elapsed().as_secs_f64();
         self.stats.candidates += batch.len() as u64;

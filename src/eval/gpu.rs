@@ -233,10 +233,7 @@ impl<'a> GpuEvaluator<'a> {
         let records = buf("records", (capacity * std::mem::size_of::<GpuRecord>()) as u64, rw);
         let staging = buf(
             "staging",
-            (capacity
-                * (std::mem::size_of::<GpuRecord>()
-                    + s * (std::mem::size_of::<SensorOut>() + 16)
-                    + PRIMITIVES * std::mem::size_of::<CollisionOut>())) as u64,
+            capacity as u64 * staged_per_candidate,
             wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         );
         let hand_buf = storage(device, "hand", bytemuck::bytes_of(&hand));
@@ -408,9 +405,9 @@ impl<'a> GpuEvaluator<'a> {
         // As the CPU's: a bound only where the values alone are asked for.
         // f32::MAX where there is none (collide.wgsl skips nothing at or above 3e38:
         // WGSL may assume that no value is infinite or NaN).
-        let bound = |i: usize| match batch.bounds {
-            Some(b) if !want_sensors && b[i] < 3.0e38 => b[i],
-            _ => f32::MAX,
+        let bound = |i: usize| {
+            let b = batch.bound(i, want_sensors);
+            if b < 3.0e38 { b } else { f32::MAX }
         };
         let mut data = Vec::with_capacity(n * stride);
         for i in start..start + n {
@@ -602,7 +599,7 @@ impl Evaluator for GpuEvaluator<'_> {
     /// evaluate 2.5 times the candidates for the same runs (305,000 against 120,000
     /// for 100 grasps of bunny_146148) and took 2.3 times as long.
     fn speculates(&self) -> bool {
-        self.ctx.info.device_type != wgpu::DeviceType::Cpu
+        !self.ctx.is_software()
     }
 
     fn stats(&self) -> EvalStats {

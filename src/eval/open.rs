@@ -15,7 +15,7 @@ pub fn open<'a>(backend: Backend, scene: Scene<'a>) -> Result<Box<dyn Evaluator 
         // The adapter is looked at before anything is uploaded or compiled: a
         // software rasterizer is passed over at the cost of opening a device.
         Backend::Auto => match crate::gpu::GpuContext::shared() {
-            Ok(ctx) if ctx.info.device_type == wgpu::DeviceType::Cpu => {
+            Ok(ctx) if ctx.is_software() => {
                 static SAID: std::sync::Once = std::sync::Once::new();
                 SAID.call_once(|| {
                     eprintln!(
@@ -74,7 +74,7 @@ impl Evaluator for Fallback<'_> {
     }
 
     fn speculates(&self) -> bool {
-        self.gpu.is_some()
+        self.gpu.as_ref().is_some_and(|g| g.speculates())
     }
 
     fn stats(&self) -> EvalStats {

@@ -178,6 +178,12 @@ impl GpuContext {
         }
     }
 
+    /// Whether the adapter is a software rasterizer (lavapipe, llvmpipe), which runs on
+    /// the CPU's own cores.
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
     /// The compute pipeline of `module`'s entry point `main`, its layout derived from
     /// the shader. Inside no error scope: call it within [`GpuContext::checked`].
     pub fn compute_pipeline(&self, label: &str, module: &wgpu::ShaderModule) -> wgpu::ComputePipeline {

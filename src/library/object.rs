@@ -293,7 +293,7 @@ pub fn synthesize_object(
     Ok(ObjectOutcome {
         records,
         rig,
-        mesh: surface.mesh.clone(),
+        mesh,
         result,
         hand,
         model_mirrored,

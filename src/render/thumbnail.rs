@@ -425,28 +425,12 @@ impl Thumbnailer {
             );
             self.ctx.queue.submit([encoder.finish()]);
         })?;
-        let slice = self.readback.slice(..);
-        let status = std::sync::Arc::new(std::sync::Mutex::new(None));
-        let s = status.clone();
-        slice.map_async(wgpu::MapMode::Read, move |r| *s.lock().expect("not poisoned") = Some(r));
-        self.ctx.wait()?;
-        match status.lock().expect("not poisoned").take() {
-            Some(Ok(())) => {}
-            Some(Err(e)) => return Err(GpuError::Readback(e.to_string())),
-            None => return Err(GpuError::Readback("the map callback never ran".into())),
-        }
-        let img = {
-            let data = slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::Readback(e.to_string()))?;
-            let stride = row_bytes(size) as usize;
-            RgbImage::from_fn(size, size, |x, y| {
-                let o = y as usize * stride + 4 * x as usize;
-                Rgb([data[o], data[o + 1], data[o + 2]])
-            })
-        };
-        self.readback.unmap();
-        Ok(img)
+        let stride = row_bytes(size) as usize;
+        let data = self.ctx.map_read(&self.readback, (stride * size as usize) as u64)?;
+        Ok(RgbImage::from_fn(size, size, |x, y| {
+            let o = y as usize * stride + 4 * x as usize;
+            Rgb([data[o], data[o + 1], data[o + 2]])
+        }))
     }
 }
 
