@@ -280,6 +280,33 @@ fn mano_poses_import_and_flex_into_the_palm() {
     );
 }
 
+/// MANO's canonical right hand points its fingers along -x (thumb +z, palm -y): read
+/// so, the annotated grasps' PIP and DIP rotations turn about graspforge's own flexion
+/// axes of each finger, whose tilts follow the fan of the fingers (the index's towards
+/// the thumb, the little finger's away). Read with the fingers along +x they would
+/// tilt the other way, 25 to 55 degrees off.
+#[test]
+fn mano_poses_flex_about_the_hands_own_finger_axes() {
+    let d = mano::read(&shared("data/ycb_affordance_mano/mano_pose_367.csv"), None).unwrap();
+    let hand = Hand::embedded_default();
+    for f in 0..4 {
+        for k in [1, 2] {
+            let j = 3 * f + k;
+            let mean: glam::Vec3 = d
+                .postures
+                .iter()
+                .map(|p| glam::Vec3::new(p[3 * j], p[3 * j + 1], p[3 * j + 2]))
+                .sum();
+            let axis = hand.joints[j].axes.flexion;
+            let off = mean.normalize().angle_between(axis).to_degrees();
+            assert!(
+                off < 12.0,
+                "joint {j}: the mean rotation is {off:.1} degrees off the flexion axis"
+            );
+        }
+    }
+}
+
 fn bvh_text(index_z: f64) -> String {
     let finger = |name: &str, x: f64, y: f64| {
         format!(
