@@ -18,7 +18,7 @@ use graspforge::library::object::{ObjectJob, Settings, synthesize_object};
 use graspforge::mesh::Units;
 use graspforge::metric::MetricConfig;
 use graspforge::optimize::synth::Require;
-use graspforge::quality::{Object, hold, measure};
+use graspforge::quality::{Object, holds, measure};
 use graspforge::space::ModelSet;
 
 #[derive(serde::Serialize)]
@@ -74,8 +74,7 @@ fn main() -> anyhow::Result<()> {
     };
     let holds = || {
         grasps.par_iter().for_each(|g| {
-            let gaps: Vec<f32> = g.collisions.iter().map(|c| c.gap).collect();
-            std::hint::black_box(hold::hold(&object.physics, &outcome.hand, &g.posture, &g.wrist, &gaps));
+            std::hint::black_box(holds(&object, &outcome.hand, &g.posture, &g.wrist, &config));
         })
     };
     let time = |f: &dyn Fn()| {

@@ -243,83 +243,125 @@ fn the_quality_command_measures_every_grasp_and_the_set() {
     assert_eq!(String::from_utf8_lossy(&o.stderr).trim().lines().count(), 1);
 }
 
-/// A UV sphere of radius r, outward triangles.
-fn ball(r: f32) -> graspforge::mesh::Mesh {
-    let (rings, segs) = (16, 32);
-    let mut positions = vec![Vec3::new(0.0, 0.0, r)];
-    for i in 1..rings {
-        let t = std::f32::consts::PI * i as f32 / rings as f32;
-        for j in 0..segs {
-            let p = std::f32::consts::TAU * j as f32 / segs as f32;
-            positions.push(r * Vec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos()));
+/// A hand-made hold scene around a cube of half-size `h` at the origin: two digits
+/// of three upright links, one on each side along x, the first link lying along the
+/// face, their surfaces `gap` from it, each hinge turning its digit towards the cube;
+/// the palm and the other digits far below, keeping their posture.
+fn pinch(h: f32, gap: f32) -> graspforge::quality::hold::HoldScene {
+    use graspforge::quality::hold::{Digit, Hinge, HoldScene, Link, PROTOCOL, PalmSlab};
+    let link_r = 0.008;
+    let digit = |side: f32, squeeze: bool, far: bool| {
+        let x = if far { 0.5 } else { side * (h + link_r + gap) };
+        let z0 = if far { 0.5 } else { -h };
+        let zs = [z0, z0 + 2.0 * h, z0 + 2.0 * h + 0.015, z0 + 2.0 * h + 0.03];
+        // A positive turn about -y moves an upright link at +x towards -x.
+        let axis = [0.0, -side, 0.0];
+        let links = std::array::from_fn(|k| Link {
+            a: [x, 0.0, zs[k]],
+            b: [x, 0.0, zs[k + 1]],
+            radius: link_r,
+            joint: Hinge {
+                centre: [x, 0.0, zs[k]],
+                axis,
+                min_rad: -0.3,
+                max_rad: 1.5,
+                torque_nm: PROTOCOL.digit_force_n * (zs[3] - zs[k]),
+            },
+        });
+        Digit {
+            name: "digit",
+            squeeze,
+            links,
         }
+    };
+    HoldScene {
+        palm: PalmSlab {
+            corners: [
+                [0.46, 0.46, 0.5],
+                [0.54, 0.46, 0.5],
+                [0.54, 0.54, 0.5],
+                [0.46, 0.54, 0.5],
+            ],
+            radius: 0.01,
+        },
+        digits: [
+            digit(1.0, true, false),
+            digit(-1.0, true, false),
+            digit(1.0, false, true),
+            digit(1.0, false, true),
+            digit(1.0, false, true),
+        ],
     }
-    positions.push(Vec3::new(0.0, 0.0, -r));
-    let at = |i: u32, j: u32| 1 + (i - 1) * segs + j % segs;
-    let last = positions.len() as u32 - 1;
-    let mut triangles = Vec::new();
-    for j in 0..segs {
-        triangles.push([0, at(1, j), at(1, j + 1)]);
-        triangles.push([last, at(rings - 1, j + 1), at(rings - 1, j)]);
-        for i in 1..rings - 1 {
-            triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
-            triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
-        }
-    }
-    graspforge::mesh::Mesh { positions, triangles }
 }
 
-/// Six bars (capsules) around a 3 cm ball, one on each side of each axis, touching it,
-/// and the same pressed `press` metres in; shifted by `offset`.
-fn cage(r: f32, press: f32, offset: Vec3) -> (Vec<Primitive>, Vec<Primitive>) {
-    let bar = 0.008;
-    let mut start = Vec::new();
-    let mut end = Vec::new();
-    for axis in 0..3 {
-        for sign in [1.0f32, -1.0] {
-            let n = Vec3::from(std::array::from_fn::<f32, 3, _>(|k| if k == axis { sign } else { 0.0 }));
-            let along = Vec3::from(std::array::from_fn::<f32, 3, _>(|k| {
-                if k == (axis + 1) % 3 { 0.02 } else { 0.0 }
-            }));
-            let at = |d: f32| Primitive {
-                core: Core::Segment([offset + n * d - along, offset + n * d + along]),
-                radius: bar,
-                anchor: 0,
-            };
-            start.push(at(r + bar));
-            end.push(at(r + bar - press));
-        }
-    }
-    (start, end)
-}
-
+/// The articulated hold test in physical terms: two digits squeezing a 100 g, 4 cm
+/// cube with 3 N each hold it in all six directions under friction 0.5; without
+/// friction it slides out along the faces; with a hundredth of the force they cannot
+/// press hard enough; digits 8 cm away close on nothing and the cube falls freely
+/// (1/2 g t^2 over the hold).
 #[test]
-fn a_cage_of_bars_holds_a_ball_and_a_cage_5_cm_away_lets_it_fall() {
-    use graspforge::quality::hold::{GRAVITY, HOLD_M, HOLD_S, PhysicsObject, hold_primitives};
-    let r = 0.03;
-    let object = PhysicsObject::new(&ball(r));
-    let (start, end) = cage(r, 0.002, Vec3::ZERO);
-    let held = hold_primitives(&object, &start, &end);
+fn squeezing_digits_hold_a_cube_by_friction_and_far_digits_let_it_fall() {
+    use graspforge::quality::hold::{PROTOCOL, PhysicsObject, Protocol, hold_scene, hold_scene_with};
+    let h = 0.02;
+    let object = PhysicsObject::new(&cuboid(Vec3::splat(h)));
+    let held = hold_scene(&object, &pinch(h, 0.0005));
     assert!(held.hold, "{held:?}");
-    assert!(held.displacement_m.iter().all(|&d| d < HOLD_M), "{held:?}");
-    // The same cage 5 cm away along x: nothing touches, the ball falls the whole way
-    // in every direction but towards the cage (where it hits the bars).
-    let (start, end) = cage(r, 0.002, Vec3::new(0.05 + 2.0 * r, 0.0, 0.0));
-    let far = hold_primitives(&object, &start, &end);
+    // Friction is what holds it along y and down: without it the cube slips out (the
+    // squeeze pushes it up onto the curled tips, which then carry it upwards).
+    let slippery = Protocol {
+        friction: 0.0,
+        ..PROTOCOL
+    };
+    let slid = hold_scene_with(&object, &pinch(h, 0.0005), &slippery);
+    assert!(!slid.hold, "{slid:?}");
+    assert!(
+        slid.displacement_m[2] > PROTOCOL.pass_m && slid.displacement_m[5] > PROTOCOL.pass_m,
+        "{slid:?}"
+    );
+    // And the force: with a hundredth of it the digits cannot press hard enough.
+    let weak = Protocol {
+        digit_force_n: 0.03,
+        ..PROTOCOL
+    };
+    let weak = hold_scene_with(&object, &pinch(h, 0.0005), &weak);
+    assert!(!weak.hold, "{weak:?}");
+    // Digits 8 cm away (beyond their reach) curl onto nothing: the cube falls the whole way along y and
+    // down (along x it lands on a digit, and upwards the curled digits catch it).
+    let far = hold_scene(&object, &pinch(h, 0.08));
     assert!(!far.hold, "{far:?}");
-    let fall = 0.5 * GRAVITY * HOLD_S * HOLD_S;
-    for (k, &d) in far.displacement_m.iter().enumerate() {
-        if k == 0 {
-            assert!(d > HOLD_M, "{far:?}");
-        } else {
-            assert!(
-                (d - fall).abs() < 0.03 * fall,
-                "direction {k}: {d} m, the fall is {fall} m"
-            );
-        }
+    let fall = 0.5 * PROTOCOL.gravity_m_s2 * PROTOCOL.hold_s * PROTOCOL.hold_s;
+    for k in [2, 3, 5] {
+        let d = far.displacement_m[k];
+        assert!(
+            (d - fall).abs() < 0.03 * fall,
+            "direction {k}: {d} m, the fall is {fall} m"
+        );
     }
     // The same input, the same numbers.
-    assert_eq!(hold_primitives(&object, &start, &end), far);
+    assert_eq!(hold_scene(&object, &pinch(h, 0.08)), far);
+}
+
+/// A hand 30 cm from the object touches nothing: not in contact, and nothing holds.
+#[test]
+fn a_hand_30_cm_away_is_not_in_contact_and_does_not_hold() {
+    let dir = tempdir("far-hand");
+    let mesh = shared("meshes/ycb/tomato_soup_can.obj");
+    let o = synth_command(3, 300, &dir).arg(&mesh).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let records = graspforge::io::read_records(&dir.join("grasps.jsonl")).unwrap();
+    let (loaded, _) = graspforge::mesh::load::load(&mesh, &Default::default()).unwrap();
+    let surface = Surface::new(loaded);
+    let object = Object::new(&surface);
+    let hand = Hand::embedded_default();
+    let config = MetricConfig::default();
+    for (_, r) in &records {
+        let near = measure(&object, &hand, &r.posture(), &r.wrist, &config);
+        assert!(near.in_contact, "{near:?}");
+        let mut w = r.wrist;
+        w.translation += Vec3::new(0.3, 0.0, 0.0);
+        let far = measure(&object, &hand, &r.posture(), &w, &config);
+        assert!(!far.in_contact && !far.hold && far.contacts == 0, "{far:?}");
+    }
 }
 
 #[test]

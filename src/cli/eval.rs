@@ -57,7 +57,7 @@ struct CollisionOut {
     signed_distance: f32,
     on_core: Option<[f32; 3]>,
     on_mesh: Option<[f32; 3]>,
-    gap: f32,
+    gap: Option<f32>,
     depth: f32,
     penetrating: bool,
 }

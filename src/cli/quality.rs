@@ -29,6 +29,11 @@ pub struct QualityArgs {
     /// One JSON object: every grasp's measures and the set's.
     #[arg(long)]
     json: bool,
+    /// Also write the hands as the physics hold test builds them (JSON, with the
+    /// object beside it as FILE.object.obj, in metres), for an independent re-run
+    /// (`tests/tools/check_hold.py`).
+    #[arg(long, value_name = "FILE")]
+    hold_scenes: Option<PathBuf>,
 }
 
 #[derive(serde::Serialize)]
@@ -58,6 +63,9 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
             quality: measure(&object, &hands[&r.hand], &r.posture(), &r.wrist, &config),
         })
         .collect();
+    if let Some(path) = &args.hold_scenes {
+        write_hold_scenes(path, &object, &records, &hands, &rows, &config)?;
+    }
     let joints: Vec<Vec<f64>> = records
         .iter()
         .map(|(_, r)| joint_positions(&hands[&r.hand], &r.posture(), &r.wrist))
@@ -125,4 +133,66 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The hold scenes file: the protocol, the object (written beside it, metres) and per
+/// grasp the hand as the hold test builds it with graspforge's verdict.
+fn write_hold_scenes(
+    path: &std::path::Path,
+    object: &Object,
+    records: &[(usize, graspforge::io::GraspRecord)],
+    hands: &std::collections::HashMap<String, graspforge::hand::Hand>,
+    rows: &[Row],
+    config: &MetricConfig,
+) -> anyhow::Result<()> {
+    use graspforge::quality::hold::PROTOCOL;
+    let mesh_path = path.with_extension("object.obj");
+    let mut obj = String::new();
+    for p in &object.surface.mesh.positions {
+        obj.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+    }
+    for t in &object.surface.mesh.triangles {
+        obj.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+    }
+    graspforge::io::atomic::write_atomically(&mesh_path, obj.as_bytes())?;
+    let grasps: Vec<serde_json::Value> = records
+        .par_iter()
+        .zip(rows)
+        .map(|((line, r), row)| {
+            let scene = graspforge::quality::hold_scene(object, &hands[&r.hand], &r.posture(), &r.wrist, config);
+            let mut v = serde_json::to_value(scene).expect("a scene serializes");
+            v["line"] = (*line).into();
+            v["graspforge"] = serde_json::json!({
+                "displacement_m": row.quality.sim_displacement_m,
+                "squeeze_displacement_m": row.quality.squeeze_displacement_m,
+                "hold": row.quality.hold,
+            });
+            v
+        })
+        .collect();
+    let directions: Vec<[f32; 3]> = graspforge::quality::hold::DIRECTIONS.to_vec();
+    let doc = serde_json::json!({
+        "format": "graspforge-hold-scenes",
+        "version": 1,
+        "protocol": {
+            "object_mass_kg": PROTOCOL.object_mass_kg,
+            "friction": PROTOCOL.friction,
+            "digit_force_n": PROTOCOL.digit_force_n,
+            "ramp_s": PROTOCOL.ramp_s,
+            "link_density_kg_m3": PROTOCOL.link_density_kg_m3,
+            "joint_damping_nms_per_rad": PROTOCOL.joint_damping_nms,
+            "squeeze_s": PROTOCOL.squeeze_s,
+            "hold_s": PROTOCOL.hold_s,
+            "gravity_m_s2": PROTOCOL.gravity_m_s2,
+            "directions": directions,
+            "pass_m": PROTOCOL.pass_m,
+        },
+        "object": {
+            "path": std::fs::canonicalize(&mesh_path)?.display().to_string(),
+            "scale": 1.0,
+        },
+        "grasps": grasps,
+    });
+    graspforge::io::atomic::write_atomically(path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+    Ok(())
 }

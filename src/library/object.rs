@@ -210,11 +210,10 @@ pub fn synthesize_object(
     // for the physics test built once).
     let needs_hold = settings.synth.require == crate::optimize::synth::Require::Hold;
     let measured_object = (needs_hold || settings.quality).then(|| crate::quality::Object::new(&surface));
-    let hold_test = |p: &crate::hand::Posture, w: &crate::hand::WristPose, c: &[crate::metric::CollisionReading]| {
-        let gaps: Vec<f32> = c.iter().map(|r| r.gap).collect();
+    let hold_test = |p: &crate::hand::Posture, w: &crate::hand::WristPose| {
         measured_object
             .as_ref()
-            .is_some_and(|o| crate::quality::hold::hold(&o.physics, &hand, p, w, &gaps).hold)
+            .is_some_and(|o| crate::quality::holds(o, &hand, p, w, &settings.metric))
     };
     let input = SynthInput {
         surface: &surface,

@@ -234,8 +234,11 @@ pub struct CollisionReading {
     pub on_mesh: Vec3,
     /// `max(0, radius - signed_distance)`: how deep the primitive reaches.
     pub depth: f32,
-    /// `max(0, signed_distance - radius)`: its surface's gap to the object.
-    pub gap: f32,
+    /// `max(0, signed_distance - radius)`, its surface's gap to the object, when the
+    /// query found the mesh within its bound; `None` when it did not: the surface is
+    /// then farther than the bound allows to say, and no gap is made up (a primitive
+    /// that finds nothing is not touching).
+    pub gap: Option<f32>,
     pub penetrating: bool,
 }
 
@@ -255,7 +258,7 @@ impl CollisionReading {
             on_core,
             on_mesh,
             depth: (radius - signed_distance).max(0.0),
-            gap: (signed_distance - radius).max(0.0),
+            gap: found.then(|| (signed_distance - radius).max(0.0)),
             penetrating: config.penetrates(radius - signed_distance),
         }
     }

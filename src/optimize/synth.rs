@@ -108,8 +108,8 @@ pub struct SynthInput<'a> {
     pub hold: Option<&'a HoldTest<'a>>,
 }
 
-/// A hold test: posture, wrist and the collision readings of a closed grasp.
-pub type HoldTest<'a> = dyn Fn(&Posture, &WristPose, &[CollisionReading]) -> bool + Sync + 'a;
+/// A hold test: the posture and wrist of a closed grasp.
+pub type HoldTest<'a> = dyn Fn(&Posture, &WristPose) -> bool + Sync + 'a;
 
 #[derive(Clone, Debug)]
 pub struct Synthesized {
@@ -588,16 +588,9 @@ pub fn synthesize(
                 if untested.is_empty() {
                     break;
                 }
-                let np = PRIMITIVE_COUNT;
                 let verdicts: Vec<bool> = untested
                     .par_iter()
-                    .map(|&i| {
-                        test(
-                            &pool.postures[i],
-                            &pool.wrists[i],
-                            &pool.collisions[i * np..(i + 1) * np],
-                        )
-                    })
+                    .map(|&i| test(&pool.postures[i], &pool.wrists[i]))
                     .collect();
                 for (i, v) in untested.into_iter().zip(verdicts) {
                     pool.held[i] = Some(v);

@@ -1,45 +1,93 @@
-//! The physics hold test, with rapier3d: does the grasp keep the object when gravity
-//! pulls it along each of the six axis directions (the DexGraspNet protocol)?
+//! The physics hold test, with rapier3d: does the hand, squeezing with a stated joint
+//! torque, keep the object when gravity pulls it along each of the six axis
+//! directions? The protocol, in physical terms ([`PROTOCOL`], written into every
+//! record that is measured):
 //!
-//! Fixed and seeded (rapier is deterministic for the same input on one machine):
-//! - the object: a dynamic body of [`OBJECT_MASS_KG`], its shape parry's convex
-//!   decomposition (V-HACD, resolution [`VHACD_RESOLUTION`], at most [`MAX_HULLS`]
-//!   hulls) of the mesh simplified to at most [`MAX_TRIANGLES`] triangles; its
-//!   centre of mass is the decomposition's;
-//! - the hand: its collision geometry (every segment's capsule and the palm's slab),
-//!   each a kinematic body; friction [`FRICTION`] everywhere (the hand's and the
-//!   object's, averaged);
-//! - the squeeze: every digit that touches the object (a segment within 2 mm) flexes
-//!   [`SQUEEZE_RAD`] more at each of its joints (within their ranges) over the first
-//!   [`SQUEEZE_S`], pressing a few millimetres past contact, and stays there, with no
-//!   gravity; then gravity (9.81 m/s²) pulls along one of +x, -x, +y, -y, +z, -z for
-//!   [`HOLD_S`]; steps of [`DT_S`];
-//! - per direction, the displacement of the object's centre of mass from where it was
-//!   before the squeeze; the grasp **holds** when every direction stays under
-//!   [`HOLD_M`] (2 cm).
+//! - **the object**: a free rigid body of [`Protocol::object_mass_kg`] (uniform
+//!   density), its shape parry's convex decomposition (V-HACD, resolution
+//!   [`VHACD_RESOLUTION`], at most [`MAX_HULLS`] hulls) of the mesh simplified to at
+//!   most [`MAX_TRIANGLES`] triangles;
+//! - **the hand**: the palm's slab fixed in space (the wrist does not move); each digit
+//!   a chain of its three segments' capsules (solid, [`Protocol::link_density_kg_m3`]),
+//!   hinged at each joint about the joint's flexion axis (abduction and twist held),
+//!   within the joint's ranges of motion; the hand's own weight carried (gravity acts
+//!   on the object only); hand parts collide with the object, not with each other;
+//! - **the squeeze**: every digit that touches the object (a segment's surface within
+//!   [`Protocol::touch_m`]: true gaps, never assumed) presses with a digit force of
+//!   [`Protocol::digit_force_n`]: each of its joints is driven by the torque `F d`,
+//!   `d` the joint's distance to the digit's tip (the torques that would press a
+//!   straight digit's tip with `F`), rising linearly over [`Protocol::ramp_s`] and
+//!   then held for the whole test, against a viscous joint damping of
+//!   [`Protocol::joint_damping_nms`]; the digits that do not touch keep their posture;
+//! - **friction** [`Protocol::friction`] (Coulomb) between hand and object, no
+//!   restitution;
+//! - **the disturbance**: [`Protocol::squeeze_s`] of squeeze with no gravity, then
+//!   gravity ([`Protocol::gravity_m_s2`]) along one of +x, -x, +y, -y, +z, -z (object
+//!   frame) for [`Protocol::hold_s`], each direction in a fresh world, steps of
+//!   [`Protocol::dt_s`];
+//! - **the verdict**: per direction the displacement of the object's centre of mass
+//!   under the disturbance, from where the squeeze left it; the grasp **holds** when
+//!   every direction stays under [`Protocol::pass_m`]. How far the squeeze itself
+//!   moved the object (the hand settling on it) is kept too
+//!   (`squeeze_displacement_m`).
+//!
+//! `tests/tools/check_hold.py` runs the same protocol on the same hands in MuJoCo (its
+//! own convex decomposition, CoACD) from the scenes [`HoldScene`] writes
+//! (`quality --hold-scenes`).
 
-use glam::Vec3;
+use glam::{Affine3A, Vec3};
 use rapier3d::parry::transformation::vhacd::VHACDParameters;
 use rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
 
-use crate::hand::collision::{Core, Primitive};
+use crate::hand::collision::segment_of;
 use crate::hand::{Hand, Posture, WristPose};
 use crate::mesh::Mesh;
 use crate::mesh::proxy::simplify;
 
-pub const OBJECT_MASS_KG: f32 = 0.1;
-pub const FRICTION: f32 = 0.5;
-pub const SQUEEZE_RAD: f32 = 0.06;
-pub const SQUEEZE_S: f32 = 0.1;
-pub const HOLD_S: f32 = 0.5;
-pub const DT_S: f32 = 1.0 / 120.0;
-pub const HOLD_M: f32 = 0.02;
-pub const GRAVITY: f32 = 9.81;
+/// The hold test's protocol, every quantity in SI units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Protocol {
+    pub object_mass_kg: f32,
+    pub friction: f32,
+    /// The force a squeezing digit presses with (N): each joint's torque is this
+    /// times the joint's distance to the digit's tip.
+    pub digit_force_n: f32,
+    /// How long the torques take to rise to their full value (s).
+    pub ramp_s: f32,
+    pub link_density_kg_m3: f32,
+    /// Viscous damping of each squeezing joint (N·m·s per radian).
+    pub joint_damping_nms: f32,
+    /// A digit squeezes when one of its segments' surfaces is within this of the
+    /// object (metres).
+    pub touch_m: f32,
+    pub squeeze_s: f32,
+    pub hold_s: f32,
+    pub gravity_m_s2: f32,
+    pub pass_m: f32,
+    pub dt_s: f32,
+}
+
+/// The protocol of [`hold`].
+pub const PROTOCOL: Protocol = Protocol {
+    object_mass_kg: 0.1,
+    friction: 0.5,
+    digit_force_n: 3.0,
+    ramp_s: 0.1,
+
+    link_density_kg_m3: 1100.0,
+    joint_damping_nms: 0.01,
+    touch_m: 0.002,
+    squeeze_s: 0.25,
+    hold_s: 1.0,
+    gravity_m_s2: 9.81,
+    pass_m: 0.02,
+    dt_s: 1.0 / 240.0,
+};
+
 pub const MAX_TRIANGLES: usize = 2000;
 pub const VHACD_RESOLUTION: u32 = 32;
 pub const MAX_HULLS: u32 = 24;
-/// A digit touches when one of its segments' surfaces is within this of the object.
-pub const TOUCH_M: f32 = 0.002;
 
 /// The six directions gravity pulls along, in order.
 pub const DIRECTIONS: [[f32; 3]; 6] = [
@@ -60,6 +108,10 @@ fn v(p: Vec3) -> Vector {
     Vector::new(p.x, p.y, p.z)
 }
 
+fn g(p: Vector) -> Vec3 {
+    Vec3::new(p.x, p.y, p.z)
+}
+
 impl PhysicsObject {
     /// The convex decomposition of `mesh` (see the module docs).
     pub fn new(mesh: &Mesh) -> PhysicsObject {
@@ -76,122 +128,284 @@ impl PhysicsObject {
     }
 }
 
+/// One segment of a digit as the physics builds it: its capsule and the hinge it
+/// hangs from (object frame, metres and radians).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Link {
+    pub a: [f32; 3],
+    pub b: [f32; 3],
+    pub radius: f32,
+    pub joint: Hinge,
+}
+
+/// A hinge at `centre` about the unit `axis` (a positive turn flexes), free from
+/// `min_rad` to `max_rad` of where it starts (the joint's ranges of motion), driven
+/// (when its digit squeezes) by `torque_nm` at full squeeze.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Hinge {
+    pub centre: [f32; 3],
+    pub axis: [f32; 3],
+    pub min_rad: f32,
+    pub max_rad: f32,
+    pub torque_nm: f32,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Digit {
+    pub name: &'static str,
+    /// Whether it squeezes (it touches the object); otherwise it keeps its posture.
+    pub squeeze: bool,
+    pub links: [Link; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PalmSlab {
+    pub corners: [[f32; 3]; 4],
+    pub radius: f32,
+}
+
+/// A grasp's hand as the hold test builds it, in the object's frame: what
+/// `tests/tools/check_hold.py` rebuilds in MuJoCo.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct HoldScene {
+    pub palm: PalmSlab,
+    pub digits: [Digit; 5],
+}
+
+const DIGIT_NAMES: [&str; 5] = ["index", "middle", "pinky", "ring", "thumb"];
+
+impl HoldScene {
+    /// The hand of a grasp; `gaps` are the 15 capsules' true gaps to the object in
+    /// joint order (`None`: farther than anything looked for), which say which digits
+    /// touch and squeeze.
+    pub fn new(hand: &Hand, posture: &Posture, wrist: &WristPose, gaps: &[Option<f32>]) -> HoldScene {
+        let pose = hand.forward(posture);
+        let m: Affine3A = wrist.matrix();
+        let p = |x: Vec3| m.transform_point3(x).to_array();
+        let digits = std::array::from_fn(|d| {
+            let squeeze = (0..3).any(|k| {
+                gaps.get(3 * d + k)
+                    .copied()
+                    .flatten()
+                    .is_some_and(|g| g <= PROTOCOL.touch_m)
+            });
+            let links = std::array::from_fn(|k| {
+                let j = 3 * d + k;
+                let [a, b] = segment_of(&pose, j);
+                // The flexion axis turns with the parent segment (the hand frame for
+                // a digit's first joint).
+                let parent = if k == 0 {
+                    glam::Mat3::IDENTITY
+                } else {
+                    pose.rotations[j - 1]
+                };
+                let axis = m.transform_vector3(parent * hand.joints[j].axes.flexion).normalize();
+                let (now, lo, hi) = hand.flexion(posture, j);
+                let lever = pose.positions[j].distance(pose.tips[d]);
+                Link {
+                    a: p(a),
+                    b: p(b),
+                    radius: hand.collision.capsules[j].radius,
+                    joint: Hinge {
+                        centre: p(pose.positions[j]),
+                        axis: axis.to_array(),
+                        min_rad: (lo - now).min(0.0),
+                        max_rad: (hi - now).max(0.0),
+                        torque_nm: PROTOCOL.digit_force_n * lever,
+                    },
+                }
+            });
+            Digit {
+                name: DIGIT_NAMES[d],
+                squeeze,
+                links,
+            }
+        });
+        HoldScene {
+            palm: PalmSlab {
+                corners: hand.collision.palm.corners.map(p),
+                radius: hand.collision.palm.radius,
+            },
+            digits,
+        }
+    }
+}
+
 /// What the hold test found.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Hold {
     /// Per direction of [`DIRECTIONS`], how far the object's centre of mass moved
-    /// (metres).
+    /// under the disturbance, from where the squeeze left it (metres).
     pub displacement_m: [f32; 6],
+    /// How far the squeeze moved it, before gravity (metres).
+    pub squeeze_displacement_m: f32,
     pub hold: bool,
 }
 
-/// A capsule's body pose and half-height for the segment `[a, b]` (rapier's capsule
-/// lies along its local y axis).
-fn capsule_pose(a: Vec3, b: Vec3) -> (Pose, f32) {
-    let d = b - a;
-    let len = d.length();
-    let dir = if len > 1e-9 { d / len } else { Vec3::Y };
-    let q = glam::Quat::from_rotation_arc(Vec3::Y, dir);
-    let c = 0.5 * (a + b);
-    (
-        Pose::from_parts(v(c), Rotation::from_xyzw(q.x, q.y, q.z, q.w)),
-        0.5 * len,
-    )
+/// The hold test of a grasp's hand on `object` (see the module docs).
+pub fn hold_scene(object: &PhysicsObject, scene: &HoldScene) -> Hold {
+    hold_scene_with(object, scene, &PROTOCOL)
 }
 
-/// The hold test of primitives that move from `start` to `squeezed` (same order and
-/// kinds; a quadrilateral stays where it starts) on `object`.
-pub fn hold_primitives(object: &PhysicsObject, start: &[Primitive], squeezed: &[Primitive]) -> Hold {
+/// The hold test under another protocol (for tests of the physics: friction, force).
+/// The scene's torques scale with the protocol's digit force.
+pub fn hold_scene_with(object: &PhysicsObject, scene: &HoldScene, protocol: &Protocol) -> Hold {
     let mut displacement_m = [0.0f32; 6];
-    for (k, g) in DIRECTIONS.iter().enumerate() {
-        displacement_m[k] = simulate(object, start, squeezed, Vec3::from(*g));
+    let mut squeeze_displacement_m = 0.0f32;
+    for (k, d) in DIRECTIONS.iter().enumerate() {
+        let run = simulate(object, scene, Vec3::from(*d), protocol, None);
+        displacement_m[k] = run.end_m;
+        squeeze_displacement_m = squeeze_displacement_m.max(run.squeezed_m);
     }
     Hold {
         displacement_m,
-        hold: displacement_m.iter().all(|&d| d < HOLD_M),
+        squeeze_displacement_m,
+        hold: displacement_m.iter().all(|&d| d < protocol.pass_m),
     }
 }
 
-fn simulate(object: &PhysicsObject, start: &[Primitive], squeezed: &[Primitive], g: Vec3) -> f32 {
+/// The hold test of a grasp: `gaps` as for [`HoldScene::new`].
+pub fn hold(object: &PhysicsObject, hand: &Hand, posture: &Posture, wrist: &WristPose, gaps: &[Option<f32>]) -> Hold {
+    hold_scene(object, &HoldScene::new(hand, posture, wrist, gaps))
+}
+
+const HAND: Group = Group::GROUP_1;
+const OBJECT: Group = Group::GROUP_2;
+
+fn capsule_collider(l: &Link, origin: Vec3) -> ColliderBuilder {
+    let a = Vec3::from(l.a) - origin;
+    let b = Vec3::from(l.b) - origin;
+    ColliderBuilder::capsule_from_endpoints(v(a), v(b), l.radius)
+}
+
+fn hand_groups() -> InteractionGroups {
+    InteractionGroups::new(HAND, OBJECT, InteractionTestMode::And)
+}
+
+/// One direction's run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Run {
+    /// How far the squeeze moved the object (from where it started), and how far the
+    /// disturbance then moved it (from where the squeeze left it), metres.
+    pub squeezed_m: f32,
+    pub end_m: f32,
+}
+
+/// One direction's world (gravity along `gravity`, a unit vector), stepped through
+/// the protocol; with `trace`, the object's centre of mass after every step.
+pub fn simulate(
+    object: &PhysicsObject,
+    scene: &HoldScene,
+    gravity: Vec3,
+    p: &Protocol,
+    mut trace: Option<&mut Vec<Vec3>>,
+) -> Run {
     let mut world = PhysicsWorld::default();
     world.gravity = Vector::ZERO;
-    world.integration_parameters.dt = DT_S;
+    world.integration_parameters.dt = p.dt_s;
     let (body, _) = world.insert(
-        RigidBodyBuilder::dynamic().ccd_enabled(true),
+        RigidBodyBuilder::dynamic().ccd_enabled(true).can_sleep(false),
         ColliderBuilder::new(object.shape.clone())
-            .mass(OBJECT_MASS_KG)
-            .friction(FRICTION),
+            .mass(p.object_mass_kg)
+            .friction(p.friction)
+            .restitution(0.0)
+            .collision_groups(InteractionGroups::new(OBJECT, HAND, InteractionTestMode::And)),
     );
-    // One kinematic body per moving capsule; the palm's slab stays put.
-    let mut movers = Vec::new();
-    for (i, p) in start.iter().enumerate() {
-        match p.core {
-            Core::Segment([a, b]) => {
-                let (pose, half) = capsule_pose(a, b);
-                let (h, _) = world.insert(
-                    RigidBodyBuilder::kinematic_position_based().pose(pose),
-                    ColliderBuilder::capsule_y(half, p.radius).friction(FRICTION),
+    // The palm, and every digit that keeps its posture, fixed in space.
+    let palm = world.insert_body(RigidBodyBuilder::fixed());
+    let q = scene.palm.corners.map(Vec3::from);
+    let n = (q[1] - q[0]).cross(q[2] - q[0]).normalize_or_zero() * 1e-4;
+    let points: Vec<Vector> = q.iter().flat_map(|&c| [v(c + n), v(c - n)]).collect();
+    if let Some(c) = ColliderBuilder::round_convex_hull(&points, scene.palm.radius) {
+        world.insert_collider(c.friction(p.friction).collision_groups(hand_groups()), Some(palm));
+    }
+    // Squeezing hinges: (parent body, child body, axis, full torque).
+    let scale = p.digit_force_n / PROTOCOL.digit_force_n;
+    let mut hinges: Vec<(RigidBodyHandle, RigidBodyHandle, Vector, f32)> = Vec::new();
+    for digit in &scene.digits {
+        if !digit.squeeze {
+            for l in &digit.links {
+                world.insert_collider(
+                    capsule_collider(l, Vec3::ZERO)
+                        .friction(p.friction)
+                        .collision_groups(hand_groups()),
+                    Some(palm),
                 );
-                movers.push((h, i));
             }
-            Core::Quad(q) => {
-                let n = (q[1] - q[0]).cross(q[2] - q[0]).normalize_or_zero() * 1e-4;
-                let points: Vec<Vector> = q.iter().flat_map(|&c| [v(c + n), v(c - n)]).collect();
-                if let Some(c) = ColliderBuilder::round_convex_hull(&points, p.radius) {
-                    world.insert_collider(c.friction(FRICTION), None);
-                }
+            continue;
+        }
+        let mut parent = palm;
+        let mut parent_origin = Vec3::ZERO;
+        for l in &digit.links {
+            let centre = Vec3::from(l.joint.centre);
+            let child = world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .translation(v(centre))
+                    .gravity_scale(0.0)
+                    .can_sleep(false),
+            );
+            world.insert_collider(
+                capsule_collider(l, centre)
+                    .density(p.link_density_kg_m3)
+                    .friction(p.friction)
+                    .collision_groups(hand_groups()),
+                Some(child),
+            );
+            let axis = v(Vec3::from(l.joint.axis));
+            // Every body starts unturned, so the axis reads the same in both frames
+            // and the hinge's angle is 0 where the grasp has it.
+            let joint = RevoluteJointBuilder::new(axis)
+                .local_anchor1(v(centre - parent_origin))
+                .local_anchor2(Vector::ZERO)
+                .limits([l.joint.min_rad, l.joint.max_rad])
+                .contacts_enabled(false);
+            world.insert_multibody_joint(parent, child, joint);
+            hinges.push((parent, child, axis, l.joint.torque_nm * scale));
+            parent = child;
+            parent_origin = centre;
+        }
+    }
+    // Every hinge's viscous damping is the protocol's (rapier's multibodies default
+    // to 0.1 N·m·s per radian, which would swallow most of the squeeze).
+    for &(_, child, _, _) in &hinges {
+        if let Some(link) = world.multibody_joints.rigid_body_link(child).copied() {
+            if let Some(mb) = world.multibody_joints.get_multibody_mut(link.multibody) {
+                mb.damping_mut().fill(p.joint_damping_nms);
             }
         }
     }
-    let centre = |w: &PhysicsWorld| {
-        let c = w.bodies[body].center_of_mass();
-        Vec3::new(c.x, c.y, c.z)
-    };
+    let centre = |w: &PhysicsWorld| g(w.bodies[body].center_of_mass());
     let before = centre(&world);
-    let squeeze_steps = (SQUEEZE_S / DT_S).round() as usize;
-    let hold_steps = (HOLD_S / DT_S).round() as usize;
+    let squeeze_steps = (p.squeeze_s / p.dt_s).round() as usize;
+    let hold_steps = (p.hold_s / p.dt_s).round() as usize;
+    let mut squeezed_m = 0.0;
+    let mut settled = before;
     for step in 0..squeeze_steps + hold_steps {
-        let s = ((step + 1) as f32 / squeeze_steps as f32).min(1.0);
-        for &(h, i) in &movers {
-            if let (Core::Segment([a0, b0]), Core::Segment([a1, b1])) = (start[i].core, squeezed[i].core) {
-                let (pose, _) = capsule_pose(a0.lerp(a1, s), b0.lerp(b1, s));
-                world.bodies[h].set_next_kinematic_position(pose);
+        // The joint torques: +tau about the hinge on the child, -tau on the parent,
+        // the axis turning with the parent, rising over the ramp.
+        let rise = ((step + 1) as f32 * p.dt_s / p.ramp_s).min(1.0);
+        for &(_, child, _, _) in &hinges {
+            world.bodies[child].reset_torques(true);
+        }
+        for &(parent, child, axis, torque) in &hinges {
+            let t = (*world.bodies[parent].rotation() * axis) * (rise * torque);
+            world.bodies[child].add_torque(t, true);
+            if parent != palm {
+                world.bodies[parent].add_torque(-t, true);
             }
         }
         if step == squeeze_steps {
-            world.gravity = v(g * GRAVITY);
+            settled = centre(&world);
+            squeezed_m = (settled - before).length();
+            world.gravity = v(gravity * p.gravity_m_s2);
         }
         world.step();
-    }
-    (centre(&world) - before).length()
-}
-
-/// `posture` with every digit that touches `object` flexed [`SQUEEZE_RAD`] more at
-/// each joint, within the ranges of motion.
-pub fn squeezed(hand: &Hand, posture: &Posture, touching: [bool; 5]) -> Posture {
-    let mut p = *posture;
-    for (d, &t) in touching.iter().enumerate() {
-        if !t {
-            continue;
-        }
-        for j in 3 * d..3 * d + 3 {
-            let (now, _, hi) = hand.flexion(&p, j);
-            hand.flex(&mut p, j, SQUEEZE_RAD.min((hi - now).max(0.0)));
+        if let Some(t) = trace.as_deref_mut() {
+            t.push(centre(&world));
         }
     }
-    p
-}
-
-/// The hold test of a grasp: the hand's primitives at the grasp, and squeezed (see
-/// the module docs). `gaps` are the 15 capsules' gaps to the object (metres, joint
-/// order), which say which digits touch.
-pub fn hold(object: &PhysicsObject, hand: &Hand, posture: &Posture, wrist: &WristPose, gaps: &[f32]) -> Hold {
-    let touching: [bool; 5] =
-        std::array::from_fn(|d| (0..3).any(|k| gaps.get(3 * d + k).is_some_and(|&g| g <= TOUCH_M)));
-    let m = wrist.matrix();
-    let start = hand.collision.place(&hand.forward(posture), &m);
-    let end = hand
-        .collision
-        .place(&hand.forward(&squeezed(hand, posture, touching)), &m);
-    hold_primitives(object, &start, &end)
+    Run {
+        squeezed_m,
+        end_m: (centre(&world) - settled).length(),
+    }
 }

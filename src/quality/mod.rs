@@ -15,8 +15,13 @@
 //! - `epsilon` and `force_closure`: [`crate::metric::epsilon`] at those contacts
 //!   (friction 0.5, 8-edge cones, torques over the object's radius about its centre of
 //!   mass);
+//! - `in_contact` reads true gaps: every sensor's, and every collision primitive's
+//!   looked for 2 mm beyond its surface; a hand that touches nothing is not in contact,
+//!   however its queries were bounded;
 //! - `hold` and `sim_displacement_m`: [`hold`], the physics test with rapier3d
-//!   (squeeze, then gravity along each of the six axis directions);
+//!   (the touching digits squeeze with a stated joint torque, then gravity pulls along
+//!   each of the six axis directions; the protocol in [`hold::PROTOCOL`], carried by
+//!   each record as `hold_protocol`);
 //! - per set, [`diversity`]: entropy and mean cluster size of k-means with 20 clusters
 //!   over the posed hands' joint positions.
 
@@ -29,14 +34,20 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::eval::cpu::evaluate;
-use crate::hand::{Hand, Posture, WristPose};
+use crate::hand::{Hand, JOINT_COUNT, Posture, WristPose};
 use crate::mesh::Surface;
 use crate::mesh::centre::Extent;
-use crate::metric::MetricConfig;
 use crate::metric::epsilon::{CONE_EDGES, epsilon, sensor_contacts};
+use crate::metric::{CollisionReading, MetricConfig};
 
 /// How near (metres) the hand must come to the surface to be in contact.
 pub const CONTACT_M: f32 = 0.002;
+
+/// The protocol of the hold test every measured record states
+/// ([`hold::PROTOCOL`]).
+pub fn hold_protocol() -> hold::Protocol {
+    hold::PROTOCOL
+}
 
 /// One grasp's measures (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
@@ -50,7 +61,11 @@ pub struct Quality {
     /// How far the object moved under gravity along each axis direction (metres;
     /// +x, -x, +y, -y, +z, -z), and whether every one stayed under 2 cm.
     pub sim_displacement_m: [f32; 6],
+    /// How far the squeeze alone moved the object (metres).
+    pub squeeze_displacement_m: f32,
     pub hold: bool,
+    /// The hold test's protocol: masses, torques, friction, disturbance, threshold.
+    pub hold_protocol: hold::Protocol,
 }
 
 /// What is measured against: the object and its centre and radius.
@@ -76,15 +91,69 @@ impl<'a> Object<'a> {
     }
 }
 
+/// The true gap (metres) of each collision primitive's surface to the object, looked
+/// for up to `reach` beyond it: 0 for a primitive that reaches in, `None` where the
+/// object is farther than `reach` (the 15 capsules in joint order, then the palm).
+pub fn primitive_gaps(
+    surface: &Surface,
+    hand: &Hand,
+    posture: &Posture,
+    wrist: &WristPose,
+    collisions: &[CollisionReading],
+    reach: f32,
+) -> Vec<Option<f32>> {
+    let placed = hand.collision.place(&hand.forward(posture), &wrist.matrix());
+    placed
+        .iter()
+        .zip(collisions)
+        .map(|(p, c)| {
+            if c.depth > 0.0 {
+                return Some(0.0);
+            }
+            surface
+                .proximity(p.core, p.radius + reach)
+                .map(|x| (x.distance - p.radius).max(0.0))
+        })
+        .collect()
+}
+
+/// The hand of a grasp as the physics hold test builds it ([`hold::HoldScene`]), its
+/// contacts read afresh.
+pub fn hold_scene(
+    object: &Object,
+    hand: &Hand,
+    posture: &Posture,
+    wrist: &WristPose,
+    config: &MetricConfig,
+) -> hold::HoldScene {
+    let e = evaluate(object.surface, hand, posture, wrist, config, None);
+    let gaps = primitive_gaps(
+        object.surface,
+        hand,
+        posture,
+        wrist,
+        &e.collisions,
+        hold::PROTOCOL.touch_m,
+    );
+    hold::HoldScene::new(hand, posture, wrist, &gaps[..JOINT_COUNT])
+}
+
+/// Whether a grasp holds in the physics test ([`hold`]), its contacts read afresh.
+pub fn holds(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPose, config: &MetricConfig) -> bool {
+    hold::hold_scene(&object.physics, &hold_scene(object, hand, posture, wrist, config)).hold
+}
+
 /// The measures of one grasp of `hand` on `object`. `config` gives the contact
 /// tolerance and the friction.
 pub fn measure(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPose, config: &MetricConfig) -> Quality {
     let e = evaluate(object.surface, hand, posture, wrist, config, None);
-    let gap = e
+    let gaps = primitive_gaps(object.surface, hand, posture, wrist, &e.collisions, CONTACT_M);
+    let nearest = e
         .sensors
         .iter()
-        .map(|r| r.gap)
-        .chain(e.collisions.iter().map(|c| c.gap))
+        .map(|r| Some(r.gap))
+        .chain(gaps.iter().copied())
+        .flatten()
         .fold(f32::INFINITY, f32::min);
     let contacts = sensor_contacts(&e.sensors, config.contact_tolerance_m);
     let eps = epsilon(
@@ -94,16 +163,17 @@ pub fn measure(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPos
         config.friction,
         CONE_EDGES,
     );
-    let gaps: Vec<f32> = e.collisions.iter().map(|c| c.gap).collect();
-    let held = hold::hold(&object.physics, hand, posture, wrist, &gaps);
+    let held = hold::hold(&object.physics, hand, posture, wrist, &gaps[..JOINT_COUNT]);
     Quality {
         penetration_depth_m: e.metric.hand_penetration_m,
         penetration_volume_cm3: volume::overlap_cm3(object.surface, hand, posture, wrist),
-        in_contact: gap <= CONTACT_M,
+        in_contact: nearest <= CONTACT_M,
         contacts: contacts.len(),
         epsilon: eps,
         force_closure: eps > 0.0,
         sim_displacement_m: held.displacement_m,
+        squeeze_displacement_m: held.squeeze_displacement_m,
         hold: held.hold,
+        hold_protocol: hold::PROTOCOL,
     }
 }
