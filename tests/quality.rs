@@ -412,3 +412,86 @@ fn the_quality_experiment_writes_its_table() {
     assert_eq!(rows[0]["contact_ratio"], 1.0);
     assert!(rows[0]["sim_displacement_m"]["mean"].as_f64().unwrap() >= 0.0);
 }
+
+/// Naturalness against YCB-Affordance's human grasps, held to figures computed
+/// independently (tests/tools/check_natural.py, numpy): the reference against itself
+/// is at 0 with precision and recall 1; the grasps of six objects against those of the
+/// other 52 lie a median 4.1 degrees from a human one (precision 0.90, profile 5.6);
+/// a flat hand lies 11.2 degrees from one.
+#[test]
+fn naturalness_against_human_grasps_matches_its_independent_figures() {
+    use graspforge::quality::natural::{Reference, naturalness};
+    let csv = shared("data/ycb_affordance_mano/mano_pose_367.csv");
+    let all = graspforge::space::import::mano::read(&csv, None).unwrap().postures;
+    let reference = Reference::load(&csv).unwrap();
+    assert_eq!(reference.len(), 367);
+    let itself = naturalness(&reference, &all);
+    assert!(itself.human_nn_deg.iter().all(|&d| d < 1e-3));
+    assert_eq!((itself.precision, itself.recall), (1.0, Some(1.0)));
+    assert!(itself.profile_deg < 1e-3);
+    // Held out by object.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let objects: Vec<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().to_string())
+        .collect();
+    let six = ["banana", "mustard", "soup", "scissors", "drill", "cracker"];
+    let (mine, others): (Vec<_>, Vec<_>) = all
+        .iter()
+        .zip(&objects)
+        .partition(|(_, o)| six.iter().any(|s| o.contains(s)));
+    let mine: Vec<_> = mine.into_iter().map(|(p, _)| *p).collect();
+    let others: Vec<_> = others.into_iter().map(|(p, _)| *p).collect();
+    assert_eq!((mine.len(), others.len()), (58, 309));
+    let held_out = naturalness(&Reference::new(&others), &mine);
+    assert!((held_out.human_nn_deg_median - 4.1).abs() < 0.05, "{held_out:?}");
+    assert!((held_out.precision - 0.90).abs() < 0.005, "{held_out:?}");
+    assert!((held_out.profile_deg - 5.6).abs() < 0.05, "{held_out:?}");
+    let flat = naturalness(&reference, &[[0.0; POSTURE_LEN]]);
+    assert!((flat.human_nn_deg[0] - 11.18).abs() < 0.01, "{flat:?}");
+    assert_eq!(flat.recall, None);
+}
+
+/// `quality --reference` adds each grasp's distance to the nearest human grasp and the
+/// set's naturalness; a bad reference is one line and exit 2.
+#[test]
+fn the_quality_command_measures_naturalness_against_a_reference() {
+    let dir = tempdir("quality-reference");
+    let mesh = shared("meshes/ycb/tomato_soup_can.obj");
+    let o = synth_command(4, 300, &dir).arg(&mesh).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = shared("data/ycb_affordance_mano/mano_pose_367.csv");
+    let o = bin()
+        .arg("quality")
+        .arg(dir.join("grasps.jsonl"))
+        .arg("--reference")
+        .arg(&csv)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let reference = graspforge::quality::natural::Reference::load(&csv).unwrap();
+    let records = graspforge::io::read_records(&dir.join("grasps.jsonl")).unwrap();
+    let rows = v["grasps"].as_array().unwrap();
+    for (row, (_, r)) in rows.iter().zip(&records) {
+        let d = row["human_nn_deg"].as_f64().unwrap();
+        assert!((d - reference.nearest_deg(&r.posture()) as f64).abs() < 1e-4, "{d}");
+    }
+    let n = &v["naturalness"];
+    assert_eq!(n["postures"], rows.len());
+    assert!((0.0..=1.0).contains(&n["precision"].as_f64().unwrap()));
+    assert!(n["profile_deg"].as_f64().unwrap() > 0.0);
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "global_0,j0_x\n1,2\n").unwrap();
+    let o = bin()
+        .arg("quality")
+        .arg(dir.join("grasps.jsonl"))
+        .arg("--reference")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).trim().lines().count(), 1);
+}

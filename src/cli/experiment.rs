@@ -72,6 +72,10 @@ enum Which {
         grasps: usize,
         #[arg(long, value_parser = super::args::one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
         backend: Backend,
+        /// Human grasps (MANO pose CSV) to measure naturalness against; default:
+        /// YCB-Affordance's under --shared when it is there.
+        #[arg(long, value_name = "MANO.csv")]
+        reference: Option<PathBuf>,
         #[arg(short, long, default_value = "out/experiments")]
         output: PathBuf,
     },
@@ -82,13 +86,21 @@ struct QualityRow {
     object: String,
     #[serde(flatten)]
     set: graspforge::quality::set::SetQuality,
+    /// Against the reference's human grasps, when there is one.
+    naturalness: Option<graspforge::quality::natural::Naturalness>,
 }
 
 /// Every grasp of `synth` on each object, measured, one row per object and one over
 /// all grasps (its diversity the mean of the objects').
-fn quality_table(meshes: &[PathBuf], grasps: usize, backend: Backend) -> anyhow::Result<(String, Vec<QualityRow>)> {
+fn quality_table(
+    meshes: &[PathBuf],
+    grasps: usize,
+    backend: Backend,
+    reference: Option<&graspforge::quality::natural::Reference>,
+) -> anyhow::Result<(String, Vec<QualityRow>)> {
     use graspforge::library::object::{ObjectJob, Settings, synthesize_object};
     use graspforge::quality::diversity::joint_positions;
+    use graspforge::quality::natural::{as_right, naturalness};
     use graspforge::quality::set::set_quality;
     use graspforge::quality::{Object, measure};
     let models = ModelSet::embedded_default();
@@ -96,6 +108,7 @@ fn quality_table(meshes: &[PathBuf], grasps: usize, backend: Backend) -> anyhow:
     let metric = settings.metric;
     let (mut rows, mut all, mut joints_all, mut entropy, mut size) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut postures_all = Vec::new();
     for m in meshes {
         let job = ObjectJob {
             path: Some(m.clone()),
@@ -117,13 +130,20 @@ fn quality_table(meshes: &[PathBuf], grasps: usize, backend: Backend) -> anyhow:
             .map(|g| joint_positions(&outcome.hand, &g.posture, &g.wrist))
             .collect();
         let set = set_quality(&measured, &joints);
+        let postures: Vec<_> = gs.iter().map(|g| as_right(&g.posture, outcome.hand.side)).collect();
+        let natural = reference.map(|r| naturalness(r, &postures));
+        postures_all.extend(postures);
         if let Some(d) = &set.diversity {
             entropy.push(d.entropy);
             size.push(d.cluster_size_cm);
         }
         let name = graspforge::eval::throughput::display_name(m);
         eprintln!("{name}: {} grasps, {:.0}% hold", set.grasps, 100.0 * set.hold);
-        rows.push(QualityRow { object: name, set });
+        rows.push(QualityRow {
+            object: name,
+            set,
+            naturalness: natural,
+        });
         all.extend(measured);
         joints_all.extend(joints);
     }
@@ -135,20 +155,21 @@ fn quality_table(meshes: &[PathBuf], grasps: usize, backend: Backend) -> anyhow:
     rows.push(QualityRow {
         object: "all".into(),
         set: overall,
+        naturalness: reference.map(|r| naturalness(r, &postures_all)),
     });
     let mut md = String::new();
     writeln!(md, "# Quality: {grasps} grasps per object at synth's defaults")?;
     writeln!(md)?;
     writeln!(
         md,
-        "Measured by `graspforge quality` (see the README's Quality): penetration volume on 1 mm voxels and depth of the hand's drawn surface; simulation displacement, each grasp's mean over six gravity directions (rapier3d, 0.5 s), mean ± std over grasps; contact within 2 mm; force closure (Ferrari-Canny epsilon > 0, friction 0.5); hold (every direction under 2 cm); diversity, k-means with 20 clusters over the posed hands' joints (entropy in nats, cluster size in cm; the last row: the objects' mean)."
+        "Measured by `graspforge quality` (see the README's Quality): penetration volume on 1 mm voxels and depth of the hand's drawn surface; simulation displacement, each grasp's mean over six gravity directions (rapier3d, 1 s each from where a 3 N squeeze left a 0.1 kg object), mean ± std over grasps; contact within 2 mm; force closure (Ferrari-Canny epsilon > 0, friction 0.5); hold (every direction under 2 cm); diversity, k-means with 20 clusters over the posed hands' joints (entropy in nats, cluster size in cm; the last row: the objects' mean); with a reference of human grasps, the median distance of a posture to the nearest human one (mean per-joint geodesic angle), the joint-profile error, precision and recall (3-NN balls)."
     )?;
     writeln!(md)?;
     writeln!(
         md,
-        "| object | grasps | volume (cm^3) | depth (mm) | sim displacement (cm) | contact | force closure | hold | entropy | cluster size (cm) |"
+        "| object | grasps | volume (cm^3) | depth (mm) | sim displacement (cm) | contact | force closure | hold | entropy | cluster size (cm) | human NN (deg) | profile (deg) | precision | recall |"
     )?;
-    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     for r in &rows {
         let s = &r.set;
         let (v, d) = (
@@ -157,9 +178,19 @@ fn quality_table(meshes: &[PathBuf], grasps: usize, backend: Backend) -> anyhow:
         );
         let sim = s.sim_displacement_m.map_or((0.0, 0.0), |x| (x.mean, x.std));
         let (e, c) = s.diversity.map_or((0.0, 0.0), |x| (x.entropy, x.cluster_size_cm));
+        let natural = match &r.naturalness {
+            Some(n) => format!(
+                "{:.1} | {:.1} | {:.2} | {}",
+                n.human_nn_deg_median,
+                n.profile_deg,
+                n.precision,
+                n.recall.map_or("—".to_string(), |x| format!("{x:.2}"))
+            ),
+            None => "— | — | — | —".to_string(),
+        };
         writeln!(
             md,
-            "| {} | {} | {:.3} | {:.2} | {:.2} ± {:.2} | {:.0}% | {:.0}% | {:.0}% | {:.2} | {:.2} |",
+            "| {} | {} | {:.3} | {:.2} | {:.2} ± {:.2} | {:.0}% | {:.0}% | {:.0}% | {:.2} | {:.2} | {natural} |",
             r.object,
             s.grasps,
             v,
@@ -350,11 +381,21 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             shared,
             grasps,
             backend,
+            reference,
             output,
         } => {
             if grasps == 0 {
                 anyhow::bail!("--grasps must be at least 1");
             }
+            let reference = match reference {
+                Some(p) => Some(graspforge::quality::natural::Reference::load(&p)?),
+                None => {
+                    let p = shared.join("data/ycb_affordance_mano/mano_pose_367.csv");
+                    p.is_file()
+                        .then(|| graspforge::quality::natural::Reference::load(&p))
+                        .transpose()?
+                }
+            };
             let meshes: Vec<PathBuf> = if meshes.is_empty() {
                 let ycb = shared.join("meshes/ycb");
                 let mut m: Vec<PathBuf> = std::fs::read_dir(&ycb)
@@ -371,7 +412,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             } else {
                 meshes
             };
-            let (md, rows) = quality_table(&meshes, grasps, backend)?;
+            let (md, rows) = quality_table(&meshes, grasps, backend, reference.as_ref())?;
             print!("{md}");
             std::fs::create_dir_all(&output).with_context(|| format!("cannot create {}", output.display()))?;
             std::fs::write(output.join("quality.md"), &md)?;

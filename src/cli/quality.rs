@@ -14,6 +14,7 @@ use graspforge::io::read_records;
 use graspforge::mesh::Surface;
 use graspforge::metric::MetricConfig;
 use graspforge::quality::diversity::joint_positions;
+use graspforge::quality::natural::{Reference, as_right, naturalness};
 use graspforge::quality::set::{Stat, set_quality};
 use graspforge::quality::{Object, Quality, measure};
 
@@ -29,6 +30,11 @@ pub struct QualityArgs {
     /// One JSON object: every grasp's measures and the set's.
     #[arg(long)]
     json: bool,
+    /// Human grasps to measure naturalness against (MANO pose CSV, the layout
+    /// `train --format mano` reads, e.g. YCB-Affordance's): per grasp
+    /// `human_nn_deg`, per set precision, recall and the joint-profile error.
+    #[arg(long, value_name = "MANO.csv")]
+    reference: Option<PathBuf>,
     /// Also write the hands as the physics hold test builds them (JSON, with the
     /// object beside it as FILE.object.obj, in metres), for an independent re-run
     /// (`tests/tools/check_hold.py`).
@@ -41,12 +47,16 @@ struct Row {
     line: usize,
     #[serde(flatten)]
     quality: Quality,
+    /// With --reference: the distance to the nearest human posture (degrees).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    human_nn_deg: Option<f32>,
 }
 
 pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
     if !(args.friction.is_finite() && args.friction >= 0.0) {
         anyhow::bail!("--friction must be a finite number, 0 or more, not {}", args.friction);
     }
+    let reference = args.reference.as_deref().map(Reference::load).transpose()?;
     let records = read_records(&args.grasps)?;
     let hands = super::args::record_hands(&records, &args.grasps)?;
     let (mesh, mesh_name) = args.mesh.load_for(&records, &args.grasps)?;
@@ -56,13 +66,25 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         friction: args.friction,
         ..MetricConfig::default()
     };
-    let rows: Vec<Row> = records
+    let mut rows: Vec<Row> = records
         .par_iter()
         .map(|(line, r)| Row {
             line: *line,
             quality: measure(&object, &hands[&r.hand], &r.posture(), &r.wrist, &config),
+            human_nn_deg: None,
         })
         .collect();
+    let natural = reference.as_ref().map(|reference| {
+        let postures: Vec<_> = records
+            .iter()
+            .map(|(_, r)| as_right(&r.posture(), hands[&r.hand].side))
+            .collect();
+        let n = naturalness(reference, &postures);
+        for (row, d) in rows.iter_mut().zip(&n.human_nn_deg) {
+            row.human_nn_deg = Some(*d);
+        }
+        n
+    });
     if let Some(path) = &args.hold_scenes {
         write_hold_scenes(path, &object, &records, &hands, &rows, &config)?;
     }
@@ -75,7 +97,7 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string(&serde_json::json!({"grasps": rows, "summary": summary}))?
+            serde_json::to_string(&serde_json::json!({"grasps": rows, "summary": summary, "naturalness": natural}))?
         );
         return Ok(ExitCode::SUCCESS);
     }
@@ -126,6 +148,16 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         );
     }
     println!("hold                   {:.1}%", 100.0 * summary.hold);
+    if let Some(n) = &natural {
+        println!(
+            "naturalness            nearest human grasp median {:.1} deg, joint profile {:.1} deg, precision {:.2}, recall {} (against {} human grasps)",
+            n.human_nn_deg_median,
+            n.profile_deg,
+            n.precision,
+            n.recall.map_or("-".to_string(), |r| format!("{r:.2}")),
+            n.reference_postures
+        );
+    }
     if let Some(d) = &summary.diversity {
         println!(
             "diversity              entropy {:.3} nats ({} clusters), mean cluster size {:.2} cm",

@@ -23,10 +23,13 @@
 //!   each of the six axis directions; the protocol in [`hold::PROTOCOL`], carried by
 //!   each record as `hold_protocol`);
 //! - per set, [`diversity`]: entropy and mean cluster size of k-means with 20 clusters
-//!   over the posed hands' joint positions.
+//!   over the posed hands' joint positions;
+//! - against human grasps, [`natural`]: each posture's distance to the nearest human
+//!   one, the set's precision and recall (3-NN balls) and joint-profile error.
 
 pub mod diversity;
 pub mod hold;
+pub mod natural;
 pub mod set;
 pub mod volume;
 
