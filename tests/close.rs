@@ -6,7 +6,7 @@ use graspforge::eval::cpu::evaluate;
 use graspforge::hand::{Hand, POSTURE_LEN, WristPose};
 use graspforge::mesh::{Mesh, Surface};
 use graspforge::metric::MetricConfig;
-use graspforge::optimize::close::{Start, TOUCH_M, close};
+use graspforge::optimize::close::{Start, Synergy, TOUCH_M, close};
 
 /// A 3 cm bar 40 cm long along the hand frame's y axis, 6 cm along x from the wrist.
 fn bar() -> Surface {
@@ -53,7 +53,17 @@ fn a_flat_hand_over_a_bar_closes_around_it() {
     let flat = [0.0; POSTURE_LEN];
     let before = evaluate(&s, &hand, &flat, &wrist, &c, None);
     assert_eq!(before.metric.contacts, 0);
-    let (posture, wrist2, closing) = close(&s, 0.0, &hand, &flat, &wrist, &c, Start::AsFound);
+    let (posture, wrist2, closing) = close(
+        &s,
+        0.0,
+        &hand,
+        &Synergy::human(&hand),
+        None,
+        &flat,
+        &wrist,
+        &c,
+        Start::AsFound,
+    );
     // It approached about the 4 cm gap (the palm or a finger touching first).
     assert!(closing.approach_m > 0.02 && closing.approach_m < 0.045, "{closing:?}");
     assert_eq!(closing.retreat_m, 0.0);
@@ -81,7 +91,17 @@ fn a_hand_inside_an_object_backs_out_first() {
     };
     let flat = [0.0; POSTURE_LEN];
     assert!(evaluate(&s, &hand, &flat, &wrist, &c, None).metric.colliding > 0);
-    let (posture, wrist2, closing) = close(&s, 0.0, &hand, &flat, &wrist, &c, Start::AsFound);
+    let (posture, wrist2, closing) = close(
+        &s,
+        0.0,
+        &hand,
+        &Synergy::human(&hand),
+        None,
+        &flat,
+        &wrist,
+        &c,
+        Start::AsFound,
+    );
     assert!(closing.retreat_m >= 0.008 - TOUCH_M, "{closing:?}");
     let m = evaluate(&s, &hand, &posture, &wrist2, &c, None).metric;
     assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
@@ -104,8 +124,28 @@ fn open_fingers_straightens_them_before_the_approach() {
         let a = hand.joints[j].axes.flexion * 0.8;
         curled[3 * j..3 * j + 3].copy_from_slice(&a.to_array());
     }
-    let (_, _, as_found) = close(&s, 0.0, &hand, &curled, &wrist, &c, Start::AsFound);
-    let (posture, opened_wrist, opened) = close(&s, 0.0, &hand, &curled, &wrist, &c, Start::OpenFingers);
+    let (_, _, as_found) = close(
+        &s,
+        0.0,
+        &hand,
+        &Synergy::human(&hand),
+        None,
+        &curled,
+        &wrist,
+        &c,
+        Start::AsFound,
+    );
+    let (posture, opened_wrist, opened) = close(
+        &s,
+        0.0,
+        &hand,
+        &Synergy::human(&hand),
+        None,
+        &curled,
+        &wrist,
+        &c,
+        Start::OpenFingers,
+    );
     assert_eq!((as_found.start, opened.start), (Start::AsFound, Start::OpenFingers));
     // Every finger gave up flexion before closing again; as found, at most the one
     // that had to clear the bar did.
@@ -116,5 +156,66 @@ fn open_fingers_straightens_them_before_the_approach() {
     assert!(
         opened.touching >= 4 && m.contacts >= 3 && m.contact_groups >= 2,
         "{opened:?} {m:?}"
+    );
+}
+
+/// Closing with a grasp space stays inside its full density: the closed posture is
+/// one the model calls natural, where closing the same grasp without the model curls
+/// the fingers on past it. And the hand closes with the human coupling: MCP ahead of
+/// PIP, DIP never past 2/3 of the PIP plus its play.
+#[test]
+fn closing_with_a_model_stays_natural() {
+    use graspforge::optimize::close::{DIP_SLACK_RAD, FINGER_RATES};
+    use graspforge::space::ModelSet;
+    let s = bar();
+    let hand = Hand::default_right();
+    let c = MetricConfig::default();
+    let set = ModelSet::embedded_default();
+    let space = set.get(Some("cylindrical"), std::path::Path::new("x")).unwrap();
+    // The model's mean posture, 3 cm above the bar.
+    let start = space.pca.reproject(&vec![0.0; space.dims()]);
+    assert!(space.is_natural(&start));
+    let wrist = WristPose {
+        rotation: Vec3::ZERO,
+        translation: Vec3::new(0.0, 0.0, 0.015 + hand.collision.palm.radius + 0.03),
+    };
+    let synergy = Synergy::human(&hand);
+    for open in [Start::AsFound, Start::OpenFingers] {
+        let (natural, _, with) = close(&s, 0.0, &hand, &synergy, Some(space), &start, &wrist, &c, open);
+        assert!(space.is_natural(&natural), "{open:?}: {with:?}");
+        let (free, _, without) = close(&s, 0.0, &hand, &synergy, None, &start, &wrist, &c, open);
+        assert!(!without.held_natural);
+        if with.held_natural {
+            assert!(
+                !space.is_natural(&free),
+                "{open:?}: held back, yet the free closing is natural"
+            );
+        }
+        for p in [&natural, &free] {
+            for f in 0..4 {
+                let (pip, _, _) = hand.flexion(p, 3 * f + 1);
+                let (dip, _, _) = hand.flexion(p, 3 * f + 2);
+                assert!(
+                    dip <= pip * 2.0 / 3.0 + DIP_SLACK_RAD + 1e-4,
+                    "finger {f}: DIP {dip} PIP {pip}"
+                );
+            }
+        }
+    }
+    // The synergy's own ratios, on the hand's flexion axes.
+    for f in 0..4 {
+        let rate = |k: usize| synergy.digits[f][k].dot(hand.joints[3 * f + k].axes.flexion);
+        assert!((rate(0) - FINGER_RATES[0]).abs() < 1e-5);
+        assert!((rate(1) - FINGER_RATES[1]).abs() < 1e-5 && (rate(2) - FINGER_RATES[2]).abs() < 1e-5);
+    }
+    // Flexing fingers converge: the index turns towards the little finger, the little
+    // finger towards the index (abduction is positive towards the thumb).
+    let abd = |f: usize| synergy.digits[f][0].dot(hand.joints[3 * f].axes.abduction);
+    assert!(
+        abd(0) < -0.1 && abd(2) > 0.2 && abd(1).abs() < 1e-5,
+        "{} {} {}",
+        abd(0),
+        abd(1),
+        abd(2)
     );
 }

@@ -73,7 +73,7 @@ fn a_scene_round_trips_through_the_gltf_crate_and_the_mesh_loader() {
 fn export_writes_a_scene_per_record() {
     let dir = tempdir("cli");
     let out = bin()
-        .args(["synth", "--grasps", "3", "--budget", "100", "--backend", "cpu", "-o"])
+        .args(["synth", "--grasps", "3", "--budget", "600", "--backend", "cpu", "-o"])
         .arg(&dir)
         .output()
         .unwrap();

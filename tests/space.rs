@@ -475,10 +475,12 @@ fn a_type_model_holds_postures_of_its_type() {
                 right += (near == ti) as usize;
             }
         }
-        // Cylindrical, tip and lateral grasps all curl the fingers and differ mostly in
-        // the thumb, so they share part of their closed postures; chance is 1 in 6.
+        // Cylindrical, spherical, tip and lateral grasps all curl the fingers and
+        // differ mostly in how much and in the thumb, and each finger conforms to its
+        // object on its own, so they share part of their closed postures; chance is 1
+        // in 6.
         assert!(
-            total > 100 && right as f64 > 0.6 * total as f64,
+            total > 100 && right as f64 > 0.5 * total as f64,
             "{}: {right} of {total}",
             t.name()
         );
@@ -537,4 +539,38 @@ fn corrupt_model_files_are_named_and_explained() {
         err.contains("no grasp type \"power\"") && err.contains("cylindrical"),
         "{err}"
     );
+}
+
+/// The full density counts what the projection drops: a natural posture with one
+/// finger curled off the grasp space projects where the model is dense, yet the whole
+/// posture is far from every demonstration.
+#[test]
+fn the_full_density_sees_what_the_projection_misses() {
+    let set = ModelSet::embedded_default();
+    let m = set.get(None, Path::new("x")).unwrap();
+    let hand = Hand::embedded_default();
+    let mean = m.pca.reproject(&vec![0.0; m.dims()]);
+    assert!(m.is_natural(&mean) && m.posture_log_density(&mean) >= m.log_tau);
+    // The index alone curled 60 degrees more at the PIP and DIP, the rest extended by
+    // as much, so that the projection barely moves.
+    let mut odd = mean;
+    for (j, d) in [(1, 1.05), (2, 1.05), (4, -0.35), (5, -0.35), (7, -0.35), (10, -0.35)] {
+        hand.flex(&mut odd, j, d);
+    }
+    assert!(
+        m.posture_log_density(&odd) >= m.log_tau,
+        "the projection alone calls it natural"
+    );
+    assert!(
+        !m.is_natural(&odd),
+        "{} < {}",
+        m.full_log_density(&odd),
+        m.full_log_tau()
+    );
+    // The trained full tau: about 1% of the training postures fall below it.
+    let demos = synthetic::generate(&hand, &Default::default(), synthetic::DEFAULT_SEED);
+    let mut ps = demos.postures.clone();
+    graspforge::space::pca::make_continuous(&mut ps, &demos.sequence);
+    let below = ps.iter().filter(|p| !m.is_natural(p)).count() as f64 / ps.len() as f64;
+    assert!((below - 0.01).abs() < 0.002, "{below}");
 }

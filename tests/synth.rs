@@ -22,7 +22,7 @@ fn synth(args: &[&str], out: &Path) -> Vec<Value> {
 #[test]
 fn synth_on_the_demo_is_deterministic_and_sound() {
     let (a, b) = (tempdir("det-a"), tempdir("det-b"));
-    let args = ["--grasps", "6", "--budget", "300", "--seed", "7", "--backend", "cpu"];
+    let args = ["--grasps", "6", "--budget", "600", "--seed", "7", "--backend", "cpu"];
     let ra = synth(&args, &a);
     synth(&args, &b);
     assert_eq!(
@@ -59,7 +59,7 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
             assert!(!r[key].is_null(), "{key}");
         }
         assert_eq!(r["object"]["sha256"].as_str().unwrap().len(), 64);
-        assert!(r["evaluations"].as_u64().unwrap() <= 300);
+        assert!(r["evaluations"].as_u64().unwrap() <= 600);
         let total = m["total"].as_f64().unwrap();
         assert!(total >= last);
         last = total;
@@ -468,7 +468,7 @@ fn records_of_a_gltf_hand_name_it_so_that_eval_finds_it() {
             "--grasps",
             "2",
             "--budget",
-            "100",
+            "300",
             "--backend",
             "cpu",
             "--no-thumbnails",

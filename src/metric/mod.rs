@@ -377,6 +377,18 @@ impl Metric {
     }
 }
 
+impl Metric {
+    /// The metric with a feasibility penalty of at least `penalty` (a second test of
+    /// naturalness, such as the closed posture's own density): the total follows.
+    pub fn with_feasibility_at_least(mut self, penalty: f32) -> Metric {
+        if penalty > self.feasibility {
+            self.total += penalty - self.feasibility;
+            self.feasibility = penalty;
+        }
+        self
+    }
+}
+
 /// Sensor contacts a sound grasp has at least.
 pub const MIN_CONTACTS: u32 = 3;
 /// Opposition groups those contacts come from at least.

@@ -1,17 +1,26 @@
 //! Closing the hand, after the search, as a person would (in the manner of GraspIt!'s
-//! autoGrasp): first nothing may be inside the object, then each digit flexes until
-//! it touches.
+//! autoGrasp): first nothing may be inside the object, then the hand closes as a whole
+//! until each digit touches, its joints moving together as a human hand's do, and
+//! never past what the grasp space calls natural.
 //!
-//! 1. **Clear.** A digit whose capsules reach into the object extends, a few degrees
-//!    at a time, at most to straight (zero flexion); if the palm, or a digit that is
-//!    straight, still reaches in, the wrist backs away along the back of the hand.
-//! 2. **Close.** Each digit flexes, its joints at fixed relative speeds (finger MCP,
-//!    PIP 1, DIP 2/3; thumb CMC 1/2, MCP and IP 1) within their ranges of motion, by
-//!    *conservative advancement*: every step is as long as the digit's gap to the
-//!    object over a bound on how fast any of its points moves, so no step passes
-//!    through the object. When a segment touches (gap within [`TOUCH_M`]) its joint
-//!    stops and the joints beyond it go on, until the tip's segment touches, every
-//!    joint reaches its limit, or the steps run out.
+//! 1. **Clear.** A digit whose capsules reach into the object opens along its
+//!    synergy, a few degrees at a time, at most until no joint of it is flexed; if the
+//!    palm, or an open digit, still reaches in, the wrist backs away along the back of
+//!    the hand.
+//! 2. **Approach.** The hand moves along the palm's normal until a part touches (from
+//!    [`Start::OpenFingers`], the open hand, the palm leads: the power grasp's palm
+//!    on the object).
+//! 3. **Close.** Every digit flexes at once along its [`Synergy`] (the finger MCP
+//!    leading, the PIP at half its rate and the DIP at two thirds of the PIP's, the
+//!    fingers converging as they flex; the thumb opposing), by *conservative
+//!    advancement*: every step is as long as the nearest digit's gap to the object
+//!    over a bound on how fast any of its points moves, so no step passes through the
+//!    object. When a segment touches (gap within [`TOUCH_M`]) its joint and those
+//!    before it stop and the joints beyond go on, until the tip's segment touches,
+//!    every joint reaches its limit, or the steps run out; a DIP never flexes more
+//!    than its PIP allows ([`DIP_SLACK_RAD`]: the two are coupled in a human finger).
+//!    A step that would take the posture out of the model's full density
+//!    ([`GraspSpace::is_natural`]) is not taken: closing stays natural.
 //!
 //! Self-collision (a finger against another, or against the palm) is not modelled.
 
@@ -22,6 +31,7 @@ use crate::hand::posture::joint as joint_rotation;
 use crate::hand::{Hand, Posture, WristPose};
 use crate::mesh::Surface;
 use crate::metric::MetricConfig;
+use crate::space::GraspSpace;
 
 /// A part touches when its surface's gap to the object is at most this (metres).
 pub const TOUCH_M: f32 = 0.0005;
@@ -31,27 +41,80 @@ pub const PRESS_SHARE: f32 = 0.6;
 /// How far (metres) a closing step looks for the object: a digit farther away
 /// advances as if it were this far.
 pub const LOOK_AHEAD_M: f32 = 0.01;
-/// Steps a digit may take closing.
-pub const MAX_STEPS: usize = 60;
+/// Steps the hand may take closing (or approaching).
+pub const MAX_STEPS: usize = 120;
 /// Flexion given up per step when a digit extends to clear the object (radians).
 pub const OPEN_STEP_RAD: f32 = 0.05;
-/// Steps a segment may take rolling onto its pad, each this much flexion of the joint
-/// before it, and the pad gap that is enough.
-pub const SETTLE_STEPS: usize = 12;
-pub const SETTLE_STEP_RAD: f32 = 0.04;
-pub const SETTLE_PAD_GAP_M: f32 = 0.0012;
+/// A finger's DIP flexes at most 2/3 of its PIP's flexion plus this (radians): the
+/// distal joint follows the middle one (Rijpkema & Girard 1991), with some play.
+pub const DIP_SLACK_RAD: f32 = 0.2;
 /// Wrist retreats at most.
 pub const MAX_RETREATS: usize = 12;
 /// How far the hand may approach the object along the palm's normal (metres).
 pub const MAX_APPROACH_M: f32 = 0.05;
 
-/// Relative flexion speeds of a digit's three joints (fingers: MCP, PIP, DIP; thumb:
-/// CMC, MCP, IP).
-fn speeds(digit: usize) -> [f32; 3] {
-    if digit == 4 {
-        [0.5, 1.0, 1.0]
-    } else {
-        [1.0, 1.0, 2.0 / 3.0]
+/// How each digit closes: per unit of closing, how far each of its three joints'
+/// rotations move (an exponential-map change per joint, radians), so that the joints
+/// move together in the ratios of a human hand's closing rather than one at a time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Synergy {
+    pub digits: [[Vec3; 3]; 5],
+}
+
+/// Per radian of finger MCP flexion, the PIP's and the DIP's: the MCP leads, so that a
+/// finger closing on an object swings about its knuckle until the proximal phalanx
+/// meets it and then curls, each phalanx coming to rest on the object in turn, as in
+/// a power grasp's wrap; the DIP at 2/3 of the PIP (Rijpkema & Girard 1991).
+pub const FINGER_RATES: [f32; 3] = [1.0, 0.5, 1.0 / 3.0];
+/// The thumb's opposition, per radian of CMC flexion: CMC abduction (anteposition) and
+/// twist (a negative twist pronates the thumb, turning its pad to the fingers), then
+/// MCP and IP flexion (Kapandji: opposition is flexion, anteposition and pronation of
+/// the first metacarpal).
+pub const THUMB_RATES: [f32; 5] = [1.0, 0.8, -0.4, 0.4, 0.3];
+
+impl Synergy {
+    /// The human coupling of `hand`'s own joints (see [`FINGER_RATES`] and
+    /// [`THUMB_RATES`]): each finger's MCP also turns it towards the middle finger as
+    /// it flexes, by its rest angle from the middle finger per right angle of flexion
+    /// (flexed fingers converge, their tips meeting near the base of the thumb).
+    pub fn human(hand: &Hand) -> Synergy {
+        let middle = hand.joints[3].axes.twist;
+        Synergy {
+            digits: std::array::from_fn(|d| {
+                let j = |k: usize| &hand.joints[3 * d + k].axes;
+                if d == 4 {
+                    let [f, a, t, mcp, ip] = THUMB_RATES;
+                    return [
+                        j(0).flexion * f + j(0).abduction * a + j(0).twist * t,
+                        j(1).flexion * mcp,
+                        j(2).flexion * ip,
+                    ];
+                }
+                let axes = j(0);
+                // The finger's angle from the middle finger about its abduction axis.
+                let fan = middle
+                    .cross(axes.twist)
+                    .dot(axes.abduction)
+                    .atan2(middle.dot(axes.twist));
+                let converge = -fan / std::f32::consts::FRAC_PI_2;
+                [
+                    axes.flexion * FINGER_RATES[0] + axes.abduction * converge,
+                    j(1).flexion * FINGER_RATES[1],
+                    j(2).flexion * FINGER_RATES[2],
+                ]
+            }),
+        }
+    }
+
+    /// Joint `k` of digit `d`'s flexion per unit of closing (radians).
+    fn flexion_rate(&self, hand: &Hand, d: usize, k: usize) -> f32 {
+        self.digits[d][k].dot(hand.joints[3 * d + k].axes.flexion)
+    }
+}
+
+fn add_joint(posture: &mut Posture, j: usize, delta: Vec3) {
+    for i in 0..3 {
+        posture[3 * j + i] += delta[i];
     }
 }
 
@@ -68,6 +131,9 @@ pub struct Closing {
     pub touching: u32,
     /// The sum over joints of how far flexion moved (radians).
     pub flexion_change_rad: f32,
+    /// Whether closing stopped where the posture would have left the model's natural
+    /// postures (rather than at contacts and joint limits).
+    pub held_natural: bool,
     /// Where the fingers started from.
     pub start: Start,
 }
@@ -75,11 +141,22 @@ pub struct Closing {
 struct Closer<'a> {
     surface: &'a Surface,
     hand: &'a Hand,
+    synergy: &'a Synergy,
+    /// Closing keeps the posture natural: no step leaves this model's full density.
+    space: Option<&'a GraspSpace>,
     /// How far a segment presses in (metres).
     press: f32,
 }
 
 impl Closer<'_> {
+    /// Whether a step from `from` to `to` keeps the posture natural: `to` inside the
+    /// model's natural region, or at least no less natural than `from` (a posture
+    /// outside may move back in). Always, without a model.
+    fn natural(&self, from: &Posture, to: &Posture) -> bool {
+        self.space
+            .is_none_or(|s| s.is_natural(to) || s.full_log_density(to) >= s.full_log_density(from))
+    }
+
     /// Each segment's core of digit `d` in the object frame.
     fn cores(&self, posture: &Posture, m: &Affine3A, d: usize) -> [[Vec3; 2]; 3] {
         let pose = self.hand.forward(posture);
@@ -178,160 +255,160 @@ impl Closer<'_> {
         }
     }
 
-    /// Extends digit `d` until it is clear or straight; whether it is clear.
+    /// Extends digit `d` along its synergy until it is clear or straight (no joint
+    /// flexed); whether it is clear.
     fn open(&self, posture: &mut Posture, m: &Affine3A, d: usize) -> bool {
-        let v = speeds(d);
         for _ in 0..64 {
             if self.digit_depth(posture, m, d) <= 0.0 {
                 return true;
             }
-            let mut moved = false;
-            for k in 0..3 {
-                let (c, _, _) = self.hand.flexion(posture, 3 * d + k);
-                let step = (v[k] * OPEN_STEP_RAD).min(c.max(0.0));
-                if step > 0.0 {
-                    self.hand.flex(posture, 3 * d + k, -step);
-                    moved = true;
-                }
-            }
-            if !moved {
+            if !self.extend(posture, d, OPEN_STEP_RAD) {
                 return false;
             }
         }
         self.digit_depth(posture, m, d) <= 0.0
     }
 
-    /// Closes digit `d` by conservative advancement; whether it touches. A digit that
-    /// touches nothing goes back to where it started.
-    fn close(&self, posture: &mut Posture, m: &Affine3A, d: usize) -> bool {
-        let start = *posture;
-        let touched = self.close_digit(posture, m, d);
-        if !touched {
-            posture[9 * d..9 * d + 9].copy_from_slice(&start[9 * d..9 * d + 9]);
-        } else {
-            for k in [2, 1] {
-                self.settle(posture, m, d, k);
-            }
-        }
-        touched
-    }
-
-    /// How far segment `k` of digit `d` presses in (its core's overlap with the
-    /// object, metres; 0 when clear), for a segment known to be outside.
-    fn press_depth(&self, posture: &Posture, m: &Affine3A, d: usize, k: usize) -> f32 {
-        let r = self.hand.collision.capsules[3 * d + k].radius;
-        -self.gap(self.cores(posture, m, d)[k], r, 0.0).min(0.0)
-    }
-
-    /// The gap of segment `k`'s sensor (its pad) to the object, up to
-    /// [`LOOK_AHEAD_M`]; for a segment known to be outside.
-    fn pad_gap(&self, posture: &Posture, m: &Affine3A, d: usize, k: usize) -> f32 {
-        let cap = &self.hand.collision.capsules[3 * d + k];
-        let s = &self.hand.sensors[cap.anchor];
-        let pose = self.hand.forward(posture);
-        let c = m.transform_point3(self.hand.sensor_center(s, &pose));
-        self.gap([c, c], s.radius, LOOK_AHEAD_M)
-    }
-
-    /// Lays segment `k` (1 or 2) of digit `d` on the object when it touches beyond its
-    /// pad: a pad pressed by its tip end rolls about it until it lies on the surface.
-    /// The joint before the segment flexes a little, bringing the segment's joint
-    /// down, and the segment's own joint extends until it presses no more than
-    /// allowed; kept while the pad's gap shrinks and nothing else reaches in.
-    fn settle(&self, posture: &mut Posture, m: &Affine3A, d: usize, k: usize) {
-        let (jp, jk) = (3 * d + k - 1, 3 * d + k);
-        let r = self.hand.collision.capsules[jk].radius;
-        let mut gap = self.pad_gap(posture, m, d, k);
-        for _ in 0..SETTLE_STEPS {
-            if gap <= SETTLE_PAD_GAP_M {
-                return;
-            }
-            // Touching beyond the pad (towards the segment's far end)?
-            let core = self.cores(posture, m, d)[k];
-            let Some(p) = self.surface.proximity(Core::Segment(core), r + TOUCH_M) else {
-                return;
-            };
-            let t = (p.on_core - core[0]).dot(core[1] - core[0]) / (core[1] - core[0]).length_squared().max(1e-12);
-            if t < 0.55 {
-                return;
-            }
-            let mut trial = *posture;
-            let (c, _, hi) = self.hand.flexion(&trial, jp);
-            let step = SETTLE_STEP_RAD.min(hi - c);
-            if step <= 1e-6 {
-                return;
-            }
-            self.hand.flex(&mut trial, jp, step);
-            for _ in 0..16 {
-                if self.press_depth(&trial, m, d, k) <= self.press {
-                    break;
-                }
-                let (c, lo, _) = self.hand.flexion(&trial, jk);
-                let back = (0.5 * step).min(c - lo.max(0.0));
-                if back <= 1e-6 {
-                    return;
-                }
-                self.hand.flex(&mut trial, jk, -back);
-            }
-            let pressing = (k - 1..3).any(|kk| self.press_depth(&trial, m, d, kk) > self.press + 1e-4);
-            let g = self.pad_gap(&trial, m, d, k);
-            if pressing || g >= gap {
-                return;
-            }
-            *posture = trial;
-            gap = g;
-        }
-    }
-
-    fn close_digit(&self, posture: &mut Posture, m: &Affine3A, d: usize) -> bool {
-        let v = speeds(d);
-        let radii: [f32; 3] = std::array::from_fn(|k| self.hand.collision.capsules[3 * d + k].radius);
-        // The first joint that still moves: segments before it have touched.
-        let mut first = 0;
-        let mut touched = false;
-        for _ in 0..MAX_STEPS {
-            if first > 2 {
-                break;
-            }
-            let cores = self.cores(posture, m, d);
-            let gaps: Vec<f32> = (first..3).map(|k| self.gap(cores[k], radii[k], LOOK_AHEAD_M)).collect();
-            if let Some(k) = (first..3).find(|&k| gaps[k - first] <= TOUCH_M - self.press) {
-                touched = true;
-                first = k + 1;
+    /// Moves digit `d` back along its synergy by `step` units, no joint past straight;
+    /// whether anything moved.
+    fn extend(&self, posture: &mut Posture, d: usize, step: f32) -> bool {
+        let mut moved = false;
+        for k in 0..3 {
+            let rate = self.synergy.flexion_rate(self.hand, d, k);
+            let (c, _, _) = self.hand.flexion(posture, 3 * d + k);
+            if rate <= 1e-6 || c <= 0.0 {
                 continue;
             }
-            let gap = gaps.iter().copied().fold(f32::INFINITY, f32::min);
-            // How fast any point of the moving segments goes: a rotation of joint j by
-            // dt moves a point at most its distance from j times dt, and every point
-            // beyond j lies within the chain's length (plus a radius) of it.
-            let mut lever = 0.0;
-            let mut speed = 0.0;
-            for k in (first..3).rev() {
-                let [a, b] = cores[k];
-                lever += (b - a).length();
-                let (c, _, hi) = self.hand.flexion(posture, 3 * d + k);
-                if c < hi - 1e-6 {
-                    speed += v[k] * (lever + radii.iter().copied().fold(0.0, f32::max));
-                }
-            }
-            if speed <= 0.0 {
-                break;
-            }
-            let dt = ((gap + self.press - 0.5 * TOUCH_M) / speed).max(0.0);
-            let mut moved = false;
-            for k in first..3 {
-                let (c, _, hi) = self.hand.flexion(posture, 3 * d + k);
-                let step = (v[k] * dt).min(hi - c);
-                if step > 1e-7 {
-                    self.hand.flex(posture, 3 * d + k, step);
-                    moved = true;
-                }
-            }
-            if !moved {
-                break;
+            let t = step.min(c / rate);
+            if t > 0.0 {
+                add_joint(posture, 3 * d + k, -self.synergy.digits[d][k] * t);
+                moved = true;
             }
         }
-        touched
+        moved
+    }
+
+    /// Closes every digit at once along the synergy, one common step of closing at a
+    /// time (as long as the nearest digit allows), so that the hand closes as a whole
+    /// until each digit touches; a digit's joints stop as its segments touch, the
+    /// joints beyond go on. With `revert_untouched`, digits that touch nothing go back
+    /// to where they started. Which digits touch, and whether the natural region
+    /// stopped the closing.
+    fn close_together(&self, posture: &mut Posture, m: &Affine3A, revert_untouched: bool) -> ([bool; 5], bool) {
+        let start = *posture;
+        let mut first = [0usize; 5];
+        let mut touched = [false; 5];
+        let mut stopped = [false; 5];
+        let mut held = false;
+        for _ in 0..MAX_STEPS {
+            let mut dt = f32::INFINITY;
+            let mut plans: Vec<(usize, [bool; 3])> = Vec::new();
+            for d in 0..5 {
+                if stopped[d] || first[d] > 2 {
+                    continue;
+                }
+                let dir = self.synergy.digits[d];
+                let rate: [f32; 3] = std::array::from_fn(|k| self.synergy.flexion_rate(self.hand, d, k));
+                let radii: [f32; 3] = std::array::from_fn(|k| self.hand.collision.capsules[3 * d + k].radius);
+                let cores = self.cores(posture, m, d);
+                let gaps: Vec<f32> = (first[d]..3)
+                    .map(|k| self.gap(cores[k], radii[k], LOOK_AHEAD_M))
+                    .collect();
+                if let Some(k) = (first[d]..3).find(|&k| gaps[k - first[d]] <= TOUCH_M - self.press) {
+                    touched[d] = true;
+                    first[d] = k + 1;
+                    continue;
+                }
+                let gap = gaps.iter().copied().fold(f32::INFINITY, f32::min);
+                let moving: [bool; 3] = std::array::from_fn(|k| {
+                    let (c, _, hi) = self.hand.flexion(posture, 3 * d + k);
+                    k >= first[d] && rate[k] > 1e-6 && c < hi - 1e-6
+                });
+                let mut lever = 0.0;
+                let mut speed = 0.0;
+                for k in (first[d]..3).rev() {
+                    let [a, b] = cores[k];
+                    lever += (b - a).length();
+                    if moving[k] {
+                        speed += dir[k].length() * (lever + radii.iter().copied().fold(0.0, f32::max));
+                    }
+                }
+                if speed <= 0.0 {
+                    stopped[d] = true;
+                    continue;
+                }
+                dt = dt.min(((gap + self.press - 0.5 * TOUCH_M) / speed).max(1e-4));
+                plans.push((d, moving));
+            }
+            if plans.is_empty() {
+                break;
+            }
+            // Each digit's step; then as many of them together as keep the posture
+            // natural, the least harmful first. A digit whose step cannot be taken
+            // stops there: the model holds it back.
+            let steps: Vec<(usize, Posture)> = plans
+                .iter()
+                .filter_map(|&(d, moving)| {
+                    let mut next = *posture;
+                    let mut moved = false;
+                    for k in 0..3 {
+                        if !moving[k] {
+                            continue;
+                        }
+                        let rate = self.synergy.flexion_rate(self.hand, d, k);
+                        let (c, _, hi) = self.hand.flexion(&next, 3 * d + k);
+                        let hi = if d < 4 && k == 2 {
+                            hi.min(self.hand.flexion(&next, 3 * d + 1).0 * 2.0 / 3.0 + DIP_SLACK_RAD)
+                        } else {
+                            hi
+                        };
+                        let t = dt.min((hi - c) / rate).max(0.0);
+                        if t > 1e-7 {
+                            add_joint(&mut next, 3 * d + k, self.synergy.digits[d][k] * t);
+                            moved = true;
+                        }
+                    }
+                    if !moved {
+                        stopped[d] = true;
+                    }
+                    moved.then_some((d, next))
+                })
+                .collect();
+            if steps.is_empty() {
+                break;
+            }
+            let mut order: Vec<(usize, Posture, f64)> = steps
+                .into_iter()
+                .map(|(d, next)| {
+                    let score = self.space.map_or(0.0, |s| s.full_log_density(&next));
+                    (d, next, score)
+                })
+                .collect();
+            order.sort_by(|a, b| b.2.total_cmp(&a.2));
+            let mut next = *posture;
+            let mut any = false;
+            for (d, step, _) in order {
+                let mut trial = next;
+                trial[9 * d..9 * d + 9].copy_from_slice(&step[9 * d..9 * d + 9]);
+                if self.natural(posture, &trial) {
+                    next = trial;
+                    any = true;
+                } else {
+                    stopped[d] = true;
+                    held = true;
+                }
+            }
+            if !any {
+                break;
+            }
+            *posture = next;
+        }
+        for d in 0..5 {
+            if !touched[d] && revert_untouched {
+                posture[9 * d..9 * d + 9].copy_from_slice(&start[9 * d..9 * d + 9]);
+            }
+        }
+        (touched, held)
     }
 }
 
@@ -342,19 +419,30 @@ pub enum Start {
     /// The posture the search found.
     #[default]
     AsFound,
-    /// The four fingers straightened first (no flexion; abduction and the thumb as
-    /// found), so that the hand approaches with the palm open and the fingers then
-    /// wrap: GraspIt!'s open, approach, close.
+    /// Every digit opened first along its synergy (no joint flexed), the hand then
+    /// brought along the palm's normal until the palm touches, and the digits closed
+    /// around the object: GraspIt!'s open, approach, close, the palm to the object as
+    /// a power grasp has it.
     OpenFingers,
 }
 
-/// `posture` with the four fingers' flexion taken out.
-fn open_fingers(hand: &Hand, posture: &Posture) -> Posture {
+/// `posture` with the hand opened for a power grasp's reach: every finger opened
+/// along its synergy until no joint of it is flexed (its spread kept), the thumb laid
+/// flat beside the palm (no rotation at any of its joints), so that nothing but the
+/// palm leads the approach.
+fn open_hand(hand: &Hand, synergy: &Synergy, posture: &Posture) -> Posture {
     let mut p = *posture;
-    for j in 0..12 {
-        let (c, _, _) = hand.flexion(&p, j);
-        hand.flex(&mut p, j, -c);
+    for d in 0..4 {
+        for k in 0..3 {
+            let j = 3 * d + k;
+            let rate = synergy.flexion_rate(hand, d, k);
+            let (c, _, _) = hand.flexion(&p, j);
+            if rate > 1e-6 && c > 0.0 {
+                add_joint(&mut p, j, -synergy.digits[d][k] * (c / rate));
+            }
+        }
     }
+    p[36..45].fill(0.0);
     p
 }
 
@@ -364,10 +452,13 @@ fn open_fingers(hand: &Hand, posture: &Posture) -> Posture {
 /// proxy of the object that deviates from it by up to `deviation_m` (0 for the object
 /// itself): segments then press that much shallower, so that on the object they still
 /// press no deeper than [`PRESS_SHARE`] of the allowance.
+#[allow(clippy::too_many_arguments)]
 pub fn close(
     surface: &Surface,
     deviation_m: f32,
     hand: &Hand,
+    synergy: &Synergy,
+    space: Option<&GraspSpace>,
     posture: &Posture,
     wrist: &WristPose,
     config: &MetricConfig,
@@ -376,11 +467,13 @@ pub fn close(
     let c = Closer {
         surface,
         hand,
+        synergy,
+        space,
         press: (PRESS_SHARE * config.penetration_allowance_m - deviation_m).max(0.0),
     };
     let mut p = match start {
         Start::AsFound => *posture,
-        Start::OpenFingers => open_fingers(hand, posture),
+        Start::OpenFingers => open_hand(hand, synergy, posture),
     };
     let mut w = *wrist;
     let mut out = Closing {
@@ -411,17 +504,17 @@ pub fn close(
     out.opened = (0..5)
         .filter(|&d| (0..3).any(|k| c.hand.flexion(&p, 3 * d + k).0 < c.hand.flexion(posture, 3 * d + k).0 - 1e-6))
         .count() as u32;
-    // 2. Approach along the palm's normal until something touches.
+    // 2. Approach along the palm's normal until something touches (the open hand:
+    // the palm leads).
     if let Some(moved) = c.approach(&p, &mut w) {
         out.approach_m = moved;
     }
-    // 3. Close every digit.
+    // 3. Close the hand. Digits that touch nothing go back to where the search had
+    // them, or from the open hand stay where closing left them.
     let m = w.matrix();
-    for d in 0..5 {
-        if c.close(&mut p, &m, d) {
-            out.touching += 1;
-        }
-    }
+    let touched;
+    (touched, out.held_natural) = c.close_together(&mut p, &m, start == Start::AsFound);
+    out.touching = touched.iter().filter(|&&t| t).count() as u32;
     out.flexion_change_rad = (0..p.len() / 3)
         .map(|j| {
             let a = hand.joints[j].axes.flexion;

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::close::{Closing, Start, close};
+use super::close::{Closing, Start, Synergy, close};
 use super::distinct::best_distinct;
 use super::params::{Fixed, SearchSpace};
 use super::population::run_lockstep;
@@ -118,12 +118,14 @@ pub struct Synthesized {
     /// The closed posture and wrist (see [`super::close`]).
     pub posture: Posture,
     pub wrist: WristPose,
-    /// Of the closed grasp; its log-density is the closed posture's projection's.
+    /// Of the closed grasp; its log-density is the searched point's, and its
+    /// feasibility counts the closed posture's full density too.
     pub metric: Metric,
     pub sensors: Vec<SensorReading>,
     pub collisions: Vec<CollisionReading>,
     pub closing: Closing,
-    /// The log-density of the closed posture's projection into the grasp space.
+    /// The closed posture's full log-density, all 45 numbers
+    /// ([`crate::space::GraspSpace::full_log_density`]).
     pub closed_log_density: f32,
     /// The Ferrari–Canny epsilon of the sensors' contacts ([`crate::metric::epsilon`]):
     /// force closure when positive.
@@ -307,6 +309,7 @@ fn close_batch(
     // Closing needs many small queries: on the proxy, when there is one, pressing
     // shallower by its deviation; the closed grasps are scored on the object.
     let (surface, deviation_m) = input.proxy.unwrap_or((input.surface, 0.0));
+    let synergy = Synergy::human(input.hand);
     let closed: Vec<(Posture, WristPose, Closing)> = which
         .par_iter()
         .map(|&i| {
@@ -316,6 +319,8 @@ fn close_batch(
                 surface,
                 deviation_m,
                 input.hand,
+                &synergy,
+                Some(input.space),
                 &input.space.pca.reproject(&x),
                 w,
                 &input.metric,
@@ -338,7 +343,15 @@ fn close_batch(
         .enumerate()
         .map(|(k, (posture, wrist, closing))| {
             let x: Vec<f64> = decoded[which[k]].0.iter().map(|&v| v as f64).collect();
-            let metric = out.metrics[k].with_density(input.space.log_density(&x) as f32, log_tau, &input.metric);
+            // Natural when the searched point is and the closed posture, all 45 numbers,
+            // is inside the model's full density.
+            let closed_penalty = input.metric.feasibility(
+                input.space.full_log_density(&posture) as f32,
+                input.space.full_log_tau() as f32,
+            );
+            let metric = out.metrics[k]
+                .with_density(input.space.log_density(&x) as f32, log_tau, &input.metric)
+                .with_feasibility_at_least(closed_penalty);
             let sensors = readings[k * s..(k + 1) * s].to_vec();
             // Force closure matters only for a sound grasp; an unsound one kept gets
             // its epsilon at the end (see `synthesize`).
@@ -360,16 +373,13 @@ fn close_batch(
         .collect())
 }
 
-/// Closes each optimum (see [`super::close`]; on the proxy when there is one) and
-/// scores the closed grasps on the full object with every reading. An optimum that, closed as found, falls short of
-/// `require` (not sound, or not sound and in force closure) is closed again with its
-/// fingers opened first
-/// ([`Start::OpenFingers`]); the second closing is kept when its closed posture is
-/// natural itself (its projection's density above tau: opening the fingers throws
-/// away the model's flexion, and the grasp type must survive) and it is sound and in
-/// force closure, or sound where the first is not. The posture counts as natural when the
-/// grasp-space point the search found is; the closed posture's own log-density (of
-/// its projection into the grasp space) is kept beside it.
+/// Closes each optimum twice (see [`super::close`]; on the proxy when there is one):
+/// as the search found it, and from the open hand with the palm brought to the object
+/// ([`Start::OpenFingers`], the power grasp); both are scored on the full object with
+/// every reading and the better kept: the one that meets `require` (sound, in force
+/// closure), else the sound one, else the lower M. A closed grasp is natural when the
+/// grasp-space point the search found is and the closed posture itself, all 45
+/// numbers, is inside the model's full density; that density is kept beside it.
 fn close_and_score(
     input: &SynthInput,
     extent: &Extent,
@@ -380,20 +390,20 @@ fn close_and_score(
     pool: &mut Pool,
 ) -> Result<(), EvalError> {
     let all: Vec<usize> = (0..decoded.len()).collect();
-    let mut closed = close_batch(input, extent, evaluator, &decoded, &all, Start::AsFound)?;
-    // Closing again is for what `require` asks and the first closing missed.
-    let missed = |c: &Closed| match require {
-        Require::Sound => !c.metric.is_sound(),
-        Require::ForceClosure | Require::Hold => !c.holds(),
+    let as_found = close_batch(input, extent, evaluator, &decoded, &all, Start::AsFound)?;
+    let open = close_batch(input, extent, evaluator, &decoded, &all, Start::OpenFingers)?;
+    let rank = |c: &Closed| {
+        let meets = match require {
+            Require::Sound => c.metric.is_sound(),
+            Require::ForceClosure | Require::Hold => c.holds(),
+        };
+        (!meets, !c.metric.is_sound(), c.metric.total)
     };
-    let again: Vec<usize> = all.into_iter().filter(|&i| missed(&closed[i])).collect();
-    let reclosed = close_batch(input, extent, evaluator, &decoded, &again, Start::OpenFingers)?;
-    let natural = |p: &Posture| input.space.log_density(&input.space.pca.project(p)) >= input.space.log_tau;
-    for (i, r) in again.into_iter().zip(reclosed) {
-        if natural(&r.posture) && (r.holds() || (r.metric.is_sound() && !closed[i].metric.is_sound())) {
-            closed[i] = r;
-        }
-    }
+    let closed: Vec<Closed> = as_found
+        .into_iter()
+        .zip(open)
+        .map(|(a, b)| if rank(&b) < rank(&a) { b } else { a })
+        .collect();
     let tol = input.metric.contact_tolerance_m;
     for ((coords, _), c) in decoded.into_iter().zip(closed) {
         pool.outside_aoi.push(input.aoi.as_ref().is_some_and(|aoi| {
@@ -402,7 +412,7 @@ fn close_and_score(
                 .any(|r| r.gap <= tol && r.closest_point.distance(aoi.center) > aoi.radius)
         }));
         pool.closed_density
-            .push(input.space.log_density(&input.space.pca.project(&c.posture)) as f32);
+            .push(input.space.full_log_density(&c.posture) as f32);
         pool.coords.push(coords);
         pool.postures.push(c.posture);
         pool.wrists.push(c.wrist);

@@ -4,9 +4,8 @@
 //! record that is measured):
 //!
 //! - **the object**: a free rigid body of [`Protocol::object_mass_kg`] (uniform
-//!   density), its shape parry's convex decomposition (V-HACD, resolution
-//!   [`VHACD_RESOLUTION`], at most [`MAX_HULLS`] hulls) of the mesh simplified to at
-//!   most [`MAX_TRIANGLES`] triangles;
+//!   density), its shape the mesh itself as a triangle mesh (simplified to at most
+//!   [`MAX_TRIANGLES`] triangles; see [`PhysicsObject::new`]);
 //! - **the hand**: the palm's slab fixed in space (the wrist does not move); each digit
 //!   a chain of its three segments' capsules (solid, [`Protocol::link_density_kg_m3`]),
 //!   hinged at each joint about the joint's flexion axis (abduction and twist held),
@@ -85,7 +84,7 @@ pub const PROTOCOL: Protocol = Protocol {
     dt_s: 1.0 / 240.0,
 };
 
-pub const MAX_TRIANGLES: usize = 2000;
+pub const MAX_TRIANGLES: usize = 10_000;
 pub const VHACD_RESOLUTION: u32 = 32;
 pub const MAX_HULLS: u32 = 24;
 
@@ -102,6 +101,7 @@ pub const DIRECTIONS: [[f32; 3]; 6] = [
 /// The object as the physics sees it, built once per object.
 pub struct PhysicsObject {
     shape: SharedShape,
+    mass: MassProperties,
 }
 
 fn v(p: Vec3) -> Vector {
@@ -113,18 +113,33 @@ fn g(p: Vector) -> Vec3 {
 }
 
 impl PhysicsObject {
-    /// The convex decomposition of `mesh` (see the module docs).
+    /// The object's surface as a triangle mesh (simplified to at most
+    /// [`MAX_TRIANGLES`]: detail finer than the simplifier's deviation is lost), its
+    /// mass properties those of the solid it bounds at [`Protocol::object_mass_kg`],
+    /// or of its convex hull where the mesh bounds no volume (an open scan). A mesh the
+    /// triangle-mesh builder refuses is taken as parry's convex decomposition of it
+    /// (V-HACD, resolution [`VHACD_RESOLUTION`], at most [`MAX_HULLS`] hulls).
     pub fn new(mesh: &Mesh) -> PhysicsObject {
         let (small, _) = simplify(mesh, MAX_TRIANGLES);
         let vertices: Vec<Vector> = small.positions.iter().map(|&p| v(p)).collect();
-        let params = VHACDParameters {
-            resolution: VHACD_RESOLUTION,
-            max_convex_hulls: MAX_HULLS,
-            ..VHACDParameters::default()
+        let indices = small.triangles.clone();
+        let solid = MassProperties::from_trimesh(1.0, &vertices, &indices);
+        let mut mass = if solid.mass() > 1e-9 {
+            solid
+        } else {
+            SharedShape::convex_hull(&vertices).map_or(solid, |h| h.mass_properties(1.0))
         };
-        PhysicsObject {
-            shape: SharedShape::convex_decomposition_with_params(&vertices, &small.triangles, &params),
-        }
+        mass.set_mass(PROTOCOL.object_mass_kg, true);
+        let flags = TriMeshFlags::ORIENTED | TriMeshFlags::FIX_INTERNAL_EDGES;
+        let shape = SharedShape::trimesh_with_flags(vertices.clone(), indices.clone(), flags).unwrap_or_else(|_| {
+            let params = VHACDParameters {
+                resolution: VHACD_RESOLUTION,
+                max_convex_hulls: MAX_HULLS,
+                ..VHACDParameters::default()
+            };
+            SharedShape::convex_decomposition_with_params(&vertices, &indices, &params)
+        });
+        PhysicsObject { shape, mass }
     }
 }
 
@@ -306,7 +321,11 @@ pub fn simulate(
     let (body, _) = world.insert(
         RigidBodyBuilder::dynamic().ccd_enabled(true).can_sleep(false),
         ColliderBuilder::new(object.shape.clone())
-            .mass(p.object_mass_kg)
+            .mass_properties({
+                let mut m = object.mass;
+                m.set_mass(p.object_mass_kg, true);
+                m
+            })
             .friction(p.friction)
             .restitution(0.0)
             .collision_groups(InteractionGroups::new(OBJECT, HAND, InteractionTestMode::And)),

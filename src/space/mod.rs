@@ -99,7 +99,8 @@ pub fn train(demos: &Demonstrations, hand: &Hand, label: &str, config: &TrainCon
     let mean_log_likelihood = logs.iter().sum::<f64>() / n as f64;
     logs.sort_by(f64::total_cmp);
     let TauRule::Percentile { percentile } = config.tau;
-    let log_tau = logs[(((percentile / 100.0) * n as f64).floor() as usize).min(n - 1)];
+    let at = (((percentile / 100.0) * n as f64).floor() as usize).min(n - 1);
+    let log_tau = logs[at];
     let mut rng = rand_pcg::Pcg64::seed_from_u64(config.seed);
     let mut picks = sample(&mut rng, n, n.min(1000)).into_vec();
     picks.sort_unstable();
@@ -107,7 +108,7 @@ pub fn train(demos: &Demonstrations, hand: &Hand, label: &str, config: &TrainCon
         .iter()
         .map(|&i| coords[i * config.dims..(i + 1) * config.dims].to_vec())
         .collect();
-    Ok(GraspSpace {
+    let mut space = GraspSpace {
         label: label.to_string(),
         hand: hand.id.clone(),
         postures: model::PostureFrame {
@@ -136,7 +137,12 @@ pub fn train(demos: &Demonstrations, hand: &Hand, label: &str, config: &TrainCon
             seed: config.seed,
             program_version: crate::PROGRAM_VERSION.to_string(),
         },
-    })
+        log_tau_full: None,
+    };
+    let mut full: Vec<f64> = postures.iter().map(|p| space.full_log_density(p)).collect();
+    full.sort_by(f64::total_cmp);
+    space.log_tau_full = Some(full[at]);
+    Ok(space)
 }
 
 /// The fewest postures a grasp space of `dims` dimensions is trained on.

@@ -176,6 +176,12 @@ pub struct GraspSpace {
     /// Up to 1,000 training samples' coordinates (seeded pick), for pictures.
     pub preview: Vec<Vec<f64>>,
     pub provenance: Provenance,
+    /// Log tau of the full posture density ([`GraspSpace::full_log_density`]): the
+    /// same percentile of the training samples' full log-densities. Files from
+    /// before it have none; then it follows from `log_tau` and the residual's
+    /// chi-square quantile ([`GraspSpace::full_log_tau`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log_tau_full: Option<f64>,
 }
 
 impl GraspSpace {
@@ -199,6 +205,60 @@ impl GraspSpace {
 
     pub fn is_feasible(&self, coords: &[f64]) -> bool {
         self.log_density(coords) >= self.log_tau
+    }
+
+    /// The variance of each direction the PCA discards: probabilistic PCA's residual
+    /// (Tipping & Bishop 1999), the mean of the spectrum past the kept components
+    /// (floored at 1e-6 rad²).
+    pub fn residual_variance(&self) -> f64 {
+        let rest = &self.pca.spectrum[self.dims().min(self.pca.spectrum.len())..];
+        let mean = if rest.is_empty() {
+            0.0
+        } else {
+            rest.iter().sum::<f64>() / rest.len() as f64
+        };
+        mean.max(1e-6)
+    }
+
+    /// The log-density of a whole posture, all 45 numbers: the mixture's density of
+    /// its grasp-space coordinates times an isotropic Gaussian of its residual off the
+    /// grasp space (variance [`GraspSpace::residual_variance`] per discarded
+    /// direction). A posture the projection alone calls natural can still be far
+    /// from every demonstration; this one cannot.
+    pub fn full_log_density(&self, p: &Posture) -> f64 {
+        let z = self.pca.project(p);
+        let total: f64 = (0..POSTURE_LEN)
+            .map(|k| {
+                let d = p[k] as f64 - self.pca.mean[k];
+                d * d
+            })
+            .sum();
+        let residual = (total - z.iter().map(|c| c * c).sum::<f64>()).max(0.0);
+        let free = (POSTURE_LEN - self.dims()) as f64;
+        let var = self.residual_variance();
+        self.gmm.log_density(&z) - 0.5 * free * (std::f64::consts::TAU * var).ln() - 0.5 * residual / var
+    }
+
+    /// Log tau of the full density: the trained one, or for older files `log_tau`
+    /// plus the residual's log-density at its chi-square quantile of the tau
+    /// percentile (Wilson–Hilferty's approximation).
+    pub fn full_log_tau(&self) -> f64 {
+        if let Some(t) = self.log_tau_full {
+            return t;
+        }
+        let TauRule::Percentile { percentile } = self.tau_rule;
+        let free = (POSTURE_LEN - self.dims()) as f64;
+        let z = normal_quantile(1.0 - percentile / 100.0);
+        let h = 2.0 / (9.0 * free);
+        let chi2 = free * (1.0 - h + z * h.sqrt()).powi(3);
+        let var = self.residual_variance();
+        self.log_tau - 0.5 * free * (std::f64::consts::TAU * var).ln() - 0.5 * chi2
+    }
+
+    /// Whether a whole posture is natural: its full density at or above
+    /// [`GraspSpace::full_log_tau`].
+    pub fn is_natural(&self, p: &Posture) -> bool {
+        self.full_log_density(p) >= self.full_log_tau()
     }
 
     /// The model of the mirrored postures: a left hand's from a right hand's and back.
@@ -411,5 +471,54 @@ impl ModelSet {
                     .collect::<Vec<_>>()
                     .join(", "),
             })
+    }
+}
+
+/// The standard normal quantile (Acklam's rational approximation, relative error
+/// under 1.2e-9), for `p` in (0, 1).
+fn normal_quantile(p: f64) -> f64 {
+    let p = p.clamp(1e-12, 1.0 - 1e-12);
+    let a = [
+        -3.969683028665376e1,
+        2.209460984245205e2,
+        -2.759285104469687e2,
+        1.383577518672690e2,
+        -3.066479806614716e1,
+        2.506628277459239,
+    ];
+    let b = [
+        -5.447609879822406e1,
+        1.615858368580409e2,
+        -1.556989798598866e2,
+        6.680131188771972e1,
+        -1.328068155288572e1,
+    ];
+    let c = [
+        -7.784894002430293e-3,
+        -3.223964580411365e-1,
+        -2.400758277161838,
+        -2.549732539343734,
+        4.374664141464968,
+        2.938163982698783,
+    ];
+    let d = [
+        7.784695709041462e-3,
+        3.224671290700398e-1,
+        2.445134137142996,
+        3.754408661907416,
+    ];
+    let tail = |q: f64| {
+        (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5])
+            / ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q
+            / (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0)
     }
 }

@@ -1,15 +1,16 @@
 //! Synthetic demonstrations: a seeded generator of reach-to-grasp closing and opening
-//! sequences for the six Schlesinger grasp types. **They are synthetic**, written from
-//! textbook descriptions of the grasps, not recorded; the shipped default models are
-//! trained from them, so the program works out of the box without any licensed data.
+//! sequences for the six Schlesinger grasp types. **They are synthetic**, not
+//! recorded: each type's held grasp is built from published descriptions and figures
+//! of human grasping (see [`held`]: Napier's power and precision grips, Kapandji's
+//! opposition and convergence, Hume's and Bain's functional ranges, Rijpkema &
+//! Girard's DIP-PIP coupling); the shipped default models are trained from them, so
+//! the program works out of the box without any licensed data.
 //!
-//! Each type has a closed posture given per joint as anatomical angles (flexion,
-//! abduction, twist; degrees). A trial varies it (an aperture factor on every flexion,
-//! and per-trial offsets), then moves from an open hand to it along a minimum-jerk
-//! profile, holds it with a small tremor, and opens again. Anatomical couplings hold
-//! throughout: each finger's DIP flexes about 2/3 of its PIP (Rijpkema & Girard 1991),
-//! the thumb's IP follows its MCP. Every angle is kept inside the hand's ranges of
-//! motion.
+//! A trial draws an object size between the type's large and small object, lets each
+//! finger conform to it on its own, varies every angle as human grasps vary, then
+//! moves from an open hand to the grasp along a minimum-jerk profile (Flash & Hogan
+//! 1985), holds it with a small tremor, and opens partway. Every angle is kept inside
+//! the hand's ranges of motion.
 
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -51,80 +52,116 @@ impl GraspType {
     }
 }
 
-/// A closed grasp: per finger (index, middle, pinky, ring — posture order) MCP and PIP
-/// flexion and MCP abduction, and the thumb's CMC flexion, abduction and twist, MCP
-/// and IP flexion. Degrees.
-struct Closed {
-    fingers: [[f32; 3]; 4],
-    thumb: [f32; 5],
+/// A type's held grasp, as it varies with the object's size: per finger (index,
+/// middle, pinky, ring — posture order) the MCP and PIP flexion on a large object and
+/// on a small one, and the thumb's CMC flexion, abduction and twist, MCP and IP
+/// flexion on each. Degrees. A trial's grasp lies between the two (see [`trial`]).
+struct Held {
+    fingers: [[[f32; 2]; 2]; 4],
+    thumb: [[f32; 5]; 2],
 }
 
-/// Abduction is positive towards the thumb: fingers held together turn the index
-/// slightly ulnar (-) and the ring and little fingers radial (+); spread fingers the
-/// other way.
-fn closed(t: GraspType) -> Closed {
+/// The types' held grasps. Where the numbers come from:
+/// - **power grasps** (cylindrical, spherical) flex the fingers mostly at the MCP, the
+///   IP joints less: fingers wrapped round an object with the palm against it, each
+///   phalanx resting on it (Napier 1956, *The prehensile movements of the human
+///   hand*: the power grip's fingers flexed round the object against the palm's
+///   counter-pressure); a spherical grasp less than a cylindrical one;
+/// - **pad grasps** (palmar, tip) flex the MCP with the IP joints nearly extended
+///   (palmar) or rounded into an O between thumb and index (tip), the other fingers
+///   following (Napier's precision grip: the object pinched between the pads of the
+///   fingers and the opposed thumb);
+/// - **hook**: the IP joints flexed, the MCP nearly straight, the thumb idle;
+/// - **lateral**: the fingers curled, the thumb's pad against the side of the index;
+/// - the **thumb opposes** in every type but hook and lateral: its metacarpal flexed,
+///   abducted in front of the palm (anteposition) and pronated (a negative twist turns
+///   the pad towards the fingers; Kapandji, *The Physiology of the Joints*, vol. 1:
+///   opposition is flexion, anteposition and pronation of the first metacarpal);
+/// - the MCPs of power grasps and the thumb's MCP and IP in the range of the grasps of
+///   daily life (Hume et al. 1990, *J Hand Surg* 15A:240, functional flexion on
+///   average MCP 61, thumb MCP 21 and IP 18 degrees; Bain et al. 2015, *J Hand Surg
+///   Eur* 40:406, functional MCP flexion 19 to 71 degrees).
+///
+/// The DIP follows the PIP at 2/3 (Rijpkema & Girard 1991) and flexing fingers
+/// converge (see [`convergence`]); neither is written per type.
+fn held(t: GraspType) -> Held {
     match t {
-        // Wrapping a cylinder: all fingers flexed around it, together; thumb opposed.
-        GraspType::Cylindrical => Closed {
+        GraspType::Cylindrical => Held {
             fingers: [
-                [55.0, 65.0, -3.0],
-                [58.0, 70.0, 0.0],
-                [62.0, 72.0, 6.0],
-                [60.0, 72.0, 3.0],
+                [[55.0, 35.0], [85.0, 65.0]],
+                [[56.0, 36.0], [86.0, 66.0]],
+                [[58.0, 38.0], [88.0, 68.0]],
+                [[57.0, 37.0], [87.0, 67.0]],
             ],
-            thumb: [35.0, 30.0, 20.0, 20.0, 15.0],
+            thumb: [[35.0, 40.0, -15.0, 15.0, 10.0], [45.0, 45.0, -20.0, 25.0, 25.0]],
         },
-        // Pinching with the tips of thumb and index; the other fingers curled away.
-        GraspType::Tip => Closed {
+        GraspType::Spherical => Held {
             fingers: [
-                [48.0, 62.0, 0.0],
-                [60.0, 80.0, 0.0],
-                [75.0, 95.0, 4.0],
-                [70.0, 90.0, 2.0],
+                [[45.0, 25.0], [70.0, 50.0]],
+                [[46.0, 26.0], [72.0, 52.0]],
+                [[48.0, 28.0], [74.0, 54.0]],
+                [[47.0, 27.0], [73.0, 53.0]],
             ],
-            thumb: [50.0, 25.0, 25.0, 25.0, 35.0],
+            thumb: [[35.0, 45.0, -15.0, 15.0, 10.0], [45.0, 50.0, -20.0, 25.0, 20.0]],
         },
-        // Carrying a handle: fingers hooked at the PIP, MCP nearly straight, thumb idle.
-        GraspType::Hook => Closed {
+        GraspType::Hook => Held {
             fingers: [
-                [8.0, 85.0, -2.0],
-                [8.0, 90.0, 0.0],
-                [10.0, 90.0, 4.0],
-                [10.0, 90.0, 2.0],
+                [[10.0, 60.0], [20.0, 85.0]],
+                [[10.0, 65.0], [20.0, 90.0]],
+                [[12.0, 65.0], [22.0, 90.0]],
+                [[12.0, 65.0], [22.0, 90.0]],
             ],
-            thumb: [5.0, 10.0, 0.0, 5.0, 5.0],
+            thumb: [[5.0, 15.0, 0.0, 5.0, 5.0], [5.0, 15.0, 0.0, 5.0, 5.0]],
         },
-        // Pad to pad: thumb against index and middle pads, fingers fairly straight.
-        GraspType::Palmar => Closed {
+        GraspType::Palmar => Held {
             fingers: [
-                [42.0, 25.0, -2.0],
-                [45.0, 28.0, 0.0],
-                [55.0, 50.0, 3.0],
-                [50.0, 40.0, 1.0],
+                [[30.0, 10.0], [55.0, 25.0]],
+                [[32.0, 12.0], [57.0, 27.0]],
+                [[35.0, 15.0], [60.0, 30.0]],
+                [[34.0, 14.0], [59.0, 29.0]],
             ],
-            thumb: [50.0, 35.0, 20.0, 15.0, 10.0],
+            thumb: [[40.0, 45.0, -20.0, 10.0, 5.0], [50.0, 50.0, -25.0, 20.0, 10.0]],
         },
-        // Holding a ball: fingers spread and curved, thumb opposed and abducted.
-        GraspType::Spherical => Closed {
+        GraspType::Tip => Held {
             fingers: [
-                [38.0, 45.0, 12.0],
-                [40.0, 48.0, 2.0],
-                [42.0, 45.0, -18.0],
-                [40.0, 46.0, -9.0],
+                [[35.0, 30.0], [50.0, 55.0]],
+                [[40.0, 35.0], [60.0, 60.0]],
+                [[45.0, 40.0], [65.0, 65.0]],
+                [[42.0, 38.0], [62.0, 62.0]],
             ],
-            thumb: [45.0, 40.0, 20.0, 15.0, 15.0],
+            thumb: [[45.0, 45.0, -25.0, 15.0, 10.0], [55.0, 50.0, -30.0, 25.0, 20.0]],
         },
-        // A key between the thumb pad and the side of the index: fingers curled, thumb adducted.
-        GraspType::Lateral => Closed {
+        GraspType::Lateral => Held {
             fingers: [
-                [65.0, 80.0, -4.0],
-                [70.0, 90.0, 0.0],
-                [75.0, 95.0, 5.0],
-                [72.0, 92.0, 3.0],
+                [[55.0, 55.0], [70.0, 75.0]],
+                [[60.0, 60.0], [75.0, 80.0]],
+                [[65.0, 65.0], [80.0, 85.0]],
+                [[62.0, 62.0], [78.0, 82.0]],
             ],
-            thumb: [10.0, -5.0, 5.0, 15.0, 25.0],
+            thumb: [[10.0, 0.0, 0.0, 15.0, 15.0], [15.0, 5.0, -5.0, 20.0, 25.0]],
         },
     }
+}
+
+/// Each finger's rest angle from the middle finger about its MCP's abduction axis
+/// (degrees, positive towards the thumb), from the hand's own joints.
+fn fan_deg(hand: &Hand) -> [f32; 4] {
+    let middle = hand.joints[3].axes.twist;
+    std::array::from_fn(|f| {
+        let a = &hand.joints[3 * f].axes;
+        middle
+            .cross(a.twist)
+            .dot(a.abduction)
+            .atan2(middle.dot(a.twist))
+            .to_degrees()
+    })
+}
+
+/// The abduction (degrees) that turns a finger towards the middle finger as its MCP
+/// flexes: its rest angle from the middle finger per right angle of flexion, so that
+/// flexed fingers converge, their tips meeting near the base of the thumb (Kapandji).
+fn convergence(fan: f32, mcp: f32) -> f32 {
+    -fan * mcp.clamp(0.0, 90.0) / 90.0
 }
 
 /// How many trials and frames.
@@ -139,10 +176,10 @@ pub struct SyntheticConfig {
 impl Default for SyntheticConfig {
     fn default() -> Self {
         SyntheticConfig {
-            trials_per_type: 30,
+            trials_per_type: 40,
             closing_frames: 20,
-            hold_frames: 10,
-            opening_frames: 20,
+            hold_frames: 20,
+            opening_frames: 10,
         }
     }
 }
@@ -182,42 +219,44 @@ fn to_posture(hand: &Hand, a: &Angles) -> Posture {
     p
 }
 
-/// One trial's open and closed angles.
-fn trial(t: GraspType, rng: &mut impl Rng) -> (Angles, Angles) {
-    let c = closed(t);
-    let aperture = rng.random_range(0.8..1.1f32);
+/// One trial's open and held angles. The object's size is drawn (0: the type's large
+/// object, 1: its small one), each finger conforms to it on its own (a share of the
+/// way between the two, drawn per finger: objects are not uniform), and every angle
+/// varies from trial to trial as human grasps do.
+fn trial(t: GraspType, fan: &[f32; 4], rng: &mut impl Rng) -> (Angles, Angles) {
+    let h = held(t);
+    let size = rng.random_range(0.0..1.0f32);
     let mut open = [[0f32; 3]; JOINT_COUNT];
     let mut shut = [[0f32; 3]; JOINT_COUNT];
-    let spread = rng.random_range(0.0..10.0f32);
+    let spread = rng.random_range(0.0..15.0f32);
     for f in 0..4 {
-        let [mcp, pip, abd] = c.fingers[f];
-        let jitter = |rng: &mut _, s: f32| s * normal(rng);
-        let pip_c = (pip * aperture + jitter(rng, 5.0)).max(0.0);
-        shut[3 * f] = [
-            mcp * aperture + jitter(rng, 5.0),
-            abd + jitter(rng, 3.0),
-            jitter(rng, 2.0),
+        let [large, small] = h.fingers[f];
+        let k = (size + 0.3 * normal(rng)).clamp(-0.2, 1.2);
+        let mcp = large[0] + k * (small[0] - large[0]) + 6.0 * normal(rng);
+        let pip = (large[1] + k * (small[1] - large[1]) + 6.0 * normal(rng)).max(0.0);
+        shut[3 * f] = [mcp, convergence(fan[f], mcp) + 3.0 * normal(rng), 0.0];
+        shut[3 * f + 1] = [pip, 0.0, 0.0];
+        shut[3 * f + 2] = [pip * 2.0 / 3.0, 0.0, 0.0];
+        // The open hand before the grasp: slightly flexed, the fingers fanned out.
+        let pip_o = rng.random_range(0.0..12.0f32);
+        open[3 * f] = [
+            rng.random_range(0.0..15.0),
+            fan[f] * spread / 30.0 + 2.0 * normal(rng),
+            0.0,
         ];
-        shut[3 * f + 1] = [pip_c, jitter(rng, 1.5), jitter(rng, 1.5)];
-        shut[3 * f + 2] = [pip_c * 2.0 / 3.0 + jitter(rng, 3.0), jitter(rng, 1.5), jitter(rng, 1.5)];
-        // The open hand before the grasp: slightly flexed, fingers spread a little.
-        let spread_dir = [1.0, 0.2, -1.6, -0.8][f];
-        let pip_o = rng.random_range(5.0..15.0f32);
-        open[3 * f] = [rng.random_range(0.0..12.0), spread * spread_dir + jitter(rng, 2.0), 0.0];
         open[3 * f + 1] = [pip_o, 0.0, 0.0];
         open[3 * f + 2] = [pip_o * 2.0 / 3.0, 0.0, 0.0];
     }
-    let [cmc_f, cmc_a, cmc_t, mcp, ip] = c.thumb;
-    let j = |rng: &mut _, s: f32| s * normal(rng);
-    shut[12] = [cmc_f * aperture + j(rng, 5.0), cmc_a + j(rng, 5.0), cmc_t + j(rng, 4.0)];
-    shut[13] = [mcp * aperture + j(rng, 4.0), j(rng, 2.0), j(rng, 2.0)];
-    // The IP follows the MCP.
-    shut[14] = [
-        ip * aperture + 0.3 * (shut[13][0] - mcp * aperture) + j(rng, 4.0),
-        j(rng, 1.5),
-        j(rng, 1.5),
+    let [large, small] = h.thumb;
+    let th: [f32; 5] = std::array::from_fn(|i| large[i] + size * (small[i] - large[i]) + 6.0 * normal(rng));
+    shut[12] = [th[0], th[1], th[2]];
+    shut[13] = [th[3], 2.0 * normal(rng), 2.0 * normal(rng)];
+    shut[14] = [th[4], 2.0 * normal(rng), 2.0 * normal(rng)];
+    open[12] = [
+        rng.random_range(0.0..15.0),
+        rng.random_range(20.0..40.0),
+        rng.random_range(-10.0..0.0),
     ];
-    open[12] = [rng.random_range(-10.0..5.0), rng.random_range(10.0..30.0), 0.0];
     open[13] = [rng.random_range(0.0..10.0), 0.0, 0.0];
     open[14] = [rng.random_range(0.0..10.0), 0.0, 0.0];
     (open, shut)
@@ -229,9 +268,10 @@ pub fn generate(hand: &Hand, config: &SyntheticConfig, seed: u64) -> Demonstrati
     let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
     let mut out = Demonstrations::default();
     let mut seq = 0u32;
+    let fan = fan_deg(hand);
     for t in GraspType::ALL {
         for _ in 0..config.trials_per_type {
-            let (open, shut) = trial(t, &mut rng);
+            let (open, shut) = trial(t, &fan, &mut rng);
             let mut frames: Vec<f32> = (0..config.closing_frames)
                 .map(|i| i as f32 / (config.closing_frames.max(2) - 1) as f32)
                 .collect();
@@ -245,10 +285,6 @@ pub fn generate(hand: &Hand, config: &SyntheticConfig, seed: u64) -> Demonstrati
                     for k in 0..3 {
                         a[jt][k] = open[jt][k] + s * (shut[jt][k] - open[jt][k]) + 0.7 * normal(&mut rng);
                     }
-                }
-                // The DIP coupling holds frame by frame, not only at the end.
-                for f in 0..4 {
-                    a[3 * f + 2][0] = a[3 * f + 1][0] * 2.0 / 3.0 + 0.7 * normal(&mut rng);
                 }
                 out.postures.push(to_posture(hand, &a));
                 out.sequence.push(seq);
