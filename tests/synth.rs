@@ -489,3 +489,55 @@ fn records_of_a_gltf_hand_name_it_so_that_eval_finds_it() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+/// A grasp type is scored on the pairs it uses: a tip pinch on the thumb's pad against
+/// the fingertips only, never on the palm; `eval` scores its records the same way, so
+/// it gives back the metric synth wrote.
+#[test]
+fn a_grasp_type_is_scored_on_its_own_pairs() {
+    use graspforge::space::{GraspType, scoring_hand};
+    let hand = graspforge::hand::Hand::embedded_default();
+    let tip = scoring_hand(&hand, "tip");
+    assert!(!tip.pairs.is_empty() && tip.pairs.iter().all(|p| p.role == "pad opposition"));
+    assert!(
+        tip.pairs
+            .iter()
+            .all(|p| p.sensors.iter().all(|&s| !hand.sensors[s].name.starts_with("palm")))
+    );
+    let cyl = scoring_hand(&hand, "cylindrical");
+    assert!(cyl.pairs.iter().any(|p| p.role == "palm opposition") && cyl.pairs.len() < hand.pairs.len());
+    assert_eq!(scoring_hand(&hand, "all").pairs.len(), hand.pairs.len());
+    for t in GraspType::ALL {
+        assert!(!scoring_hand(&hand, t.name()).pairs.is_empty(), "{}", t.name());
+    }
+    let dir = tempdir("typed-pairs");
+    let records = synth(
+        &[
+            "--grasps",
+            "2",
+            "--grasp-type",
+            "tip",
+            "--backend",
+            "cpu",
+            "--no-thumbnails",
+            "--no-scenes",
+        ],
+        &dir,
+    );
+    assert!(!records.is_empty());
+    let out = bin()
+        .args(["eval", "--backend", "cpu", "--json", "--grasps"])
+        .arg(dir.join("grasps.jsonl"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for (line, r) in String::from_utf8_lossy(&out.stdout).lines().zip(&records) {
+        let e: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert_eq!(e["pairs"].as_array().unwrap().len(), tip.pairs.len());
+        let (a, b) = (
+            e["metric"]["distance"].as_f64().unwrap(),
+            r["metric"]["distance"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-3, "{a} vs {b}");
+    }
+}

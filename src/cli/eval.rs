@@ -12,6 +12,7 @@ use graspforge::hand::Group;
 use graspforge::io::read_records;
 use graspforge::mesh::Surface;
 use graspforge::metric::{Evaluation, pair_angles};
+use graspforge::space::scoring_hand;
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -68,13 +69,26 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
     let hands = super::args::record_hands(&records, &args.grasps)?;
     let (mesh, mesh_name) = args.mesh.load_for(&records, &args.grasps)?;
     let surface = Surface::new(mesh);
-    // One evaluator per hand, each over all of that hand's records.
+    // One evaluator per hand and grasp type (a type is scored on the pairs it uses),
+    // each over all of those records.
     let mut results: Vec<Option<Evaluation>> = vec![None; records.len()];
-    let mut ids: Vec<&String> = hands.keys().collect();
-    ids.sort();
-    for id in ids {
-        let hand = &hands[id];
-        let idx: Vec<usize> = (0..records.len()).filter(|&i| &records[i].1.hand == id).collect();
+    let label = |i: usize| {
+        records[i]
+            .1
+            .extra
+            .get("grasp_type")
+            .and_then(|v| v.as_str())
+            .unwrap_or("all")
+    };
+    let mut groups: Vec<(&String, &str)> = (0..records.len()).map(|i| (&records[i].1.hand, label(i))).collect();
+    groups.sort();
+    groups.dedup();
+    for (id, grasp_type) in groups {
+        let hand = scoring_hand(&hands[id], grasp_type);
+        let hand = hand.as_ref();
+        let idx: Vec<usize> = (0..records.len())
+            .filter(|&i| &records[i].1.hand == id && label(i) == grasp_type)
+            .collect();
         let postures: Vec<_> = idx.iter().map(|&i| records[i].1.posture()).collect();
         let wrists: Vec<_> = idx.iter().map(|&i| records[i].1.wrist).collect();
         let scene = Scene {
@@ -104,7 +118,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
             });
         }
         if !args.json {
-            eprintln!("{}: evaluated on {}", id, evaluator.describe());
+            eprintln!("{id} ({grasp_type}): evaluated on {}", evaluator.describe());
         }
     }
     let results: Vec<Evaluation> = results
@@ -114,8 +128,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
 
     if args.json {
         let mut out = String::new();
-        for ((line, record), e) in records.iter().zip(&results) {
-            let hand = &hands[&record.hand];
+        for (i, ((line, record), e)) in records.iter().zip(&results).enumerate() {
+            let hand = scoring_hand(&hands[&record.hand], label(i));
+            let hand = hand.as_ref();
             let mut v = serde_json::to_value(record)?;
             let obj = v.as_object_mut().expect("a record is an object");
             obj.insert("line".into(), (*line).into());
@@ -177,9 +192,10 @@ pub fn run(args: EvalArgs) -> anyhow::Result<ExitCode> {
         "{:>6}  {:>9} {:>9} {:>8} {:>8} {:>7}  {:>5} {:>5} {:>8} {:>7} {:>6}  {:>5}",
         "line", "M", "distance", "angle", "penalty", "joints", "pen.", "coll.", "depth mm", "contact", "groups", "cone"
     );
-    for ((line, record), e) in records.iter().zip(&results) {
+    for (i, ((line, record), e)) in records.iter().zip(&results).enumerate() {
         let m = &e.metric;
-        let hand = &hands[&record.hand];
+        let hand = scoring_hand(&hands[&record.hand], label(i));
+        let hand = hand.as_ref();
         println!(
             "{:>6}  {:>9.3} {:>9.3} {:>8.3} {:>8.1} {:>7.3}  {:>5} {:>5} {:>8.2} {:>7} {:>6}  {:>2}/{:<2}",
             line,

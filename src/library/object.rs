@@ -215,13 +215,15 @@ pub fn synthesize_object(
             .as_ref()
             .is_some_and(|o| crate::quality::holds(o, &hand, p, w, &settings.metric))
     };
+    // A grasp type is scored on the pairs it uses.
+    let scoring = crate::space::scoring_hand(&hand, &space.label);
     let input = SynthInput {
         surface: &surface,
         proxy: proxy.as_ref().map(|(s, e)| (s, *e)),
         // Approach points are taken on the proxy when there is one (the search runs on it).
         approach_surface: approach.as_ref().or(proxy.as_ref().map(|p| &p.0)).unwrap_or(&surface),
         aoi: job.aoi,
-        hand: &hand,
+        hand: &scoring,
         space,
         metric: settings.metric,
         hold: needs_hold.then_some(&hold_test as &crate::optimize::synth::HoldTest),

@@ -182,6 +182,29 @@ pub fn train_set(
     Ok((ModelSet::new(description, models), skipped))
 }
 
+/// The hand whose antagonistic pairs score grasps of the model labelled `label`: for
+/// a grasp type, only the pairs of the roles it uses ([`GraspType::roles`]); for the
+/// general model (or a class that is not one of the six types, or a hand with none of
+/// those roles), every pair.
+pub fn scoring_hand<'a>(hand: &'a Hand, label: &str) -> std::borrow::Cow<'a, Hand> {
+    let Some(t) = GraspType::from_name(label) else {
+        return std::borrow::Cow::Borrowed(hand);
+    };
+    let roles = t.roles();
+    let pairs: Vec<_> = hand
+        .pairs
+        .iter()
+        .filter(|p| roles.contains(&p.role.as_str()))
+        .cloned()
+        .collect();
+    if pairs.is_empty() {
+        return std::borrow::Cow::Borrowed(hand);
+    }
+    let mut scoring = hand.clone();
+    scoring.pairs = pairs;
+    std::borrow::Cow::Owned(scoring)
+}
+
 /// The shipped default model set: the general model and one per Schlesinger type,
 /// trained from the synthetic demonstrations with the default settings.
 pub fn default_model_set() -> ModelSet {

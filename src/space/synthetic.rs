@@ -40,6 +40,31 @@ impl GraspType {
         GraspType::Lateral,
     ];
 
+    /// The type named `name`, if any.
+    pub fn from_name(name: &str) -> Option<GraspType> {
+        GraspType::ALL.into_iter().find(|t| t.name() == name)
+    }
+
+    /// The roles of the antagonistic pairs this type uses, the pairs that score it
+    /// ([`crate::space::scoring_hand`]): a power grasp presses the object against the
+    /// palm and wraps it with the thumb; a pad grasp opposes the thumb's pad to the
+    /// fingers' (a tip pinch is not scored on the palm); a lateral pinch presses the
+    /// thumb's pad on the side of the index; a hook holds against the fingers and palm.
+    pub fn roles(self) -> &'static [&'static str] {
+        match self {
+            GraspType::Cylindrical => &[
+                "thumb wrap",
+                "thenar opposition",
+                "palm opposition",
+                "thumb-palm opposition",
+            ],
+            GraspType::Spherical => &["pad opposition", "thumb wrap", "thenar opposition", "palm opposition"],
+            GraspType::Hook => &["palm opposition"],
+            GraspType::Palmar | GraspType::Tip => &["pad opposition"],
+            GraspType::Lateral => &["side opposition", "thenar opposition"],
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             GraspType::Cylindrical => "cylindrical",
