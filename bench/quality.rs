@@ -54,7 +54,7 @@ fn main() -> anyhow::Result<()> {
     let models = ModelSet::embedded_default();
     let settings = Settings::defaults(&models, args.count, Require::ForceClosure, Backend::Cpu);
     let job = ObjectJob {
-        path: Some(path.clone()),
+        source: graspforge::library::object::Source::File(path.clone()),
         units: Units::M,
         scale: 1.0,
         grasp_type: None,

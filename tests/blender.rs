@@ -1,7 +1,9 @@
 //! The rigged scenes in a real client: Blender's own glTF importer (Debian's
 //! `blender`, headless, installed by `.ci/install-deps`) finds the object, the hand's
 //! armature and skinned mesh, and the closing action, and the animated hand ends
-//! nearer the object than it starts. Fails, not skips, without Blender.
+//! nearer the object than it starts. The scene is the hardest one to write: the rig
+//! given as a `.gltf` with its buffer beside it, exported `--up-z`. Fails, not skips,
+//! without Blender.
 
 mod common;
 use common::{bin, shared, tempdir};
@@ -21,10 +23,20 @@ fn blender_imports_a_rigged_scene_with_its_armature_and_closing_action() {
             "cpu",
             "--no-thumbnails",
         ])
-        .args(["--require", "sound", "--keep-unsound", "--hand"])
-        .arg(shared("hands/webxr-generic-hand/right.glb"))
+        .args(["--require", "sound", "--keep-unsound", "--no-scenes", "--hand"])
+        .arg(common::gltf_copy_of(
+            &shared("hands/webxr-generic-hand/right.glb"),
+            &dir.join("hand"),
+        ))
         .arg("-o")
         .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["export", "--up-z", "-o"])
+        .arg(dir.join("z-up"))
+        .arg(dir.join("grasps.jsonl"))
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -36,7 +48,7 @@ fn blender_imports_a_rigged_scene_with_its_armature_and_closing_action() {
             "tests/tools/blender_import.py",
             "--",
         ])
-        .arg(dir.join("scenes/grasp-01.glb"))
+        .arg(dir.join("z-up/grasp-0001.glb"))
         .output()
         .unwrap_or_else(|e| panic!("Blender is needed (.ci/install-deps installs it): {e}"));
     let text = String::from_utf8_lossy(&b.stdout);
@@ -53,7 +65,7 @@ fn blender_imports_a_rigged_scene_with_its_armature_and_closing_action() {
     assert!(objects.iter().any(|(_, k)| k == "ARMATURE"), "{r}");
     assert!(has("r_handMeshNode", "MESH"), "the hand's own skinned mesh: {r}");
     let actions: Vec<String> = serde_json::from_value(r["actions"].clone()).unwrap();
-    assert!(actions.iter().any(|a| a.starts_with("grasp-01 close")), "{r}");
+    assert!(actions.iter().any(|a| a.starts_with("grasp-0001 close")), "{r}");
     assert_eq!(r["animated"], true, "{r}");
     let frames = r["frames"].as_array().unwrap();
     let gap = |f: &serde_json::Value| r["gap_mm"][f.to_string()].as_array().unwrap().clone();

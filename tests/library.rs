@@ -403,3 +403,60 @@ fn one_run_over_every_kind_of_failure_finishes() {
     assert!(out.join("summary.json").is_file() && out.join("library.jsonl").is_file());
     assert_eq!(done, 1, "tri_a is written");
 }
+
+/// The count asked for: an object that gets fewer grasps than asked (here: force
+/// closure asked of a search of 5 evaluations a run) is named with its count, in the
+/// summary and on screen, and every object the summary does not name has them all.
+#[test]
+fn every_shortfall_is_named_in_the_summary_and_on_screen() {
+    let dir = tempdir("shortfall");
+    let out = dir.join("lib");
+    let o = bin()
+        .arg("library")
+        .arg(shared("meshes/ycb"))
+        .arg("-o")
+        .arg(&out)
+        .args(["--grasps-per-object", "4", "--budget", "5", "--backend", "cpu"])
+        .args(["--require", "force-closure", "--no-scenes", "--no-thumbnails"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["asked"], 4 * 6);
+    let shortfalls = summary["shortfalls"].as_array().unwrap();
+    assert!(
+        !shortfalls.is_empty(),
+        "a 5-evaluation search finds every grasp: {summary}"
+    );
+    let mut named = std::collections::BTreeMap::new();
+    for f in shortfalls {
+        let id = f["object"].as_str().unwrap();
+        named.insert(id.to_string(), f["made"].as_u64().unwrap());
+        assert_eq!(f["asked"], 4);
+        assert!(f["made"].as_u64().unwrap() < 4 && f["rounds"].as_u64().unwrap() >= 1);
+        assert!(
+            stdout.contains(&format!("short: {id}: {} of 4 grasps after", f["made"])),
+            "{stdout}"
+        );
+        assert!(
+            stderr.contains(&format!("note: {id}: {} of 4 grasps", f["made"])),
+            "{stderr}"
+        );
+    }
+    let mut total = 0;
+    for entry in std::fs::read_dir(out.join("objects")).unwrap() {
+        let d = entry.unwrap().path();
+        let done: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join("done.json")).unwrap()).unwrap();
+        let made = common::line_count(&d.join("grasps.jsonl")) as u64;
+        total += made;
+        assert_eq!(done["grasps"].as_u64(), Some(made));
+        match named.get(done["id"].as_str().unwrap()) {
+            Some(&m) => assert_eq!(m, made),
+            None => assert_eq!(made, 4, "{} has {made} of 4 and is not named", done["id"]),
+        }
+    }
+    assert_eq!(summary["grasps"].as_u64(), Some(total));
+}

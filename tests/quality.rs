@@ -422,7 +422,9 @@ fn the_quality_experiment_writes_its_table() {
 fn naturalness_against_human_grasps_matches_its_independent_figures() {
     use graspforge::quality::natural::{Reference, naturalness};
     let csv = shared("data/ycb_affordance_mano/mano_pose_367.csv");
-    let all = graspforge::space::import::mano::read(&csv, None).unwrap().postures;
+    let all = graspforge::space::import::mano::read(&csv, None, graspforge::hand::Side::Right)
+        .unwrap()
+        .postures;
     let reference = Reference::load(&csv).unwrap();
     assert_eq!(reference.len(), 367);
     let itself = naturalness(&reference, &all);

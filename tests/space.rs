@@ -260,6 +260,7 @@ fn mano_poses_import_and_flex_into_the_palm() {
     let d = mano::read(
         &shared("data/ycb_affordance_mano/mano_pose_367.csv"),
         Some("feix_taxonomy"),
+        graspforge::hand::Side::Right,
     )
     .unwrap();
     assert_eq!(d.len(), 367);
@@ -287,7 +288,12 @@ fn mano_poses_import_and_flex_into_the_palm() {
 /// tilt the other way, 25 to 55 degrees off.
 #[test]
 fn mano_poses_flex_about_the_hands_own_finger_axes() {
-    let d = mano::read(&shared("data/ycb_affordance_mano/mano_pose_367.csv"), None).unwrap();
+    let d = mano::read(
+        &shared("data/ycb_affordance_mano/mano_pose_367.csv"),
+        None,
+        graspforge::hand::Side::Right,
+    )
+    .unwrap();
     let hand = Hand::embedded_default();
     for f in 0..4 {
         for k in [1, 2] {

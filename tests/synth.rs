@@ -135,8 +135,10 @@ fn several_runs_per_grasp_fill_larger_batches() {
     let (three, records) = run("3");
     assert!(three["runs"].as_u64().unwrap() >= 12, "{three}");
     let per_call = |v: &Value| v["candidates_per_call"].as_f64().unwrap();
+    // Three runs a grasp fill batches three times larger; one run a grasp may take a
+    // second round of twice as many runs, which halves the gap at worst.
     assert!(
-        per_call(&three) > 2.0 * per_call(&one),
+        per_call(&three) >= 1.9 * per_call(&one),
         "{} vs {}",
         per_call(&three),
         per_call(&one)

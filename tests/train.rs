@@ -201,3 +201,71 @@ fn nonsense_training_is_refused_clearly() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("corrupt.json is not a valid grasp-space model"));
 }
+
+/// MANO's left model is its right one mirrored across x (a right pose's axis-angle
+/// `(x, y, z)` is the mirrored left pose's `(x, -y, -z)`): the YCB-Affordance grasps
+/// mirrored so, read as left-model rows (`--side left`) and mirrored onto the right
+/// default hand, train the same model as the rows themselves.
+#[test]
+fn train_reads_left_mano_rows_as_the_mirror_of_right_ones() {
+    let dir = tempdir("mano-left");
+    let text = std::fs::read_to_string(shared("data/ycb_affordance_mano/mano_pose_367.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let mirrored_columns: Vec<bool> = header
+        .iter()
+        .map(|h| h.starts_with('j') && (h.ends_with("_y") || h.ends_with("_z")))
+        .collect();
+    assert_eq!(mirrored_columns.iter().filter(|&&m| m).count(), 30);
+    let mut left = header.join(",") + "\n";
+    for line in lines {
+        let fields: Vec<String> = line
+            .split(',')
+            .zip(&mirrored_columns)
+            .map(|(f, &m)| {
+                if m {
+                    format!("{}", -f.parse::<f64>().unwrap())
+                } else {
+                    f.to_string()
+                }
+            })
+            .collect();
+        left += &(fields.join(",") + "\n");
+    }
+    std::fs::write(dir.join("left.csv"), left).unwrap();
+    let right = run_json(
+        &["train", "--format", "mano", "-o"],
+        &[
+            &dir.join("right.json"),
+            &shared("data/ycb_affordance_mano/mano_pose_367.csv"),
+        ],
+    );
+    let left = run_json(
+        &["train", "--format", "mano", "--side", "left", "-o"],
+        &[&dir.join("left.json"), &dir.join("left.csv")],
+    );
+    assert!(
+        left["imports"][0]["notes"]
+            .to_string()
+            .contains("left-hand MANO poses mirrored onto default-right"),
+        "{left}"
+    );
+    for key in ["samples", "k"] {
+        assert_eq!(left[key], right[key], "{key}");
+    }
+    for key in ["log_tau", "mean_log_likelihood"] {
+        let (a, b) = (left[key].as_f64().unwrap(), right[key].as_f64().unwrap());
+        assert!((a - b).abs() < 1e-6 * b.abs().max(1.0), "{key}: {a} vs {b}");
+    }
+    let spectrum = |v: &Value| -> Vec<f64> {
+        v["spectrum"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    for (a, b) in spectrum(&left).iter().zip(spectrum(&right)) {
+        assert!((a - b).abs() < 1e-9 * b.abs().max(1e-6), "spectrum {a} vs {b}");
+    }
+}

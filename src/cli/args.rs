@@ -265,16 +265,7 @@ impl SynthesisArgs {
         grasps: usize,
         fixed: graspforge::optimize::params::Fixed,
     ) -> anyhow::Result<graspforge::library::object::Settings<'a>> {
-        if grasps == 0 {
-            anyhow::bail!("the number of grasps must be at least 1");
-        }
-        if self.budget == 0 {
-            anyhow::bail!("--budget must be at least 1 evaluation per run");
-        }
-        if !(1..=64).contains(&self.runs_per_grasp) {
-            anyhow::bail!("--runs-per-grasp must be 1 to 64, not {}", self.runs_per_grasp);
-        }
-        Ok(graspforge::library::object::Settings {
+        let settings = graspforge::library::object::Settings {
             models,
             model_name,
             hand: self.hand.clone(),
@@ -292,7 +283,9 @@ impl SynthesisArgs {
             metric: self.metric.config()?,
             proxy: self.proxy_triangles,
             quality: self.quality,
-        })
+        };
+        settings.validate()?;
+        Ok(settings)
     }
 }
 
@@ -302,6 +295,24 @@ pub fn record_rig(spec: &str, grasps: &Path) -> Option<graspforge::hand::gltf_ha
     graspforge::hand::file::candidates(Path::new(spec), grasps.parent())
         .iter()
         .find_map(|p| graspforge::hand::gltf_hand::rig_of(&p.display().to_string()))
+}
+
+/// The skins of the records' rigged hands (glTF hands), by hand spec, each read once
+/// (found as [`record_rig`] finds them; a hand that cannot be read is named by
+/// [`record_hands`]).
+pub fn record_skins(
+    records: &[(usize, graspforge::io::GraspRecord)],
+    grasps: &Path,
+) -> HashMap<String, graspforge::hand::gltf_hand::SkinnedMesh> {
+    let mut skins = HashMap::new();
+    for (_, r) in records {
+        if !skins.contains_key(&r.hand)
+            && let Some(rig) = record_rig(&r.hand, grasps)
+        {
+            skins.insert(r.hand.clone(), rig.hand.skin);
+        }
+    }
+    skins
 }
 
 /// The hand of every record, by its spec (an id, or a file found beside the records):
@@ -320,4 +331,20 @@ pub fn record_hands(
         }
     }
     Ok(hands)
+}
+
+/// A hand's side on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum SideArg {
+    Right,
+    Left,
+}
+
+impl From<SideArg> for graspforge::hand::Side {
+    fn from(s: SideArg) -> Self {
+        match s {
+            SideArg::Right => graspforge::hand::Side::Right,
+            SideArg::Left => graspforge::hand::Side::Left,
+        }
+    }
 }

@@ -111,7 +111,7 @@ fn quality_table(
     let mut postures_all = Vec::new();
     for m in meshes {
         let job = ObjectJob {
-            path: Some(m.clone()),
+            source: graspforge::library::object::Source::File(m.clone()),
             units: mesh::Units::M,
             scale: 1.0,
             grasp_type: None,

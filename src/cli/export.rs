@@ -9,7 +9,6 @@ use anyhow::Context;
 use clap::Args;
 
 use super::args::MeshArgs;
-use graspforge::hand::Hand;
 use graspforge::hand::shape::posed_hand;
 use graspforge::io::gltf::{SceneObject, SensorMark, write_glb};
 use graspforge::io::read_records;
@@ -23,13 +22,13 @@ pub struct ExportArgs {
     /// The folder for the .glb scenes (one per grasp: grasp-<line>.glb).
     #[arg(short, long)]
     output: PathBuf,
-    /// The object's file is Z-up: turn the scene so that it stands up in glTF (Y-up).
-    /// (A glTF hand is then drawn as capsules: its rig keeps the object's frame.)
+    /// The object's file is Z-up: turn the scene so that it stands up in glTF (Y-up):
+    /// a root node turns the object and the hand (a glTF hand's rig too) by -90° about x.
     #[arg(long)]
     up_z: bool,
     /// What to write: a glTF scene per grasp, a BVH per grasp (the hand's skeleton
     /// closing from rest to the grasp in 0.5 s), or the grasps' MANO parameters
-    /// (mano.csv and .npy arrays; right hands).
+    /// (mano.csv and .npy arrays, for MANO's model of the records' side).
     #[arg(long, value_enum, default_value_t = ExportFormat::Gltf)]
     format: ExportFormat,
 }
@@ -52,20 +51,22 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let object = SceneObject::new(&mesh);
     let hands = super::args::record_hands(&records, &args.grasps)?;
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
-    // A glTF hand is written as its own rig (found as its records' hand is; checked
-    // once per hand that a scene can be written from it).
-    // With --up-z no rig is read.
+    // A glTF hand is written as its own rig (found as its records' hand is), read
+    // once per hand.
     let mut rigs: std::collections::HashMap<&str, Option<graspforge::hand::gltf_hand::Rig>> = Default::default();
-    for (_, r) in records.iter().filter(|_| !args.up_z) {
-        rigs.entry(r.hand.as_str()).or_insert_with(|| {
-            super::args::record_rig(&r.hand, &args.grasps).filter(|r| graspforge::io::rig::writable(&r.bytes))
-        });
+    for (_, r) in &records {
+        rigs.entry(r.hand.as_str())
+            .or_insert_with(|| super::args::record_rig(&r.hand, &args.grasps));
     }
     // Each rig read, and the object encoded, once for all its scenes.
     let scenes: std::collections::HashMap<&str, graspforge::io::rig::RigScene> = rigs
         .iter()
         .filter_map(|(&h, rig)| rig.as_ref().map(|rig| (h, rig)))
-        .map(|(h, rig)| graspforge::io::rig::RigScene::new(&rig.bytes, &rig.hand, &mesh).map(|s| (h, s)))
+        .map(|(h, rig)| {
+            graspforge::io::rig::RigScene::new(rig, &mesh, args.up_z)
+                .map(|s| (h, s))
+                .map_err(|e| anyhow::anyhow!("{}: {e}", rig.path.display()))
+        })
         .collect::<Result<_, _>>()?;
     let mut rigged = 0;
     for (line, r) in &records {
@@ -121,16 +122,20 @@ fn bvh(args: &ExportArgs, records: &[(usize, graspforge::io::GraspRecord)]) -> a
 
 /// `--format mano`: every record's MANO parameters (see [`graspforge::io::mano`]).
 fn mano(args: &ExportArgs, records: &[(usize, graspforge::io::GraspRecord)]) -> anyhow::Result<ExitCode> {
-    let base = args.grasps.parent().map(|p| p.to_path_buf());
+    let hands = super::args::record_hands(records, &args.grasps)?;
     let mut grasps = Vec::with_capacity(records.len());
+    let mut side = None;
     for (line, r) in records {
-        let h = Hand::resolve(&r.hand, base.as_deref())
-            .map_err(|e| anyhow::anyhow!("{} line {line}: {e}", args.grasps.display()))?;
-        if h.side != graspforge::hand::Side::Right {
+        let h = &hands[&r.hand];
+        // One MANO model per side: a set is all of one side.
+        let side = *side.get_or_insert(h.side);
+        if h.side != side {
             anyhow::bail!(
-                "{} line {line}: {} is a left hand, and MANO export is for right hands (MANO's left model has a canonical frame of its own)",
+                "{} line {line}: {} is a {} hand among {} hands, and MANO's left and right models differ: export each side's records on their own",
                 args.grasps.display(),
-                h.id
+                h.id,
+                h.side.name(),
+                side.name()
             );
         }
         let label = r
@@ -139,13 +144,17 @@ fn mano(args: &ExportArgs, records: &[(usize, graspforge::io::GraspRecord)]) -> 
             .and_then(|v| v.as_str())
             .unwrap_or("")
             .to_string();
-        grasps.push((graspforge::io::mano::ManoGrasp::of(&r.posture(), &r.wrist), label));
+        grasps.push((
+            graspforge::io::mano::ManoGrasp::of(h.side, &r.posture(), &r.wrist),
+            label,
+        ));
     }
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     graspforge::io::mano::write(&args.output, &grasps)?;
     println!(
-        "wrote the MANO parameters of {} grasps to {} (mano.csv, mano_global_orient.npy, mano_hand_pose.npy, mano_transl.npy)",
+        "wrote the MANO parameters of {} grasps, for MANO's {} model, to {} (mano.csv, mano_global_orient.npy, mano_hand_pose.npy, mano_transl.npy)",
         grasps.len(),
+        side.unwrap_or(graspforge::hand::Side::Right).name(),
         args.output.display()
     );
     Ok(ExitCode::SUCCESS)

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::Args;
 
+use super::args::SideArg;
 use graspforge::hand::{Hand, Side};
 
 #[derive(Args)]
@@ -29,12 +30,6 @@ pub struct HandArgs {
     json: bool,
 }
 
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum SideArg {
-    Right,
-    Left,
-}
-
 pub fn run(args: HandArgs) -> anyhow::Result<ExitCode> {
     let hand = match args.length {
         Some(l) => {
@@ -42,9 +37,9 @@ pub fn run(args: HandArgs) -> anyhow::Result<ExitCode> {
                 anyhow::bail!("--length is in metres: a hand is 0.05 to 0.5 m long, not {l}");
             }
             let right = Hand::anthropometric(l);
-            match args.side {
-                SideArg::Right => right,
-                SideArg::Left => right.mirrored(),
+            match Side::from(args.side) {
+                Side::Right => right,
+                Side::Left => right.mirrored(),
             }
         }
         None => Hand::resolve(&args.hand, None)?,
@@ -58,7 +53,7 @@ pub fn run(args: HandArgs) -> anyhow::Result<ExitCode> {
         print!("{}", hand.to_json());
         return Ok(ExitCode::SUCCESS);
     }
-    let side = if hand.side == Side::Right { "right" } else { "left" };
+    let side = hand.side.name();
     println!(
         "{} ({side} hand, {:.0} mm wrist to middle tip)",
         hand.id,

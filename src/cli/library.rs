@@ -72,6 +72,22 @@ fn print(s: &Summary, json: bool, out: &std::path::Path) -> anyhow::Result<()> {
     for (id, why) in &s.failures {
         println!("  failed: {id}: {why}");
     }
+    if s.asked > 0 {
+        let short: usize = s.shortfalls.iter().map(|f| f.asked - f.made).sum();
+        if short == 0 && s.failed == 0 {
+            println!("  every object has the {} grasps asked for", s.asked / s.objects.max(1));
+        }
+        for f in &s.shortfalls {
+            println!(
+                "  short: {}: {} of {} grasps{}",
+                f.object,
+                f.made,
+                f.asked,
+                f.rounds
+                    .map_or(String::new(), |r| format!(" after {r} rounds of search"))
+            );
+        }
+    }
     Ok(())
 }
 

@@ -16,7 +16,7 @@ use graspforge::metric::MetricConfig;
 use graspforge::quality::diversity::joint_positions;
 use graspforge::quality::natural::{Reference, as_right, naturalness};
 use graspforge::quality::set::{Stat, set_quality};
-use graspforge::quality::{Object, Quality, measure};
+use graspforge::quality::{Object, Quality, measure_drawn};
 
 #[derive(Args)]
 pub struct QualityArgs {
@@ -59,6 +59,7 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
     let reference = args.reference.as_deref().map(Reference::load).transpose()?;
     let records = read_records(&args.grasps)?;
     let hands = super::args::record_hands(&records, &args.grasps)?;
+    let skins = super::args::record_skins(&records, &args.grasps);
     let (mesh, mesh_name) = args.mesh.load_for(&records, &args.grasps)?;
     let surface = Surface::new(mesh);
     let object = Object::new(&surface);
@@ -70,7 +71,14 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         .par_iter()
         .map(|(line, r)| Row {
             line: *line,
-            quality: measure(&object, &hands[&r.hand], &r.posture(), &r.wrist, &config),
+            quality: measure_drawn(
+                &object,
+                &hands[&r.hand],
+                skins.get(&r.hand),
+                &r.posture(),
+                &r.wrist,
+                &config,
+            ),
             human_nn_deg: None,
         })
         .collect();

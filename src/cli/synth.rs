@@ -118,7 +118,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     }
     let (models, model_name) = args.synthesis.models()?;
     let job = ObjectJob {
-        path: args.mesh.mesh.clone(),
+        source: graspforge::library::object::Source::file_or_demo(args.mesh.mesh.clone()),
         units: args.mesh.units,
         scale: args.mesh.scale,
         grasp_type: args.grasp_type.clone(),
@@ -168,11 +168,11 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         sound_optima: result.sound_optima,
         force_closure_optima: result.force_closure_optima,
         require: settings.synth.require.name(),
-        sound: result.grasps.iter().filter(|g| g.metric.is_sound()).count(),
+        sound: result.grasps.iter().filter(|g| g.is_sound(&settings.metric)).count(),
         force_closure: result
             .grasps
             .iter()
-            .filter(|g| g.metric.is_sound() && g.epsilon > 0.0)
+            .filter(|g| g.is_sound(&settings.metric) && g.epsilon > 0.0)
             .count(),
         hold: settings.quality.then(|| {
             outcome
@@ -200,13 +200,10 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     };
     if outcome.model_mirrored {
         eprintln!(
-            "note: the model's {} postures are mirrored for {}, a {} hand",
-            side_name(hand.side.mirrored()),
+            "note: the model's {}-hand postures are mirrored for {}, a {} hand",
+            hand.side.mirrored().name(),
             hand.id,
-            match hand.side {
-                graspforge::hand::Side::Right => "right",
-                graspforge::hand::Side::Left => "left",
-            }
+            hand.side.name()
         );
     }
     let met = match settings.synth.require {
@@ -283,11 +280,4 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     }
     println!("wrote {}", summary.output);
     Ok(ExitCode::SUCCESS)
-}
-
-fn side_name(side: graspforge::hand::Side) -> &'static str {
-    match side {
-        graspforge::hand::Side::Right => "right-hand",
-        graspforge::hand::Side::Left => "left-hand",
-    }
 }

@@ -64,6 +64,11 @@ pub struct TrainArgs {
     /// exponential maps).
     #[arg(long, default_value = "default-right")]
     hand: String,
+    /// MANO: the side of the MANO model the rows are poses of (`export --format mano`
+    /// writes a left hand's grasps for MANO's left model). Postures of the other side
+    /// than --hand's are mirrored onto it.
+    #[arg(long, value_enum, default_value_t = super::args::SideArg::Right)]
+    side: super::args::SideArg,
     /// Where to write the model set.
     #[arg(short, long)]
     output: PathBuf,
@@ -152,7 +157,24 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             Format::ExpMap => import::exp_map::read(path, class, args.sequence_column.as_deref())?,
             Format::Glove => import::glove::read(path, glove_mapping.as_ref().expect("set for glove"), &hand, class)?,
             Format::Bvh => import::bvh::read(path, bvh_map.as_ref(), &hand)?,
-            Format::Mano => import::mano::read(path, class)?,
+            Format::Mano => {
+                let side = graspforge::hand::Side::from(args.side);
+                let mut d = import::mano::read(path, class, side)?;
+                if side != hand.side {
+                    d.postures
+                        .iter_mut()
+                        .for_each(|p| *p = graspforge::hand::posture::mirror(p));
+                    if let Some(r) = d.reports.last_mut() {
+                        r.notes.push(format!(
+                            "{}-hand MANO poses mirrored onto {}, a {} hand",
+                            side.name(),
+                            hand.id,
+                            hand.side.name()
+                        ));
+                    }
+                }
+                d
+            }
             Format::Synthetic => unreachable!("no inputs"),
         };
         if let Some(label) = args.labels.get(i) {

@@ -42,6 +42,10 @@ pub struct HandGeometry {
     pub thickness: [f32; JOINT_COUNT],
     /// Half the palm's thickness (metres).
     pub palm_half_thickness: f32,
+    /// Each segment's collision capsule radius, where it is not half the segment's
+    /// thickness (a skinned hand's capsules enclose its skin, which reaches farther
+    /// from the bone than the pad its sensor sits on).
+    pub capsule_radius: Option<[f32; JOINT_COUNT]>,
 }
 
 impl HandGeometry {
@@ -93,6 +97,7 @@ impl HandGeometry {
             tips,
             thickness,
             palm_half_thickness: 0.07 * s,
+            capsule_radius: None,
         }
     }
 
@@ -210,7 +215,9 @@ impl HandGeometry {
             capsules: (0..JOINT_COUNT)
                 .map(|j| Capsule {
                     joint: j,
-                    radius: 0.5 * self.thickness[j],
+                    radius: self
+                        .capsule_radius
+                        .map_or(0.5 * self.thickness[j], |r| r[j].max(0.5 * self.thickness[j])),
                     anchor: anchor_of(j),
                 })
                 .collect(),

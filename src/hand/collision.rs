@@ -173,7 +173,7 @@ pub fn segment_of(pose: &Pose, j: usize) -> [Vec3; 2] {
     [pose.positions[j], b]
 }
 
-fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f32 {
+pub(crate) fn point_segment_distance(p: Vec3, a: Vec3, b: Vec3) -> f32 {
     let ab = b - a;
     let t = ((p - a).dot(ab) / ab.length_squared().max(1e-20)).clamp(0.0, 1.0);
     (p - (a + t * ab)).length()

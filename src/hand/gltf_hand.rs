@@ -365,17 +365,19 @@ fn build(
     if mesh.normals.len() != mesh.positions.len() {
         mesh.normals.clear();
     }
+    // Each segment fitted to the skin its joint carries (vertices whose largest weight,
+    // over a half, is that joint's): its capsule (and its sensor) reaches three
+    // quarters of that skin, and a distal segment's bone runs on past the rig's tip node
+    // to where the fingertip's skin ends, so that its capsule need not be fat to cover
+    // it. The capsules only approximate the skin (a finger's bone runs nearer its back
+    // than its pad, and the thenar's bulk rides on the thumb's metacarpal): grasps are
+    // settled on the skin itself before they are kept ([`crate::optimize::skin`]).
+    let mut capsule_radius = [0.0f32; JOINT_COUNT];
     for j in 0..JOINT_COUNT {
         let Some(skin_id) = skin_joints.iter().position(|&i| i == joint_nodes[j]) else {
             continue;
         };
-        let a = geometry.joints[j];
-        let b = if j % 3 == 2 {
-            geometry.tips[j / 3]
-        } else {
-            geometry.joints[j + 1]
-        };
-        let mut radii: Vec<f32> = mesh
+        let carried: Vec<Vec3> = mesh
             .positions
             .iter()
             .zip(&mesh.joints)
@@ -384,16 +386,43 @@ fn build(
                 let best = (0..4).max_by(|&p, &q| ws[p].total_cmp(&ws[q])).unwrap_or(0);
                 js[best] as usize == skin_id && ws[best] > 0.5
             })
-            .filter_map(|((p, _), _)| {
-                let t = (*p - a).dot(b - a) / (b - a).length_squared();
-                (0.2..=0.8).contains(&t).then(|| (*p - (a + t * (b - a))).length())
-            })
+            .map(|((p, _), _)| *p)
             .collect();
-        if radii.len() >= 8 {
-            radii.sort_by(f32::total_cmp);
-            geometry.thickness[j] = 2.0 * radii[radii.len() / 2];
+        if carried.len() < 8 {
+            continue;
         }
+        let a = geometry.joints[j];
+        let b = if j % 3 == 2 {
+            geometry.tips[j / 3]
+        } else {
+            geometry.joints[j + 1]
+        };
+        let fitted = |end: Vec3| {
+            let mut d: Vec<f32> = carried
+                .iter()
+                .map(|p| super::collision::point_segment_distance(*p, a, end))
+                .collect();
+            d.sort_by(f32::total_cmp);
+            d[(d.len() * 3 / 4).min(d.len() - 1)]
+        };
+        if j % 3 == 2 {
+            // The extension (in steps of half a millimetre, up to 2 cm) that makes the
+            // fitted capsule thinnest.
+            let dir = (b - a).normalize_or_zero();
+            let (best, radius) = (0..=40)
+                .map(|k| {
+                    let e = 0.0005 * k as f32;
+                    (e, fitted(b + dir * e))
+                })
+                .fold((0.0, f32::INFINITY), |m, c| if c.1 < m.1 - 1e-5 { c } else { m });
+            geometry.tips[j / 3] = b + dir * best;
+            capsule_radius[j] = radius;
+        } else {
+            capsule_radius[j] = fitted(b);
+        }
+        geometry.thickness[j] = 2.0 * capsule_radius[j];
     }
+    geometry.capsule_radius = Some(capsule_radius);
     // The flat hand (see the module notes), and each segment's rest-to-flat turn.
     let metacarpals: Vec<Vec3> = metacarpals_g.iter().map(|&p| to_right(p)).collect();
     let rest = geometry.clone();
@@ -553,6 +582,26 @@ impl SkinnedMesh {
     /// after `j` does, from bind to flat and then by the posture
     /// (`p_j + R_j F_j (x - bind_j)`, `F_j` = [`Self::bind_to_flat`]); the wrist and
     /// the finger metacarpals move with the palm.
+    /// The skin posed by linear blend skinning (object frame): each vertex the
+    /// weighted sum of its joints' matrices applied to it, the weights normalised, as
+    /// glTF viewers and Blender pose it.
+    pub fn pose(&self, hand: &Hand, posture: &crate::hand::Posture, wrist: &crate::hand::WristPose) -> Vec<Vec3> {
+        let m = self.joint_matrices(hand, posture, wrist);
+        self.positions
+            .iter()
+            .zip(&self.joints)
+            .zip(&self.weights)
+            .map(|((p, js), ws)| {
+                let total: f32 = ws.iter().sum();
+                let total = if total > 1e-6 { total } else { 1.0 };
+                (0..4)
+                    .filter(|&k| ws[k] > 0.0)
+                    .map(|k| m[js[k] as usize].transform_point3(*p) * (ws[k] / total))
+                    .sum()
+            })
+            .collect()
+    }
+
     pub fn joint_matrices(
         &self,
         hand: &Hand,
@@ -576,10 +625,12 @@ impl SkinnedMesh {
     }
 }
 
-/// A hand given as a glTF file: its bytes (for exports of the rig itself) and the
-/// hand read from them.
+/// A hand given as a glTF file: its bytes (for exports of the rig itself), where it
+/// is (a `.gltf`'s buffers and images are found beside it) and the hand read from
+/// them.
 pub struct Rig {
     pub bytes: Vec<u8>,
+    pub path: std::path::PathBuf,
     pub hand: GltfHand,
 }
 
@@ -592,5 +643,9 @@ pub fn rig_of(spec: &str) -> Option<Rig> {
     // Read once: the hand and the bytes a rigged scene is written from are one file.
     let bytes = std::fs::read(spec).ok()?;
     let hand = GltfHand::from_bytes(Path::new(spec), &bytes, None).ok()?;
-    Some(Rig { bytes, hand })
+    Some(Rig {
+        bytes,
+        path: Path::new(spec).to_path_buf(),
+        hand,
+    })
 }

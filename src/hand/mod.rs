@@ -102,6 +102,14 @@ pub enum Side {
 }
 
 impl Side {
+    /// `"right"` or `"left"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Right => "right",
+            Side::Left => "left",
+        }
+    }
+
     /// The other side.
     pub fn mirrored(self) -> Side {
         match self {

@@ -15,8 +15,12 @@
 //!   template whose `J0` is at the origin. With MANO, subtract your shape's `J0`
 //!   (row 0 of `J_regressor @ v_shaped`): `transl = written - J0`.
 //!
-//! Only right hands: MANO's left model has a canonical frame of its own, which is not
-//! mapped here, so a left hand's grasps are refused with a message.
+//! Left hands are written for MANO's left model (its own canonical frame, the right
+//! one mirrored: see [`crate::hand::mano`]): smplx `MANO(..., is_rhand=False,
+//! flat_hand_mean=True, use_pca=False)`, manopth `ManoLayer(side='left',
+//! flat_hand_mean=True, use_pca=False)`; `transl` means the same for it (the wrist
+//! joint's position; subtract the left model's own `J0`). The file does not say which
+//! side its rows are of: `train --format mano --side left` reads them back.
 
 use std::path::Path;
 
@@ -26,7 +30,7 @@ use super::atomic::write_atomically;
 use super::npy::npy_f32;
 use crate::hand::mano::{mano_to_hand, to_mano_frame};
 use crate::hand::posture::exp_map;
-use crate::hand::{JOINT_COUNT, POSTURE_LEN, Posture, WristPose};
+use crate::hand::{JOINT_COUNT, POSTURE_LEN, Posture, Side, WristPose};
 
 /// One grasp's MANO parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,8 +41,9 @@ pub struct ManoGrasp {
 }
 
 impl ManoGrasp {
-    /// The MANO parameters of a right hand's posture and wrist pose.
-    pub fn of(posture: &Posture, wrist: &WristPose) -> ManoGrasp {
+    /// The MANO parameters, for the model of `side`, of a posture and wrist pose of
+    /// graspforge's hand of that side.
+    pub fn of(side: Side, posture: &Posture, wrist: &WristPose) -> ManoGrasp {
         let mut hand_pose = [0.0; POSTURE_LEN];
         for j in 0..JOINT_COUNT {
             let v = [
@@ -46,9 +51,9 @@ impl ManoGrasp {
                 posture[3 * j + 1] as f64,
                 posture[3 * j + 2] as f64,
             ];
-            hand_pose[3 * j..3 * j + 3].copy_from_slice(&to_mano_frame(v));
+            hand_pose[3 * j..3 * j + 3].copy_from_slice(&to_mano_frame(side, v));
         }
-        let r: DMat3 = exp_map(wrist.rotation).as_dmat3() * mano_to_hand().as_dmat3();
+        let r: DMat3 = exp_map(wrist.rotation).as_dmat3() * mano_to_hand(side).as_dmat3();
         let q = DQuat::from_mat3(&r).normalize();
         let q = if q.w < 0.0 { -q } else { q };
         let (axis, angle) = q.to_axis_angle();

@@ -11,10 +11,12 @@
 //! times the joint's rest global; every other node keeps its local transform.
 //! [`GltfHand::posture_of`] reads a posture back from such transforms.
 
+use std::path::Path;
+
 use glam::{Mat4, Vec3};
 use serde_json::{Value, json};
 
-use crate::hand::gltf_hand::GltfHand;
+use crate::hand::gltf_hand::{GltfHand, Rig};
 use crate::hand::{Posture, WristPose};
 use crate::mesh::{Mesh, vertex_normals};
 
@@ -24,8 +26,8 @@ pub const SECONDS: f32 = 0.5;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RigError {
-    #[error("the hand file is not a binary glTF (.glb) with one embedded buffer: {0}")]
-    NotGlb(String),
+    #[error("the hand file's glTF cannot be written as one .glb: {0}")]
+    NotGltf(String),
     #[error("the hand file's glTF does not parse: {0}")]
     Json(#[from] serde_json::Error),
     #[error("the hand file does not match the hand read from it ({0})")]
@@ -34,22 +36,16 @@ pub enum RigError {
     NotFinite,
 }
 
-/// Whether [`RigScene`] can write a scene from these bytes: a `.glb` with its one
-/// buffer embedded. Other glTF hands' scenes are drawn as capsules.
-pub fn writable(hand_file: &[u8]) -> bool {
-    split_glb(hand_file).is_ok()
-}
-
-/// The pieces of a `.glb`.
+/// The pieces of a `.glb`: its JSON and its BIN chunk (empty when it has none).
 fn split_glb(bytes: &[u8]) -> Result<(Value, Vec<u8>), RigError> {
-    let bad = |m: &str| RigError::NotGlb(m.to_string());
+    let bad = |m: &str| RigError::NotGltf(m.to_string());
     let word = |at: usize| -> Result<u32, RigError> {
         bytes
             .get(at..at + 4)
             .map(|b| u32::from_le_bytes(b.try_into().expect("4 bytes")))
             .ok_or_else(|| bad("it ends early"))
     };
-    if bytes.get(0..4) != Some(b"glTF") || word(4)? != 2 {
+    if word(4)? != 2 {
         return Err(bad("no glTF 2 header"));
     }
     let json_len = word(12)? as usize;
@@ -73,10 +69,145 @@ fn split_glb(bytes: &[u8]) -> Result<(Value, Vec<u8>), RigError> {
     } else {
         Vec::new()
     };
-    let buffers = doc.get("buffers").and_then(Value::as_array).map_or(0, Vec::len);
-    if buffers > 1 || doc["buffers"].get(0).is_some_and(|b| b.get("uri").is_some()) {
-        return Err(bad("its buffers are not one embedded BIN chunk"));
+    Ok((doc, bin))
+}
+
+/// The bytes a `uri` of a glTF file names: a `data:` URI's (base64), or a file's
+/// beside the glTF (`base`); with a data URI's media type.
+fn resource(uri: &str, base: &Path) -> Result<(Vec<u8>, Option<String>), RigError> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (head, data) = rest
+            .split_once(',')
+            .ok_or_else(|| RigError::NotGltf("a data URI without a comma".into()))?;
+        let Some(mime) = head.strip_suffix(";base64") else {
+            return Err(RigError::NotGltf("a data URI that is not base64".into()));
+        };
+        let bytes = base64::decode(data).map_err(|e| RigError::NotGltf(format!("a data URI's base64: {e}")))?;
+        return Ok((bytes, Some(mime.to_string()).filter(|m| !m.is_empty())));
     }
+    // Relative references, as glTF has them (%20 and the like decoded).
+    let name = percent_decoded(uri);
+    if name.contains("://") || Path::new(&name).is_absolute() {
+        return Err(RigError::NotGltf(format!(
+            "the reference {uri} is not a file beside it"
+        )));
+    }
+    let path = base.join(&name);
+    let bytes = std::fs::read(&path).map_err(|e| RigError::NotGltf(format!("{}: {e}", path.display())))?;
+    Ok((bytes, None))
+}
+
+/// A URI's `%XX` escapes decoded (others kept as they are).
+fn percent_decoded(uri: &str) -> String {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        match (
+            b[i],
+            b.get(i + 1).copied().and_then(hex),
+            b.get(i + 2).copied().and_then(hex),
+        ) {
+            (b'%', Some(h), Some(l)) => {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+            }
+            (c, _, _) => {
+                out.push(c);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// A glTF hand file (`.glb`, or `.gltf` with its buffers and images beside it or in
+/// data URIs) as one self-contained document and one BIN buffer: every buffer laid
+/// into the one (4-byte aligned, its views moved along), every image by reference
+/// embedded as a buffer view.
+pub fn self_contained(bytes: &[u8], base: &Path) -> Result<(Value, Vec<u8>), RigError> {
+    let (mut doc, blob) = if bytes.starts_with(b"glTF") {
+        split_glb(bytes)?
+    } else {
+        (serde_json::from_slice(bytes)?, Vec::new())
+    };
+    let buffers: Vec<Value> = doc
+        .get("buffers")
+        .and_then(Value::as_array)
+        .cloned()
+        .unwrap_or_default();
+    let mut bin = Vec::new();
+    let mut starts = Vec::with_capacity(buffers.len());
+    for (i, b) in buffers.iter().enumerate() {
+        let length = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let data = match b.get("uri").and_then(Value::as_str) {
+            Some(uri) => resource(uri, base)?.0,
+            None if i == 0 => blob.clone(),
+            None => return Err(RigError::NotGltf(format!("buffer {i} has no data"))),
+        };
+        let data = data
+            .get(..length)
+            .ok_or_else(|| RigError::NotGltf(format!("buffer {i} holds fewer than its {length} bytes")))?;
+        while bin.len() % 4 != 0 {
+            bin.push(0);
+        }
+        starts.push(bin.len());
+        bin.extend_from_slice(data);
+    }
+    for v in doc
+        .get_mut("bufferViews")
+        .and_then(Value::as_array_mut)
+        .into_iter()
+        .flatten()
+    {
+        let b = v.get("buffer").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let start = *starts
+            .get(b)
+            .ok_or_else(|| RigError::NotGltf(format!("a buffer view of buffer {b}, which is not there")))?;
+        let offset = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+        v["buffer"] = json!(0);
+        v["byteOffset"] = json!(start + offset);
+    }
+    let images: Vec<(usize, String)> = doc
+        .get("images")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .enumerate()
+        .filter_map(|(i, im)| im.get("uri").and_then(Value::as_str).map(|u| (i, u.to_string())))
+        .collect();
+    for (i, uri) in images {
+        let (data, mime) = resource(&uri, base)?;
+        let mime = mime
+            .or_else(|| {
+                doc["images"][i]
+                    .get("mimeType")
+                    .and_then(Value::as_str)
+                    .map(String::from)
+            })
+            .or_else(|| {
+                let ext = Path::new(&uri).extension()?.to_str()?.to_ascii_lowercase();
+                Some(match ext.as_str() {
+                    "png" => "image/png",
+                    "jpg" | "jpeg" => "image/jpeg",
+                    _ => return None,
+                })
+                .map(String::from)
+            })
+            .ok_or_else(|| RigError::NotGltf(format!("image {uri} is neither PNG nor JPEG")))?;
+        let view = view(&mut doc, &mut bin, &data, None);
+        let image = &mut doc["images"][i];
+        image.as_object_mut().expect("an image").remove("uri");
+        image["bufferView"] = json!(view);
+        image["mimeType"] = json!(mime);
+    }
+    if u32::try_from(bin.len() + 1024).is_err() {
+        return Err(RigError::NotGltf(
+            "its buffers are over 4 GiB, more than a .glb holds".into(),
+        ));
+    }
+    doc["buffers"] = json!([{"byteLength": bin.len()}]);
     Ok((doc, bin))
 }
 
@@ -233,6 +364,8 @@ impl Rest {
 /// the file's glTF and buffer, its skeleton, and the object's vertex data.
 pub struct RigScene<'a> {
     hand: &'a GltfHand,
+    /// The object's frame is Z-up: a root node turns the scene by -90° about x.
+    up_z: bool,
     doc: Value,
     bin: Vec<u8>,
     rest: Rest,
@@ -244,9 +377,12 @@ pub struct RigScene<'a> {
 }
 
 impl<'a> RigScene<'a> {
-    /// Reads `hand_file` (the file `hand` was read from) and encodes `object`.
-    pub fn new(hand_file: &[u8], hand: &'a GltfHand, object: &Mesh) -> Result<RigScene<'a>, RigError> {
-        let (doc, bin) = split_glb(hand_file)?;
+    /// Reads the rig's file (a `.gltf`'s buffers and images with it, embedded) and
+    /// encodes `object`; `up_z`: the object's frame is Z-up.
+    pub fn new(rig: &'a Rig, object: &Mesh, up_z: bool) -> Result<RigScene<'a>, RigError> {
+        let hand = &rig.hand;
+        let base = rig.path.parent().unwrap_or(Path::new("."));
+        let (mut doc, bin) = self_contained(&rig.bytes, base)?;
         // The file as it came: every pose is computed from its rest transforms.
         let rest = Rest::of(&doc);
         let node_count = rest.local.len();
@@ -259,8 +395,21 @@ impl<'a> RigScene<'a> {
         let skinned = (0..node_count)
             .filter(|&i| doc["nodes"][i].get("skin").is_some() && doc["nodes"][i].get("mesh").is_some())
             .collect();
+        // The scene the posed hand is written into: the file's default one, or one of
+        // its root nodes when it names none.
+        let scene = doc.get("scene").and_then(Value::as_u64).unwrap_or(0) as usize;
+        if !doc
+            .get("scenes")
+            .and_then(|s| s.get(scene))
+            .is_some_and(Value::is_object)
+        {
+            let roots: Vec<usize> = (0..node_count).filter(|&i| rest.parent[i].is_none()).collect();
+            doc["scenes"] = json!([{"nodes": roots}]);
+            doc["scene"] = json!(0);
+        }
         Ok(RigScene {
             hand,
+            up_z,
             doc,
             bin,
             rest,
@@ -386,16 +535,107 @@ impl<'a> RigScene<'a> {
             json!({"name": "object", "primitives": [{"attributes": {"POSITION": p, "NORMAL": nrm}, "indices": ia, "material": material}]}),
         );
         let node = push(&mut doc, "nodes", json!({"name": "object", "mesh": mesh}));
-        if doc["scenes"][scene]["nodes"].is_array() {
+        if !doc["scenes"][scene]["nodes"].is_array() {
+            doc["scenes"][scene]["nodes"] = json!([]);
+        }
+        let roots = doc["scenes"][scene]["nodes"].as_array_mut().expect("an array");
+        roots.push(json!(node));
+        if self.up_z {
+            // One root turns the rest, -90 degrees about x (the file's +Z becomes glTF's
+            // +Y); skinned meshes stay roots without transforms, placed by their joints.
+            let (kept, turned): (Vec<Value>, Vec<Value>) = roots
+                .drain(..)
+                .partition(|r| r.as_u64().is_some_and(|i| skinned.contains(&(i as usize))));
+            *roots = kept;
+            let h = std::f32::consts::FRAC_1_SQRT_2;
+            let up = push(
+                &mut doc,
+                "nodes",
+                json!({"name": "Z-up to Y-up", "rotation": [-h, 0.0, 0.0, h], "children": turned}),
+            );
             doc["scenes"][scene]["nodes"]
                 .as_array_mut()
                 .expect("an array")
-                .push(json!(node));
+                .insert(0, json!(up));
         }
         if doc["buffers"].get(0).is_none() {
             doc["buffers"] = json!([{}]);
         }
         doc["buffers"][0]["byteLength"] = json!(bin.len());
         Ok(super::gltf::container(&doc, &bin))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `.gltf` of two buffers (a file beside it and a data URI) and two images (a
+    /// file and a data URI) becomes one document over one buffer: every view moved
+    /// to where its bytes now lie, every image a view with its media type.
+    #[test]
+    fn a_gltf_with_its_resources_beside_it_becomes_one_buffer() {
+        let dir = std::env::temp_dir().join(format!("graspforge-rig-self-contained-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("a b.bin"), [1u8, 2, 3, 4, 5, 6]).unwrap();
+        std::fs::write(dir.join("skin.png"), b"\x89PNG fake").unwrap();
+        let doc = json!({
+            "asset": {"version": "2.0"},
+            "buffers": [
+                {"uri": "a%20b.bin", "byteLength": 5},
+                {"uri": format!("data:application/octet-stream;base64,{}", base64::encode([9u8, 8, 7])), "byteLength": 3}
+            ],
+            "bufferViews": [
+                {"buffer": 0, "byteOffset": 1, "byteLength": 4},
+                {"buffer": 1, "byteLength": 3}
+            ],
+            "images": [
+                {"uri": "skin.png"},
+                {"uri": format!("data:image/jpeg;base64,{}", base64::encode(b"jpeg!"))}
+            ]
+        });
+        let (out, bin) = self_contained(&serde_json::to_vec(&doc).unwrap(), &dir).unwrap();
+        assert_eq!(out["buffers"], json!([{"byteLength": bin.len()}]));
+        let bytes_of = |v: &Value| {
+            assert_eq!(v["buffer"], 0);
+            let at = v["byteOffset"].as_u64().unwrap() as usize;
+            bin[at..at + v["byteLength"].as_u64().unwrap() as usize].to_vec()
+        };
+        assert_eq!(bytes_of(&out["bufferViews"][0]), [2, 3, 4, 5]);
+        assert_eq!(bytes_of(&out["bufferViews"][1]), [9, 8, 7]);
+        for (i, (data, mime)) in [(&b"\x89PNG fake"[..], "image/png"), (&b"jpeg!"[..], "image/jpeg")]
+            .into_iter()
+            .enumerate()
+        {
+            let image = &out["images"][i];
+            assert!(image.get("uri").is_none());
+            assert_eq!(image["mimeType"], mime);
+            let view = &out["bufferViews"][image["bufferView"].as_u64().unwrap() as usize];
+            assert_eq!(bytes_of(view), data);
+        }
+        // What cannot be embedded is refused, with its reason.
+        for (buffers, why) in [
+            (json!([{"uri": "missing.bin", "byteLength": 1}]), "missing.bin"),
+            (
+                json!([{"uri": "a%20b.bin", "byteLength": 64}]),
+                "fewer than its 64 bytes",
+            ),
+            (
+                json!([{"uri": "https://example.invalid/x.bin", "byteLength": 1}]),
+                "not a file beside it",
+            ),
+            (json!([{"uri": "/etc/passwd", "byteLength": 1}]), "not a file beside it"),
+            (
+                json!([{"uri": "data:application/octet-stream,abc", "byteLength": 1}]),
+                "not base64",
+            ),
+        ] {
+            let doc = json!({"asset": {"version": "2.0"}, "buffers": buffers});
+            let e = self_contained(&serde_json::to_vec(&doc).unwrap(), &dir)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(why), "{e}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

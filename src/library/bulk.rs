@@ -28,7 +28,7 @@ use std::time::Instant;
 use anyhow::Context;
 use sha2::{Digest, Sha256};
 
-use super::object::{ObjectJob, Settings, synthesize_object};
+use super::object::{ObjectJob, Settings, Source, synthesize_object};
 pub use super::summary::Summary;
 use crate::io::{GraspRecord, read_records, write_atomically, write_records_atomically};
 use crate::mesh::{AreaOfInterest, Units};
@@ -95,7 +95,7 @@ pub fn entries(input: &Path, units: Units, scale: f64) -> anyhow::Result<Vec<Ent
             out.push(Entry {
                 id,
                 job: ObjectJob {
-                    path: Some(p),
+                    source: Source::File(p),
                     units,
                     scale,
                     grasp_type: None,
@@ -128,7 +128,7 @@ pub fn entries(input: &Path, units: Units, scale: f64) -> anyhow::Result<Vec<Ent
         let mut words = line.split_whitespace();
         let path = words.next().expect("a non-empty line has a word");
         let mut job = ObjectJob {
-            path: Some(base.join(path)),
+            source: Source::File(base.join(path)),
             units,
             scale,
             grasp_type: None,
@@ -194,9 +194,23 @@ struct Done {
     id: String,
     grasps: usize,
     sha256: String,
+    /// The grasps asked for, and the rounds of search run (markers of older runs
+    /// have neither).
+    #[serde(default)]
+    asked: Option<usize>,
+    #[serde(default)]
+    rounds: Option<usize>,
 }
 
-fn done(dir: &Path, id: &str) -> bool {
+/// The object's done marker, if it has one that reads.
+fn marker(dir: &Path, id: &str) -> Option<Done> {
+    let text = std::fs::read_to_string(dir.join("objects").join(slug(id)).join("done.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Whether `id` is committed in the library `dir`: its records and a completion
+/// marker that agrees with them.
+pub fn is_done(dir: &Path, id: &str) -> bool {
     let d = dir.join("objects").join(slug(id));
     let (Ok(text), Ok(records)) = (
         std::fs::read_to_string(d.join("done.json")),
@@ -237,7 +251,8 @@ fn run_settings(settings: &Settings) -> serde_json::Value {
     v
 }
 
-/// Runs a library over `entries` into `out`.
+/// Runs a library over `entries` into `out`: [`begin`], [`run_object`] for every
+/// object not yet done, [`conclude`].
 pub fn run(
     entries: &[Entry],
     out: &Path,
@@ -246,6 +261,53 @@ pub fn run(
     scenes: bool,
     thumbnails: bool,
 ) -> anyhow::Result<Summary> {
+    begin(entries, out, settings, resume)?;
+    let start = Instant::now();
+    let mut summary = Summary {
+        objects: entries.len(),
+        ..Default::default()
+    };
+    let bar = indicatif::ProgressBar::new(entries.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} library [{bar:30}] {pos}/{len} objects, {msg}, ETA {eta}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    let mut made = 0usize;
+    for e in entries {
+        if is_done(out, &e.id) {
+            summary.already_done += 1;
+            bar.inc(1);
+            continue;
+        }
+        match run_object(e, out, settings, scenes, thumbnails) {
+            Ok(o) => {
+                summary.synthesized += 1;
+                made += o.grasps;
+                if let Some(note) = o.shortfall_note(&e.id, settings) {
+                    bar.suspend(|| eprintln!("{note}"));
+                }
+            }
+            Err(err) => {
+                bar.suspend(|| eprintln!("warning: {}: skipped: {err:#}", e.id));
+                summary.failed += 1;
+                summary.failures.push((e.id.clone(), format!("{err:#}")));
+            }
+        }
+        bar.inc(1);
+        bar.set_message(format!("{:.1} grasps/s", made as f64 / start.elapsed().as_secs_f64()));
+    }
+    bar.finish_and_clear();
+    summary.seconds = start.elapsed().as_secs_f64();
+    summary.grasps_per_s = made as f64 / summary.seconds;
+    conclude(entries, out, settings, &mut summary)?;
+    Ok(summary)
+}
+
+/// Readies `out` for a run over `entries`: refuses a folder that holds a library
+/// unless `resume`, and a resume whose settings differ from the run it continues
+/// (naming the setting); writes the run's settings (`run.json`).
+pub fn begin(entries: &[Entry], out: &Path, settings: &Settings, resume: bool) -> anyhow::Result<()> {
     let any_done = entries
         .iter()
         .any(|e| out.join("objects").join(slug(&e.id)).join("done.json").exists());
@@ -279,92 +341,107 @@ pub fn run(
     write_atomically(
         &settings_file,
         (serde_json::to_string_pretty(&wanted)? + "\n").as_bytes(),
-    )?;
-    let start = Instant::now();
-    let mut summary = Summary {
-        objects: entries.len(),
-        ..Default::default()
-    };
-    let bar = indicatif::ProgressBar::new(entries.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} library [{bar:30}] {pos}/{len} objects, {msg}, ETA {eta}")
-            .expect("a valid template")
-            .progress_chars("=> "),
-    );
-    let mut made = 0usize;
-    for e in entries {
-        if done(out, &e.id) {
-            summary.already_done += 1;
-            bar.inc(1);
-            continue;
-        }
-        // Each object's seed follows from its id, not from its place in a shard.
-        let id_hash = Sha256::digest(e.id.as_bytes());
-        let mut synth = settings.synth;
-        synth.seed = settings.synth.seed ^ u64::from_le_bytes(id_hash[..8].try_into().expect("8 bytes"));
-        let s = Settings {
-            models: settings.models,
-            model_name: settings.model_name.clone(),
-            hand: settings.hand.clone(),
-            synth,
-            metric: settings.metric,
-            proxy: settings.proxy,
-            quality: settings.quality,
-        };
-        // One object's whole work: a failure of any of it (or, as a last resort, a
-        // panic) fails that object, logged, and the run goes on.
-        let one = || -> anyhow::Result<usize> {
-            let o = synthesize_object(&e.job, &s, |_, _| {})?;
-            let dir = out.join("objects").join(slug(&e.id));
-            if scenes {
-                super::object::write_scenes(&dir.join("scenes"), &o)?;
-            }
-            if thumbnails {
-                super::object::write_thumbnails(&dir.join("thumbnails"), &o, crate::render::thumbnail::DEFAULT_SIZE)?;
-            }
-            let mut records = o.records;
-            for r in &mut records {
-                r.extra.insert("object_id".into(), e.id.clone().into());
-                r.extra.insert("seed".into(), s.synth.seed.into());
-            }
-            write_records_atomically(&dir.join("grasps.jsonl"), &records)?;
-            let bytes = std::fs::read(dir.join("grasps.jsonl"))?;
-            let marker = Done {
-                id: e.id.clone(),
-                grasps: records.len(),
-                sha256: format!("{:x}", Sha256::digest(&bytes)),
-            };
-            write_atomically(
-                &dir.join("done.json"),
-                serde_json::to_string_pretty(&marker)?.as_bytes(),
-            )?;
-            Ok(records.len())
-        };
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(one)).unwrap_or_else(|panic| {
-            let why = panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("no message");
-            Err(anyhow::anyhow!(
-                "graspforge failed on it (a bug, please report it): {why}"
-            ))
-        });
-        match outcome {
-            Ok(n) => {
-                summary.synthesized += 1;
-                made += n;
-            }
-            Err(err) => {
-                bar.suspend(|| eprintln!("warning: {}: skipped: {err:#}", e.id));
-                summary.failed += 1;
-                summary.failures.push((e.id.clone(), format!("{err:#}")));
-            }
-        }
-        bar.inc(1);
-        bar.set_message(format!("{:.1} grasps/s", made as f64 / start.elapsed().as_secs_f64()));
+    )
+}
+
+/// What [`run_object`] made of one object.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct ObjectDone {
+    pub grasps: usize,
+    /// The grasps asked for, and the rounds of search run.
+    pub asked: usize,
+    pub rounds: usize,
+}
+
+impl ObjectDone {
+    /// The line that names a shortfall (`note: ID: 3 of 5 grasps: ...`), if any.
+    pub fn shortfall_note(&self, id: &str, settings: &Settings) -> Option<String> {
+        (self.grasps < self.asked).then(|| {
+            format!(
+                "note: {id}: {} of {} grasps: no more met --require {} in {} rounds of search (at most {})",
+                self.grasps,
+                self.asked,
+                settings.synth.require.name(),
+                self.rounds,
+                crate::optimize::synth::MAX_ROUNDS
+            )
+        })
     }
-    bar.finish_and_clear();
+}
+
+/// One object's whole work, committed: synthesis (the object's seed follows from its
+/// id, not from its place in a run or shard), its scenes and thumbnails, its records
+/// written atomically and then its completion marker. A failure of any of it (or, as
+/// a last resort, a panic) is the object's error; nothing of it counts as done.
+pub fn run_object(
+    e: &Entry,
+    out: &Path,
+    settings: &Settings,
+    scenes: bool,
+    thumbnails: bool,
+) -> anyhow::Result<ObjectDone> {
+    let id_hash = Sha256::digest(e.id.as_bytes());
+    let mut synth = settings.synth;
+    synth.seed = settings.synth.seed ^ u64::from_le_bytes(id_hash[..8].try_into().expect("8 bytes"));
+    let s = Settings {
+        models: settings.models,
+        model_name: settings.model_name.clone(),
+        hand: settings.hand.clone(),
+        synth,
+        metric: settings.metric,
+        proxy: settings.proxy,
+        quality: settings.quality,
+    };
+    let one = || -> anyhow::Result<ObjectDone> {
+        let o = synthesize_object(&e.job, &s, |_, _| {})?;
+        let dir = out.join("objects").join(slug(&e.id));
+        if scenes {
+            super::object::write_scenes(&dir.join("scenes"), &o)?;
+        }
+        if thumbnails {
+            super::object::write_thumbnails(&dir.join("thumbnails"), &o, crate::render::thumbnail::DEFAULT_SIZE)?;
+        }
+        let mut records = o.records;
+        for r in &mut records {
+            r.extra.insert("object_id".into(), e.id.clone().into());
+            r.extra.insert("seed".into(), s.synth.seed.into());
+        }
+        write_records_atomically(&dir.join("grasps.jsonl"), &records)?;
+        let bytes = std::fs::read(dir.join("grasps.jsonl"))?;
+        let marker = Done {
+            id: e.id.clone(),
+            grasps: records.len(),
+            sha256: format!("{:x}", Sha256::digest(&bytes)),
+            asked: Some(s.synth.grasps),
+            rounds: Some(o.result.rounds),
+        };
+        write_atomically(
+            &dir.join("done.json"),
+            serde_json::to_string_pretty(&marker)?.as_bytes(),
+        )?;
+        Ok(ObjectDone {
+            grasps: records.len(),
+            asked: s.synth.grasps,
+            rounds: o.result.rounds,
+        })
+    };
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(one)).unwrap_or_else(|panic| {
+        let why = panic
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| panic.downcast_ref::<&str>().copied())
+            .unwrap_or("no message");
+        Err(anyhow::anyhow!(
+            "graspforge failed on it (a bug, please report it): {why}"
+        ))
+    })
+}
+
+/// Ends a run: `failures.jsonl` from `summary`'s failures; the library's files
+/// from every done object (records, arrays); the grasps asked for and every
+/// shortfall; the report and `summary.json`. `summary` comes with the run's
+/// counts, failures, seconds and grasps/s.
+pub fn conclude(entries: &[Entry], out: &Path, settings: &Settings, summary: &mut Summary) -> anyhow::Result<()> {
     let failures: String = summary
         .failures
         .iter()
@@ -372,23 +449,34 @@ pub fn run(
         .collect();
     write_atomically(&out.join("failures.jsonl"), failures.as_bytes())?;
     let records = collect(out, entries.iter().map(|e| e.id.as_str()))?;
-    finish(out, &records, &mut summary)?;
-    summary.seconds = start.elapsed().as_secs_f64();
-    summary.grasps_per_s = made as f64 / summary.seconds;
+    finish(out, &records, summary)?;
+    summary.asked = settings.synth.grasps * entries.len();
+    summary.shortfalls = entries
+        .iter()
+        .filter_map(|e| marker(out, &e.id))
+        .filter_map(|m| {
+            let asked = m.asked.unwrap_or(settings.synth.grasps);
+            (m.grasps < asked).then(|| super::summary::Shortfall {
+                object: m.id,
+                asked,
+                made: m.grasps,
+                rounds: m.rounds,
+            })
+        })
+        .collect();
     summary.gpu_devices_opened = crate::gpu::GpuContext::devices_opened();
-    write_report(out, entries.iter().map(|e| e.id.as_str()), &summary)?;
+    write_report(out, entries.iter().map(|e| e.id.as_str()), summary)?;
     write_atomically(
         &out.join("summary.json"),
         (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
-    )?;
-    Ok(summary)
+    )
 }
 
 /// The records of the done objects among `ids`, in that order.
 fn collect<'a>(dir: &Path, ids: impl Iterator<Item = &'a str>) -> anyhow::Result<Vec<GraspRecord>> {
     let mut records = Vec::new();
     for id in ids {
-        if done(dir, id) {
+        if is_done(dir, id) {
             let path = dir.join("objects").join(slug(id)).join("grasps.jsonl");
             if std::fs::metadata(&path)?.len() > 0 {
                 records.extend(read_records(&path)?.into_iter().map(|(_, r)| r));
@@ -488,7 +576,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
             };
             let marker: Done = serde_json::from_str(&text)
                 .with_context(|| format!("{}: a broken completion manifest", d.display()))?;
-            if !done(input, &marker.id) {
+            if !is_done(input, &marker.id) {
                 continue;
             }
             let bytes = std::fs::read(d.join("grasps.jsonl"))?;
@@ -525,10 +613,14 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
             }
         }
         write_atomically(&d.join("grasps.jsonl"), bytes)?;
+        // What was asked of the object and how long it was searched, as the shard says.
+        let shard = marker(input, id);
         let marker = Done {
             id: id.clone(),
             grasps: bytes.iter().filter(|&&b| b == b'\n').count(),
             sha256: format!("{:x}", Sha256::digest(bytes)),
+            asked: shard.as_ref().and_then(|m| m.asked),
+            rounds: shard.as_ref().and_then(|m| m.rounds),
         };
         write_atomically(&d.join("done.json"), serde_json::to_string_pretty(&marker)?.as_bytes())?;
     }

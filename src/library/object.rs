@@ -15,11 +15,32 @@ use crate::metric::MetricConfig;
 use crate::optimize::synth::{SynthConfig, SynthInput, SynthResult, synthesize};
 use crate::space::ModelSet;
 
+/// Where an object's mesh comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    /// The embedded demo object.
+    Demo,
+    /// A mesh file.
+    File(PathBuf),
+    /// A mesh given in memory (the Python API's arrays), cleaned and scaled as a
+    /// file's is ([`mesh::load::from_arrays`]), named in records by `name`.
+    Given {
+        name: String,
+        mesh: std::sync::Arc<crate::mesh::Mesh>,
+    },
+}
+
+impl Source {
+    /// A file, or the demo object for `None`.
+    pub fn file_or_demo(path: Option<PathBuf>) -> Source {
+        path.map_or(Source::Demo, Source::File)
+    }
+}
+
 /// What to grasp.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjectJob {
-    /// The mesh; `None`: the embedded demo object.
-    pub path: Option<PathBuf>,
+    pub source: Source,
     pub units: Units,
     pub scale: f64,
     pub grasp_type: Option<String>,
@@ -28,9 +49,11 @@ pub struct ObjectJob {
 
 impl ObjectJob {
     pub fn name(&self) -> String {
-        self.path
-            .as_ref()
-            .map_or_else(|| mesh::DEMO_OBJECT.0.to_string(), |p| p.display().to_string())
+        match &self.source {
+            Source::Demo => mesh::DEMO_OBJECT.0.to_string(),
+            Source::File(p) => p.display().to_string(),
+            Source::Given { name, .. } => name.clone(),
+        }
     }
 }
 
@@ -101,6 +124,21 @@ pub struct Settings<'a> {
 }
 
 impl<'a> Settings<'a> {
+    /// Refuses settings no search can run with (in the command line's words).
+    pub fn validate(&self) -> anyhow::Result<()> {
+        let s = &self.synth;
+        if s.grasps == 0 {
+            anyhow::bail!("the number of grasps must be at least 1");
+        }
+        if s.budget == 0 {
+            anyhow::bail!("the budget (--budget) must be at least 1 evaluation per run");
+        }
+        if !(1..=64).contains(&s.runs_per_grasp) {
+            anyhow::bail!("--runs-per-grasp must be 1 to 64, not {}", s.runs_per_grasp);
+        }
+        Ok(())
+    }
+
     /// `synth`'s defaults (the embedded model's hand, DHC, budget 600, seed 1, the
     /// default metric, no proxy, no quality measures) for `grasps` grasps per object,
     /// with `require` and on `backend`.
@@ -170,13 +208,24 @@ pub fn synthesize_object(
         units: job.units,
         scale: job.scale,
     };
-    let (mesh, report) = match &job.path {
-        Some(p) => mesh::load(p, &options)?,
-        None => mesh::load_demo(&options)?,
-    };
-    let bytes = match &job.path {
-        Some(p) => std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?,
-        None => mesh::DEMO_OBJECT.1.to_vec(),
+    let (mesh, report, bytes) = match &job.source {
+        Source::File(p) => {
+            let (mesh, report) = mesh::load(p, &options)?;
+            let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?;
+            (mesh, report.format, bytes)
+        }
+        Source::Demo => {
+            let (mesh, report) = mesh::load_demo(&options)?;
+            (mesh, report.format, mesh::DEMO_OBJECT.1.to_vec())
+        }
+        // Given arrays are cleaned and scaled already; they are hashed as the
+        // cleaned mesh's positions and triangles.
+        Source::Given { mesh: given, .. } => {
+            let mesh = given.as_ref().clone();
+            let mut bytes: Vec<u8> = bytemuck::cast_slice(&mesh.positions).to_vec();
+            bytes.extend_from_slice(bytemuck::cast_slice(&mesh.triangles));
+            (mesh, "arrays", bytes)
+        }
     };
     let hash = format!("{:x}", Sha256::digest(&bytes));
     let triangles = mesh.triangles.len();
@@ -227,6 +276,7 @@ pub fn synthesize_object(
         space,
         metric: settings.metric,
         hold: needs_hold.then_some(&hold_test as &crate::optimize::synth::HoldTest),
+        skin: rig.as_ref().map(|r| &r.hand.skin),
     };
     let result = synthesize(&input, &settings.synth, progress)?;
     let object = serde_json::json!({
@@ -235,7 +285,7 @@ pub fn synthesize_object(
         "units": job.units,
         "scale": job.scale,
         "triangles": triangles,
-        "format": report.format,
+        "format": report,
     });
     let mut records = Vec::with_capacity(result.grasps.len());
     for (rank, g) in result.grasps.iter().enumerate() {
@@ -249,7 +299,10 @@ pub fn synthesize_object(
         e.insert("schema_version".into(), SCHEMA_VERSION.into());
         e.insert("rank".into(), (rank + 1).into());
         e.insert("metric".into(), serde_json::to_value(g.metric)?);
-        e.insert("sound".into(), g.metric.is_sound().into());
+        e.insert("sound".into(), g.is_sound(&settings.metric).into());
+        if let Some(skin) = &g.skin {
+            e.insert("skin".into(), serde_json::to_value(skin)?);
+        }
         e.insert(
             "penetration_allowance_m".into(),
             settings.metric.penetration_allowance_m.into(),
@@ -285,7 +338,16 @@ pub fn synthesize_object(
         let measured: Vec<crate::quality::Quality> = result
             .grasps
             .par_iter()
-            .map(|g| crate::quality::measure(object, &hand, &g.posture, &g.wrist, &settings.metric))
+            .map(|g| {
+                crate::quality::measure_drawn(
+                    object,
+                    &hand,
+                    rig.as_ref().map(|r| &r.hand.skin),
+                    &g.posture,
+                    &g.wrist,
+                    &settings.metric,
+                )
+            })
             .collect();
         for (r, q) in records.iter_mut().zip(measured) {
             r.extra.insert("quality".into(), serde_json::to_value(q)?);
@@ -308,8 +370,8 @@ pub fn synthesize_object(
 /// Writes a .glb scene per grasp (`grasp-<rank>.glb`): the object and the posed hand;
 /// for a glTF hand, its own rig posed and the closing animation ([`crate::io::rig`]).
 pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
-    if let Some(rig) = outcome.rig.as_ref().filter(|r| crate::io::rig::writable(&r.bytes)) {
-        let scene = crate::io::rig::RigScene::new(&rig.bytes, &rig.hand, &outcome.mesh)?;
+    if let Some(rig) = &outcome.rig {
+        let scene = crate::io::rig::RigScene::new(rig, &outcome.mesh, false)?;
         return outcome.result.grasps.par_iter().enumerate().try_for_each(|(rank, g)| {
             let name = format!("grasp-{:02}", rank + 1);
             let glb = scene.posed(&g.posture, &g.wrist, &name)?;

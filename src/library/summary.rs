@@ -28,6 +28,21 @@ pub struct Summary {
     /// without thumbnails. A merge opens none.
     pub gpu_devices_opened: usize,
     pub failures: Vec<(String, String)>,
+    /// The grasps asked for (per object times the objects), and every object that
+    /// has fewer: after [`crate::optimize::synth::MAX_ROUNDS`] rounds of search at
+    /// most, no more met `--require`. A merge knows neither (0, empty).
+    pub asked: usize,
+    pub shortfalls: Vec<Shortfall>,
+}
+
+/// An object with fewer grasps than asked for.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Shortfall {
+    pub object: String,
+    pub asked: usize,
+    pub made: usize,
+    /// Rounds of search run (unknown for objects of older runs).
+    pub rounds: Option<usize>,
 }
 
 /// The min, quartiles and max of the finite values (the lower of two middle values).

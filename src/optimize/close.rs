@@ -110,6 +110,49 @@ impl Synergy {
     fn flexion_rate(&self, hand: &Hand, d: usize, k: usize) -> f32 {
         self.digits[d][k].dot(hand.joints[3 * d + k].axes.flexion)
     }
+
+    /// Moves digit `d` back along its synergy by `step` units, no joint past straight;
+    /// whether anything moved.
+    pub fn extend(&self, hand: &Hand, posture: &mut Posture, d: usize, step: f32) -> bool {
+        let mut moved = false;
+        for k in 0..3 {
+            let rate = self.flexion_rate(hand, d, k);
+            let (c, _, _) = hand.flexion(posture, 3 * d + k);
+            if rate <= 1e-6 || c <= 0.0 {
+                continue;
+            }
+            let t = step.min(c / rate);
+            if t > 0.0 {
+                add_joint(posture, 3 * d + k, -self.digits[d][k] * t);
+                moved = true;
+            }
+        }
+        moved
+    }
+
+    /// Moves digit `d` on along its synergy by `step` units, each joint within its
+    /// range of motion (a DIP within its PIP's coupling); whether anything moved.
+    pub fn flex(&self, hand: &Hand, posture: &mut Posture, d: usize, step: f32) -> bool {
+        let mut moved = false;
+        for k in 0..3 {
+            let rate = self.flexion_rate(hand, d, k);
+            if rate <= 1e-6 {
+                continue;
+            }
+            let (c, _, hi) = hand.flexion(posture, 3 * d + k);
+            let hi = if d < 4 && k == 2 {
+                hi.min(hand.flexion(posture, 3 * d + 1).0 * 2.0 / 3.0 + DIP_SLACK_RAD)
+            } else {
+                hi
+            };
+            let t = step.min((hi - c) / rate).max(0.0);
+            if t > 1e-7 {
+                add_joint(posture, 3 * d + k, self.digits[d][k] * t);
+                moved = true;
+            }
+        }
+        moved
+    }
 }
 
 fn add_joint(posture: &mut Posture, j: usize, delta: Vec3) {
@@ -262,30 +305,11 @@ impl Closer<'_> {
             if self.digit_depth(posture, m, d) <= 0.0 {
                 return true;
             }
-            if !self.extend(posture, d, OPEN_STEP_RAD) {
+            if !self.synergy.extend(self.hand, posture, d, OPEN_STEP_RAD) {
                 return false;
             }
         }
         self.digit_depth(posture, m, d) <= 0.0
-    }
-
-    /// Moves digit `d` back along its synergy by `step` units, no joint past straight;
-    /// whether anything moved.
-    fn extend(&self, posture: &mut Posture, d: usize, step: f32) -> bool {
-        let mut moved = false;
-        for k in 0..3 {
-            let rate = self.synergy.flexion_rate(self.hand, d, k);
-            let (c, _, _) = self.hand.flexion(posture, 3 * d + k);
-            if rate <= 1e-6 || c <= 0.0 {
-                continue;
-            }
-            let t = step.min(c / rate);
-            if t > 0.0 {
-                add_joint(posture, 3 * d + k, -self.synergy.digits[d][k] * t);
-                moved = true;
-            }
-        }
-        moved
     }
 
     /// Closes every digit at once along the synergy, one common step of closing at a

@@ -177,6 +177,7 @@ pub fn scaling_row(
 ) -> Result<ScalingRow, EvalError> {
     let input = SynthInput {
         hold: None,
+        skin: None,
         surface,
         proxy: None,
         approach_surface: surface,

@@ -14,6 +14,7 @@ pub mod kind;
 pub mod optimizer;
 pub mod params;
 pub mod population;
+pub mod skin;
 pub mod synth;
 pub mod throughput;
 

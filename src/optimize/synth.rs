@@ -13,6 +13,7 @@ use super::close::{Closing, Start, Synergy, close};
 use super::distinct::best_distinct;
 use super::params::{Fixed, SearchSpace};
 use super::population::run_lockstep;
+use super::skin::SkinReading;
 use super::{Optimizer, OptimizerKind};
 use crate::eval::{self, Backend, Batch, EvalError, Evaluator, Intrinsics, Scene};
 use crate::hand::collision::PRIMITIVE_COUNT;
@@ -106,6 +107,10 @@ pub struct SynthInput<'a> {
     /// readings) holds: the caller's physics test (synthesis knows no physics).
     /// Without one, `Hold` asks what `ForceClosure` does.
     pub hold: Option<&'a HoldTest<'a>>,
+    /// A rigged hand's skin: grasps about to be kept are settled on it
+    /// ([`super::skin`]), and its reading decides whether they are sound and in force
+    /// closure.
+    pub skin: Option<&'a crate::hand::gltf_hand::SkinnedMesh>,
 }
 
 /// A hold test: the posture and wrist of a closed grasp.
@@ -132,9 +137,18 @@ pub struct Synthesized {
     pub epsilon: f64,
     /// The hold test's verdict, when it ran ([`Require::Hold`]).
     pub held: Option<bool>,
+    /// With a rigged hand, what its skin meets where the grasp settled on it.
+    pub skin: Option<SkinReading>,
     /// Evaluations of the run that found it.
     pub evaluations: usize,
     pub run: usize,
+}
+
+impl Synthesized {
+    /// Whether it is sound ([`is_sound`]).
+    pub fn is_sound(&self, config: &MetricConfig) -> bool {
+        is_sound(&self.metric, self.skin.as_ref(), config)
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -233,9 +247,9 @@ pub fn evaluate_points(
 
 /// Rounds of runs at most: while fewer sound grasps than asked for are found, another
 /// round (new seeds) searches, with as many runs as the rounds so far needed per
-/// sound grasp times the shortfall, a quarter more, and at most `runs_per_grasp` per
-/// grasp asked.
-pub const MAX_ROUNDS: usize = 4;
+/// sound grasp times the shortfall, a quarter more, and at most twice
+/// `runs_per_grasp` per grasp asked.
+pub const MAX_ROUNDS: usize = 8;
 
 /// With several runs per grasp, the optima a round closes: the best distinct this
 /// many per grasp the round searches for (one run per grasp finds about 7).
@@ -245,7 +259,7 @@ pub const CLOSED_PER_GRASP: usize = 8;
 fn next_round_runs(asked: usize, found: usize, runs_so_far: usize) -> usize {
     let per_run = (found as f64 / runs_so_far.max(1) as f64).max(0.1);
     let missing = asked.saturating_sub(found) as f64;
-    ((1.25 * missing / per_run).ceil() as usize).clamp(1, asked)
+    ((1.25 * missing / per_run).ceil() as usize).clamp(1, 2 * asked)
 }
 
 /// Optima closed and scored on the full object, ready for selection.
@@ -264,6 +278,12 @@ struct Pool {
     outside_aoi: Vec<bool>,
     /// The hold test's verdicts (run only on grasps about to be kept).
     held: Vec<Option<bool>>,
+    config: MetricConfig,
+    /// A rigged hand: grasps are settled on its skin before they are kept.
+    rig: bool,
+    /// With a rigged hand, the skin's reading once the grasp settled on it (only
+    /// grasps about to be kept are settled).
+    skin: Vec<Option<SkinReading>>,
 }
 
 /// One closed grasp, scored on the full object.
@@ -353,9 +373,14 @@ fn close_batch(
                 .with_density(input.space.log_density(&x) as f32, log_tau, &input.metric)
                 .with_feasibility_at_least(closed_penalty);
             let sensors = readings[k * s..(k + 1) * s].to_vec();
-            // Force closure matters only for a sound grasp; an unsound one kept gets
-            // its epsilon at the end (see `synthesize`).
-            let epsilon = if metric.is_sound() {
+            // Force closure matters only for a sound grasp (with a rig, one whose
+            // sensors touch as a sound one's do: the skin decides the rest); an
+            // unsound one kept gets its epsilon at the end (see `synthesize`).
+            let plausible = input.skin.is_some()
+                && metric.feasibility == 0.0
+                && metric.contacts >= crate::metric::MIN_CONTACTS
+                && metric.contact_groups >= crate::metric::MIN_CONTACT_GROUPS;
+            let epsilon = if metric.is_sound() || plausible {
                 grasp_epsilon(input, extent, &sensors)
             } else {
                 f64::NAN
@@ -420,6 +445,7 @@ fn close_and_score(
         pool.metrics.push(c.metric);
         pool.epsilons.push(c.epsilon);
         pool.held.push(None);
+        pool.skin.push(None);
         pool.sensors.extend_from_slice(&c.sensors);
         pool.collisions.extend_from_slice(&c.collisions);
     }
@@ -427,10 +453,90 @@ fn close_and_score(
     Ok(())
 }
 
-/// Whether pooled grasp `i` meets `require`.
+/// Settles the pooled grasps `which` on the rig's skin ([`super::skin::settle`], on
+/// the full object) and scores them again there: posture, wrist, every reading, the
+/// closed density; their epsilon is the skin's contacts'.
+fn settle_on_skin(
+    input: &SynthInput,
+    extent: &Extent,
+    skin: &crate::hand::gltf_hand::SkinnedMesh,
+    evaluator: &mut dyn Evaluator,
+    which: &[usize],
+    pool: &mut Pool,
+) -> Result<(), EvalError> {
+    let probe = super::skin::SkinProbe::new(skin);
+    let synergy = Synergy::human(input.hand);
+    let settled: Vec<(Posture, WristPose, SkinReading)> = which
+        .par_iter()
+        .map(|&i| {
+            super::skin::settle(
+                input.surface,
+                extent,
+                input.hand,
+                &probe,
+                &synergy,
+                Some(input.space),
+                &pool.postures[i],
+                &pool.wrists[i],
+                &input.metric,
+            )
+        })
+        .collect();
+    let postures: Vec<Posture> = settled.iter().map(|s| s.0).collect();
+    let wrists: Vec<WristPose> = settled.iter().map(|s| s.1).collect();
+    let out = evaluator.evaluate(&Batch::new(Intrinsics::Postures(&postures), &wrists), true)?;
+    let readings = out.sensors.expect("sensors were asked for");
+    let collisions = out.collisions.expect("collisions come with the sensors");
+    let (s, np) = (input.hand.sensors.len(), PRIMITIVE_COUNT);
+    let log_tau = input.space.log_tau as f32;
+    for (k, (&i, (posture, wrist, reading))) in which.iter().zip(settled).enumerate() {
+        let x: Vec<f64> = pool.coords[i].iter().map(|&v| v as f64).collect();
+        let closed_penalty = input.metric.feasibility(
+            input.space.full_log_density(&posture) as f32,
+            input.space.full_log_tau() as f32,
+        );
+        pool.metrics[i] = out.metrics[k]
+            .with_density(input.space.log_density(&x) as f32, log_tau, &input.metric)
+            .with_feasibility_at_least(closed_penalty);
+        pool.postures[i] = posture;
+        pool.wrists[i] = wrist;
+        pool.closed_density[i] = input.space.full_log_density(&posture) as f32;
+        pool.sensors[i * s..(i + 1) * s].copy_from_slice(&readings[k * s..(k + 1) * s]);
+        pool.collisions[i * np..(i + 1) * np].copy_from_slice(&collisions[k * np..(k + 1) * np]);
+        pool.epsilons[i] = reading.epsilon;
+        pool.skin[i] = Some(reading);
+    }
+    Ok(())
+}
+
+/// Whether pooled grasp `i` is sound ([`is_sound`]).
+fn sound(pool: &Pool, i: usize) -> bool {
+    if pool.rig && pool.skin[i].is_none() {
+        // Not settled on the skin yet: the primitives only approximate it (their
+        // depth is not the skin's), so a natural grasp whose sensors touch as a sound
+        // one's do may settle into one.
+        let m = &pool.metrics[i];
+        return m.feasibility == 0.0
+            && m.contacts >= crate::metric::MIN_CONTACTS
+            && m.contact_groups >= crate::metric::MIN_CONTACT_GROUPS;
+    }
+    is_sound(&pool.metrics[i], pool.skin[i].as_ref(), &pool.config)
+}
+
+/// Whether a grasp is sound: by its metric ([`Metric::is_sound`]), or with a rigged
+/// hand settled on its skin, by the skin, the hand that is drawn (no deeper than the
+/// allowance, touching at 3 points of 2 groups), and natural. The collision
+/// primitives only approximate a rig's skin, so theirs is not the verdict.
+pub fn is_sound(metric: &Metric, skin: Option<&SkinReading>, config: &MetricConfig) -> bool {
+    match skin {
+        None => metric.is_sound(),
+        Some(r) => metric.feasibility == 0.0 && r.is_sound(config),
+    }
+}
+
 /// Whether pooled grasp `i` meets `require`; one whose hold test has not run yet may.
 fn meets(pool: &Pool, i: usize, require: Require) -> bool {
-    pool.metrics[i].is_sound()
+    sound(pool, i)
         && match require {
             Require::Sound => true,
             Require::ForceClosure => pool.epsilons[i] > 0.0,
@@ -446,7 +552,7 @@ fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<f64> {
     (0..pool.metrics.len())
         .map(|i| {
             let (m, eps) = (&pool.metrics[i], pool.epsilons[i]);
-            let value = match (m.is_sound(), eps > 0.0) {
+            let value = match (sound(pool, i), eps > 0.0) {
                 (true, true) if pool.held[i] == Some(false) => m.total as f64 + NO_HOLD,
                 (true, true) => m.total as f64,
                 (true, false) => m.total as f64 + NO_FORCE_CLOSURE,
@@ -524,6 +630,9 @@ pub fn synthesize(
         runs: Vec::new(),
         outside_aoi: Vec::new(),
         held: Vec::new(),
+        config: input.metric,
+        rig: input.skin.is_some(),
+        skin: Vec::new(),
     };
     let (mut rounds, mut evaluations, mut search_s, mut optima) = (0, 0, 0.0, 0);
     // Rounds search for `count` grasps with `count * per` runs; `first` is the next
@@ -591,22 +700,35 @@ pub fn synthesize(
         let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
         close_and_score(input, &extent, cfg.require, scorer, decoded, which, &mut pool)?;
         keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
-        if let (Require::Hold, Some(test)) = (cfg.require, input.hold) {
-            // Test what is about to be kept, drop what fails, choose again.
-            loop {
-                let untested: Vec<usize> = keep.iter().copied().filter(|&i| pool.held[i].is_none()).collect();
-                if untested.is_empty() {
-                    break;
+        // What is about to be kept settles on the rig's skin and takes the hold test;
+        // what then falls short is dropped and the next chosen.
+        loop {
+            let mut changed = false;
+            if let Some(skin) = input.skin {
+                let unsettled: Vec<usize> = keep.iter().copied().filter(|&i| pool.skin[i].is_none()).collect();
+                if !unsettled.is_empty() {
+                    let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
+                    settle_on_skin(input, &extent, skin, scorer, &unsettled, &mut pool)?;
+                    changed = true;
                 }
-                let verdicts: Vec<bool> = untested
-                    .par_iter()
-                    .map(|&i| test(&pool.postures[i], &pool.wrists[i]))
-                    .collect();
-                for (i, v) in untested.into_iter().zip(verdicts) {
-                    pool.held[i] = Some(v);
-                }
-                keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
             }
+            if let (Require::Hold, Some(test)) = (cfg.require, input.hold) {
+                let untested: Vec<usize> = keep.iter().copied().filter(|&i| pool.held[i].is_none()).collect();
+                if !untested.is_empty() {
+                    let verdicts: Vec<bool> = untested
+                        .par_iter()
+                        .map(|&i| test(&pool.postures[i], &pool.wrists[i]))
+                        .collect();
+                    for (i, v) in untested.into_iter().zip(verdicts) {
+                        pool.held[i] = Some(v);
+                    }
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+            keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
         }
         if keep.len() >= cfg.grasps {
             break;
@@ -636,6 +758,7 @@ pub fn synthesize(
             closed_log_density: pool.closed_density[i],
             epsilon: pool.epsilons[i],
             held: pool.held[i],
+            skin: pool.skin[i].clone(),
             evaluations: pool.runs[i].1,
             run: pool.runs[i].0,
         })

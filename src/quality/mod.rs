@@ -149,6 +149,45 @@ pub fn holds(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPose,
 /// The measures of one grasp of `hand` on `object`. `config` gives the contact
 /// tolerance and the friction.
 pub fn measure(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPose, config: &MetricConfig) -> Quality {
+    measure_drawn(object, hand, None, posture, wrist, config)
+}
+
+/// [`measure`], with a rigged hand's skin: depth and volume are then the skin's (the
+/// hand that is drawn, posed by skinning), and contact and force closure its
+/// contacts' ([`crate::eval::skin`]).
+pub fn measure_drawn(
+    object: &Object,
+    hand: &Hand,
+    skin: Option<&crate::hand::gltf_hand::SkinnedMesh>,
+    posture: &Posture,
+    wrist: &WristPose,
+    config: &MetricConfig,
+) -> Quality {
+    let mut q = measure_primitives(object, hand, posture, wrist, config);
+    if let Some(skin) = skin {
+        let reading =
+            crate::eval::skin::SkinProbe::new(skin).read(object.surface, &object.extent, hand, posture, wrist, config);
+        let posed = crate::mesh::Mesh {
+            positions: skin.pose(hand, posture, wrist),
+            triangles: skin.triangles.clone(),
+        };
+        q.penetration_depth_m = reading.depth_m;
+        q.penetration_volume_cm3 = volume::skin_overlap_cm3(object.surface, &Surface::new(posed));
+        q.in_contact = q.in_contact || reading.contacts > 0;
+        q.contacts = reading.contacts;
+        q.epsilon = reading.epsilon;
+        q.force_closure = reading.epsilon > 0.0;
+    }
+    q
+}
+
+fn measure_primitives(
+    object: &Object,
+    hand: &Hand,
+    posture: &Posture,
+    wrist: &WristPose,
+    config: &MetricConfig,
+) -> Quality {
     let e = evaluate(object.surface, hand, posture, wrist, config, None);
     let gaps = primitive_gaps(object.surface, hand, posture, wrist, &e.collisions, CONTACT_M);
     let nearest = e

@@ -103,7 +103,7 @@ impl Reference {
 
     /// A MANO pose CSV (the layout `train --format mano` reads); at least K + 1 rows.
     pub fn load(path: &Path) -> Result<Reference, ImportError> {
-        let d = mano::read(path, None)?;
+        let d = mano::read(path, None, crate::hand::Side::Right)?;
         if d.postures.len() <= K {
             return Err(ImportError::File {
                 path: path.to_path_buf(),

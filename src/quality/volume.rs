@@ -102,3 +102,41 @@ pub fn overlap_of(surface: &Surface, prims: &[Primitive]) -> f64 {
     }
     inside.len() as f64 * f64::from(VOXEL_M * 100.0).powi(3)
 }
+
+/// The overlap of a closed skin (`skin`, object frame: a rig's skin posed by
+/// skinning) with the object, in cm^3: the voxels inside both, over the box of the
+/// skin's vertices that are inside the object (grown by 3 mm).
+pub fn skin_overlap_cm3(surface: &Surface, skin: &Surface) -> f64 {
+    let inside: Vec<Vec3> = skin
+        .mesh
+        .positions
+        .iter()
+        .copied()
+        .filter(|&p| {
+            surface
+                .signed_distance_within(p, 0.05)
+                .is_some_and(|s| s.distance < 0.0)
+        })
+        .collect();
+    if inside.is_empty() {
+        return 0.0;
+    }
+    let grow = Vec3::splat(0.003);
+    let (lo, hi) = inside.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(a, b), &p| (a.min(p - grow), b.max(p + grow)),
+    );
+    let (vlo, vhi) = ((lo / VOXEL_M).floor().as_ivec3(), (hi / VOXEL_M).floor().as_ivec3());
+    let mut count = 0usize;
+    for x in vlo.x..=vhi.x {
+        for y in vlo.y..=vhi.y {
+            for z in vlo.z..=vhi.z {
+                let p = centre(IVec3::new(x, y, z));
+                if surface.signed_distance(p).distance < 0.0 && skin.signed_distance(p).distance < 0.0 {
+                    count += 1;
+                }
+            }
+        }
+    }
+    count as f64 * f64::from(VOXEL_M * 100.0).powi(3)
+}

@@ -116,3 +116,37 @@ pub fn cuboid(h: Vec3) -> Mesh {
     .concat();
     Mesh { positions, triangles }
 }
+
+/// A Python with numpy for the tests' independent checks (`tests/tools/*.py`):
+/// Debian's `/usr/bin/python3` (numpy from python3-numpy, .ci/install-deps), else the
+/// `python3` on the path; panics when neither imports numpy.
+pub fn python_with_numpy() -> Command {
+    for python in ["/usr/bin/python3", "python3"] {
+        let ok = Command::new(python)
+            .args(["-c", "import numpy"])
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if ok {
+            return Command::new(python);
+        }
+    }
+    panic!("the test needs python3 with numpy (.ci/install-deps installs python3-numpy)")
+}
+
+/// A `.glb` hand rewritten as a `.gltf` with its buffer in a `.bin` file beside it
+/// (`dir/hand.gltf`, `dir/hand.bin`, the name's space escaped in the URI): the same
+/// hand in glTF's other layout.
+pub fn gltf_copy_of(glb: &Path, dir: &Path) -> PathBuf {
+    let bytes = std::fs::read(glb).unwrap();
+    let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    let json_len = word(12);
+    let mut doc: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    let bin_at = 20 + json_len;
+    let bin = &bytes[bin_at + 8..bin_at + 8 + word(bin_at)];
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join("hand buffer.bin"), bin).unwrap();
+    doc["buffers"][0]["uri"] = serde_json::json!("hand%20buffer.bin");
+    let path = dir.join("hand.gltf");
+    std::fs::write(&path, serde_json::to_vec_pretty(&doc).unwrap()).unwrap();
+    path
+}

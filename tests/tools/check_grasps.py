@@ -3,11 +3,36 @@
 
     python3 tests/tools/check_grasps.py OBJECT_MESH SYNTH_DIR [--scale S] [--samples N] [--json OUT]
     python3 tests/tools/check_grasps.py --table OUT.json...
+    python3 tests/tools/check_grasps.py --compare-blender SCENE.glb... [--blender BLENDER]
 
 SYNTH_DIR is what `graspforge synth -o SYNTH_DIR` wrote; the check reads its glTF
-scenes (scenes/grasp-NN.glb): the hand's mesh and the sensors (empty nodes whose
-extras carry name, group and radius). The object is read from its own file with
-trimesh (metres; --scale for other units). Per grasp:
+scenes (scenes/grasp-NN.glb). The object is read from its own file with trimesh
+(metres; --scale for other units). A scene holds one of two hands:
+
+- a capsule scene (the default hands): a mesh node named `hand*` whose vertices are
+  the hand's surface as stored, and the sensors (empty nodes whose extras carry
+  `graspforge_sensor`: name, group and radius);
+- a rig scene (`--hand FILE.glb`): the user's skinned mesh (a node with `mesh` and
+  `skin`) posed by its skeleton, with no sensors. Its surface is the skin as a viewer
+  (and Blender) shows it: linear blend skinning exactly as glTF specifies,
+  v' = sum_i w_i (G(joint_i) IBM_i) v, with G every node's global matrix from the
+  node tree (TRS or matrix; parents from `children`) at the nodes' stored
+  transforms (the grasp: the scenes' animation ends there), the skinned node's own
+  transform ignored. Weights are divided by their sum as Blender's armature modifier
+  does (a vertex whose weights sum to 1e-4 or less is left unskinned there, and is
+  counted here). Texture seams split the skin's vertices: they are welded by their
+  bind position (the seam gap after skinning is reported), and inside/outside of the
+  skin is its generalized winding number (|w| > 0.5), so a skin that is not
+  watertight still gets an overlap volume (whether it is watertight is reported).
+  Contacts come from the skin: welded skin vertices within 2 mm of the object's
+  surface (|signed distance| <= 2 mm), each in the group of the skin joint carrying
+  most of its weight (`thumb-*`: thumb; `*-finger-phalanx-*` and `*-finger-tip`:
+  fingers; `wrist` and `*-finger-metacarpal`: palm), valid when at least 3 from 2 or
+  more groups; their force closure uses the object's normal at the closest point.
+  A rig scene that did carry sensors would use them for contacts, and the skin for
+  penetration all the same.
+
+Per grasp:
 
 - penetration: the hand's surface, every vertex of its mesh and N area-weighted
   samples of its triangles (default 3000), against the object: the sign of every
@@ -30,10 +55,22 @@ trimesh (metres; --scale for other units). Per grasp:
   Set beside the `epsilon` graspforge wrote in SYNTH_DIR/grasps.jsonl (its own
   quickhull): the table's last column is the largest difference.
 
---table prints one row per checked run (object) from the JSON files, and the totals.
-Needs numpy, scipy, trimesh and libigl (pip install numpy scipy trimesh libigl).
+Rig scenes also report skin_depth_mm (the same depth: the posed skin's deepest point
+inside the object), the skin's overlap and its contacts; graspforge's epsilon is not
+set beside theirs (it is taken at graspforge's sensors, which the scene does not hold).
+
+--table prints one row per checked run (object) from the JSON files, and the totals;
+its skin-depth column is '-' for capsule runs.
+
+--compare-blender imports each scene with Blender's own glTF importer
+(tests/tools/blender_skin.py, run headless) and reports the largest and median
+distance between this script's skinned vertices and Blender's evaluated mesh, at the
+stored pose (the scene imported without its animation), at the animation's last
+frame, and at the frame Blender opens on (its current frame, 1).
+Needs numpy, scipy, trimesh and libigl (pip install numpy scipy trimesh libigl); --compare-blender
+also Blender (tested with Debian's 3.4.1).
 """
-import argparse, glob, json, os, struct, sys
+import argparse, glob, json, os, struct, subprocess, sys, tempfile
 
 import numpy as np
 
@@ -43,36 +80,255 @@ MU = 0.5
 CONE_EDGES = 8
 
 
-def read_glb(path):
+COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+COMPONENT_TYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32,
+                   5126: np.float32}
+
+
+def parse_glb(path):
+    """The JSON and the binary chunk of a .glb."""
     data = open(path, "rb").read()
     assert data[:4] == b"glTF", path
     n = struct.unpack_from("<I", data, 12)[0]
     doc = json.loads(data[20:20 + n])
     off = 20 + n
-    bin_len = struct.unpack_from("<I", data, off)[0]
-    blob = data[off + 8:off + 8 + bin_len]
+    blob = b""
+    if off + 8 <= len(data):
+        bin_len = struct.unpack_from("<I", data, off)[0]
+        blob = data[off + 8:off + 8 + bin_len]
+    return doc, blob
+
+
+def read_accessor(doc, blob, i):
+    """Accessor i as an (count, components) array (byte strides honoured; normalized
+    integers as floats in [0, 1] or [-1, 1], as glTF defines them)."""
+    a = doc["accessors"][i]
+    assert "sparse" not in a, "sparse accessors are not read"
+    comps = COMPONENTS[a["type"]]
+    dtype = np.dtype(COMPONENT_TYPES[a["componentType"]])
+    if "bufferView" not in a:
+        arr = np.zeros((a["count"], comps), dtype)
+    else:
+        v = doc["bufferViews"][a["bufferView"]]
+        assert v.get("buffer", 0) == 0, "only the .glb's own buffer is read"
+        start = v.get("byteOffset", 0) + a.get("byteOffset", 0)
+        stride = v.get("byteStride") or comps * dtype.itemsize
+        assert a["type"] not in ("MAT2", "MAT3") or dtype.itemsize == 4, "padded matrix columns"
+        arr = np.ndarray((a["count"], comps), dtype, buffer=blob, offset=start,
+                         strides=(stride, dtype.itemsize)).copy()
+    if a.get("normalized") and dtype.kind in "iu":
+        info = np.iinfo(dtype)
+        arr = np.maximum(arr.astype(float) / info.max, -1.0)
+    return arr
+
+
+def quat_matrix(q):
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def local_matrix(node):
+    """A node's local transform: its matrix (column-major), or T * R * S."""
+    if "matrix" in node:
+        return np.array(node["matrix"], float).reshape(4, 4).T
+    m = np.eye(4)
+    r = np.array(node.get("rotation", [0, 0, 0, 1]), float)
+    m[:3, :3] = quat_matrix(r / np.linalg.norm(r)) * np.array(node.get("scale", [1, 1, 1]), float)[None]
+    m[:3, 3] = node.get("translation", [0, 0, 0])
+    return m
+
+
+def global_matrices(doc):
+    """Every node's global matrix, its parents found from `children`."""
+    nodes = doc.get("nodes", [])
+    parent = {}
+    for i, n in enumerate(nodes):
+        for c in n.get("children", []):
+            assert c not in parent, f"node {c} has two parents"
+            parent[c] = i
+    G = [None] * len(nodes)
+
+    def g(i):
+        if G[i] is None:
+            chain = []
+            while i is not None and G[i] is None:
+                chain.append(i)
+                i = parent.get(i)
+                assert len(chain) <= len(nodes), "a cycle in the node tree"
+            m = np.eye(4) if i is None else G[i]
+            for k in reversed(chain):
+                m = m @ local_matrix(nodes[k])
+                G[k] = m
+            return m
+        return G[i]
+
+    return [g(i) for i in range(len(nodes))], parent
+
+
+def joint_group(name):
+    """The opposition group of a WebXR skin joint (None when the name is not WebXR's)."""
+    if name.startswith("thumb-"):
+        return "thumb"
+    if name == "wrist" or name.endswith("-metacarpal"):
+        return "palm"
+    if "-finger-" in name:
+        return "fingers"
+    return None
+
+
+def weld(V, F):
+    """Vertices at the same position as one: (first of each, its index per vertex)."""
+    _, first, inverse = np.unique(V, axis=0, return_index=True, return_inverse=True)
+    return first, inverse.reshape(-1)
+
+
+def edge_watertight(F):
+    """Every undirected edge in exactly two triangles, once each way."""
+    e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    e = e[e[:, 0] != e[:, 1]]
+    directed, dcount = np.unique(e, axis=0, return_counts=True)
+    und, ucount = np.unique(np.sort(e, axis=1), axis=0, return_counts=True)
+    return bool(np.all(dcount == 1) and np.all(ucount == 2))
+
+
+def skin_scene(doc, blob, node_index, G, parent):
+    """The posed skin of skinned node node_index: linear blend skinning as glTF
+    specifies (the node's own transform ignored), weights divided by their sum as
+    Blender does. Returns a dict (see read_glb)."""
+    node = doc["nodes"][node_index]
+    skin = doc["skins"][node["skin"]]
+    joints = skin["joints"]
+    if "inverseBindMatrices" in skin:
+        ibm = read_accessor(doc, blob, skin["inverseBindMatrices"]).reshape(-1, 4, 4).transpose(0, 2, 1).astype(float)
+    else:
+        ibm = np.tile(np.eye(4), (len(joints), 1, 1))
+    M = np.stack([G[j] for j in joints]) @ ibm  # (J, 4, 4) joint matrices
+    Vs, Fs, Js, Ws, rest = [], [], [], [], []
+    base = 0
+    for prim in doc["meshes"][node["mesh"]]["primitives"]:
+        if prim.get("mode", 4) != 4:
+            continue
+        att = prim["attributes"]
+        V = read_accessor(doc, blob, att["POSITION"]).astype(float)
+        F = (read_accessor(doc, blob, prim["indices"]).reshape(-1, 3).astype(np.int64)
+             if "indices" in prim else np.arange(len(V)).reshape(-1, 3))
+        sets = sorted(int(k.split("_")[1]) for k in att if k.startswith("JOINTS_"))
+        J = np.concatenate([read_accessor(doc, blob, att[f"JOINTS_{s}"]).astype(np.int64) for s in sets], axis=1)
+        W = np.concatenate([read_accessor(doc, blob, att[f"WEIGHTS_{s}"]).astype(float) for s in sets], axis=1)
+        Vs.append(V); Fs.append(F + base); Js.append(J); Ws.append(W)
+        base += len(V)
+    V, F, J, W = (np.concatenate(x) for x in (Vs, Fs, Js, Ws))
+    W = np.where(W > 0, W, 0.0)
+    assert J[W > 0].max() < len(joints), "a joint index past the skin's joints"
+    total = W.sum(axis=1)
+    unskinned = total <= 1e-4  # Blender's armature modifier leaves these as they are
+    Wn = W / np.where(unskinned, 1.0, total)[:, None]
+    S = np.einsum("vk,vkij->vij", Wn, M[J])  # per-vertex skinning matrix
+    Vh = np.concatenate([V, np.ones((len(V), 1))], axis=1)
+    posed = np.einsum("vij,vj->vi", S, Vh)[:, :3]
+    if unskinned.any():
+        posed[unskinned] = (Vh[unskinned] @ G[node_index].T)[:, :3]
+    # Repeated joints in one vertex: glTF adds their weights (as here); Blender's
+    # importer keeps the last one.
+    repeated = sum(int(((J[:, a] == J[:, b]) & (W[:, a] > 0) & (W[:, b] > 0)).sum())
+                   for a in range(J.shape[1]) for b in range(a + 1, J.shape[1]))
+    names = [doc["nodes"][j].get("name", str(j)) for j in joints]
+    # Per-joint weight (repeats added), for the group of each vertex.
+    per_joint = np.zeros((len(V), len(joints)))
+    np.add.at(per_joint, (np.repeat(np.arange(len(V)), J.shape[1]), J.ravel()), W.ravel())
+    main = per_joint.argmax(axis=1)
+    first, inverse = weld(V, F)
+    Vw = posed[first]
+    Fw = inverse[F]
+    Fw = Fw[(Fw[:, 0] != Fw[:, 1]) & (Fw[:, 1] != Fw[:, 2]) & (Fw[:, 2] != Fw[:, 0])]
+    seam_gap = float(np.linalg.norm(posed - Vw[inverse], axis=1).max())
+    a, b, c = Vw[Fw[:, 0]], Vw[Fw[:, 1]], Vw[Fw[:, 2]]
+    volume = float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6)
+    return {
+        "name": node.get("name", str(node_index)),
+        "posed": posed,  # every vertex, in the file's order (for the Blender comparison)
+        "V": Vw, "F": Fw,  # welded
+        "groups": [joint_group(names[k]) for k in main[first]],
+        "joint_names": names,
+        "weight_sum": (float(total.min()), float(total.max())),
+        "unskinned": int(unskinned.sum()),
+        "repeated_joints": repeated,
+        "seam_gap_m": seam_gap,
+        "watertight": edge_watertight(Fw),
+        "volume_m3": volume,
+        "vertices": (len(V), len(Vw)),
+        # Joints whose parent is not a joint of the skin (a flat skeleton: all of them but none).
+        "joints_without_joint_parent": sum(parent.get(j) not in joints for j in joints),
+        "joints_without_parent": [names[k] for k, j in enumerate(joints) if j not in parent],
+    }
+
+
+def animation_end_delta(doc, blob):
+    """The largest difference between an animation's last key and the node's stored
+    transform (quaternions up to sign), over every channel; None without animations."""
+    worst = None
+    for anim in doc.get("animations", []):
+        for ch in anim["channels"]:
+            path, n = ch["target"]["path"], ch["target"].get("node")
+            if n is None or path == "weights":
+                continue
+            out = read_accessor(doc, blob, anim["samplers"][ch["sampler"]]["output"]).astype(float)
+            if anim["samplers"][ch["sampler"]].get("interpolation") == "CUBICSPLINE":
+                out = out[1::3]
+            default = {"rotation": [0, 0, 0, 1], "translation": [0, 0, 0], "scale": [1, 1, 1]}[path]
+            stored = np.array(doc["nodes"][n].get(path, default), float)
+            d = np.abs(out[-1] - stored).max()
+            if path == "rotation":
+                d = min(d, np.abs(out[-1] + stored).max())
+            worst = d if worst is None else max(worst, d)
+    return None if worst is None else float(worst)
+
+
+def read_glb(path):
+    """The hand of a scene: {"kind": "capsule" | "rig", "V", "F" (the hand's surface),
+    "sensors": [(name, group, radius, centre)], and for a rig the skin's details}."""
+    doc, blob = parse_glb(path)
 
     def accessor(i):
-        a = doc["accessors"][i]
-        v = doc["bufferViews"][a["bufferView"]]
-        start = v.get("byteOffset", 0) + a.get("byteOffset", 0)
-        comps = {"SCALAR": 1, "VEC3": 3}[a["type"]]
-        dtype = {5126: np.float32, 5125: np.uint32, 5123: np.uint16}[a["componentType"]]
-        arr = np.frombuffer(blob, dtype=dtype, count=a["count"] * comps, offset=start)
-        return arr.reshape(-1, comps) if comps > 1 else arr
+        a = read_accessor(doc, blob, i)
+        return a if a.shape[1] > 1 else a.reshape(-1)
 
-    hands, sensors = [], []
-    for node in doc["nodes"]:
+    hands, sensors, skins = [], [], []
+    G, parent = global_matrices(doc)
+    for k, node in enumerate(doc["nodes"]):
         extra = node.get("extras", {}).get("graspforge_sensor")
         if extra:
             sensors.append((extra["name"], extra["group"], extra["radius_m"], np.array(node["translation"], float)))
+        elif "mesh" in node and "skin" in node:
+            skins.append(k)
         elif "mesh" in node and node.get("name", "").startswith("hand"):
             prim = doc["meshes"][node["mesh"]]["primitives"][0]
             v = accessor(prim["attributes"]["POSITION"]).astype(float)
             f = accessor(prim["indices"]).reshape(-1, 3).astype(np.int64)
             hands.append((v, f))
+    if skins:
+        assert len(skins) == 1, f"{path}: expected one skinned mesh"
+        rig = skin_scene(doc, blob, skins[0], G, parent)
+        rig["animation_end_delta"] = animation_end_delta(doc, blob)
+        rig.update(kind="rig", sensors=sensors, doc=doc, blob=blob, G=G)
+        return rig
     assert len(hands) == 1, f"{path}: expected one hand mesh"
-    return hands[0], sensors
+    (v, f), = hands
+    return {"kind": "capsule", "V": v, "F": f, "sensors": sensors, "doc": doc, "blob": blob, "G": G}
+
+
+def scene_object(scene):
+    """The world-space vertices of the scene's node named `object` (None without one)."""
+    doc, blob, G = scene["doc"], scene["blob"], scene["G"]
+    for k, node in enumerate(doc["nodes"]):
+        if node.get("name") == "object" and "mesh" in node:
+            V = np.concatenate([read_accessor(doc, blob, p["attributes"]["POSITION"]).astype(float)
+                                for p in doc["meshes"][node["mesh"]]["primitives"]])
+            return V @ G[k][:3, :3].T + G[k][:3, 3]
+    return None
 
 
 def closest_on_triangles(p, a, b, c):
@@ -160,14 +416,18 @@ class Object:
         return out
 
 
-def inside_mesh(V, F, points):
-    """Winding number above 0.5: libigl's fast winding number, and its exact one where
-    the fast one is within 0.1 of the threshold."""
+def inside_mesh(V, F, points, either_orientation=False):
+    """Winding number above 0.5 (its magnitude, with either_orientation): libigl's fast
+    winding number, and its exact one where the fast one is within 0.1 of the threshold."""
     import igl
     w = igl.fast_winding_number(V, F, points)
+    if either_orientation:
+        w = np.abs(w)
     unsure = np.abs(w - 0.5) < 0.1
     if unsure.any():
         w[unsure] = igl.winding_number(V, F, points[unsure])
+        if either_orientation:
+            w[unsure] = np.abs(w[unsure])
     return w > 0.5
 
 
@@ -230,7 +490,8 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
     theirs = [json.loads(l).get("epsilon") for l in open(records)] if os.path.exists(records) else []
     for scene in sorted(glob.glob(os.path.join(synth_dir, "scenes", "*.glb"))):
         rank = int(os.path.basename(scene).split("-")[1].split(".")[0])
-        (HV, HF), sensors = read_glb(scene)
+        hand = read_glb(scene)
+        HV, HF, sensors, rig = hand["V"], hand["F"], hand["sensors"], hand["kind"] == "rig"
         pts = np.concatenate([HV, surface_samples(HV, HF, samples, rng)])
         # Only points in the object's box can be inside it.
         box = np.all((pts >= obj.lo) & (pts <= obj.hi), axis=1)
@@ -239,13 +500,29 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
         if len(inside_pts):
             d2, _, _ = igl.point_mesh_squared_distance(inside_pts, obj.V, obj.F)
             depth = float(np.sqrt(d2.max()))
-        centres = np.array([s[3] for s in sensors])
-        sd, closest = obj.signed(centres, want_points=True)
-        d2, _, _ = igl.point_mesh_squared_distance(centres, obj.V, obj.F)
-        assert np.allclose(np.abs(sd), np.sqrt(d2), atol=1e-6), f"{scene}: numpy and libigl disagree"
-        radii = np.array([s[2] for s in sensors])
-        touching = np.abs(sd - radii) <= TOL
-        groups = sorted({sensors[i][1] for i in np.nonzero(touching)[0]})
+        if sensors:
+            centres = np.array([s[3] for s in sensors])
+            sd, closest = obj.signed(centres, want_points=True)
+            d2, _, _ = igl.point_mesh_squared_distance(centres, obj.V, obj.F)
+            assert np.allclose(np.abs(sd), np.sqrt(d2), atol=1e-6), f"{scene}: numpy and libigl disagree"
+            radii = np.array([s[2] for s in sensors])
+            touching = np.abs(sd - radii) <= TOL
+            groups = sorted({sensors[i][1] for i in np.nonzero(touching)[0]})
+        else:
+            # Contacts from the posed skin: welded vertices within TOL of the surface.
+            assert rig, f"{scene}: no sensors"
+            near = np.nonzero(np.all((HV >= obj.lo - TOL) & (HV <= obj.hi + TOL), axis=1))[0]
+            sd = np.full(len(HV), np.inf)
+            closest = np.zeros((len(HV), 3))
+            face_normal = np.zeros((len(HV), 3))
+            if len(near):
+                sd[near], closest[near] = obj.signed(HV[near], want_points=True)
+                d2, face, _ = igl.point_mesh_squared_distance(HV[near], obj.V, obj.F)
+                assert np.allclose(np.abs(sd[near]), np.sqrt(d2), atol=1e-6), f"{scene}: numpy and libigl disagree"
+                n = np.cross(obj.b - obj.a, obj.c - obj.a)[face]
+                face_normal[near] = n / np.linalg.norm(n, axis=1, keepdims=True)
+            touching = np.abs(sd) <= TOL
+            groups = sorted({hand["groups"][i] for i in np.nonzero(touching)[0]} - {None})
         # Overlap volume: voxel centres inside both.
         lo = np.maximum(HV.min(axis=0), obj.lo)
         hi = np.minimum(HV.max(axis=0), obj.hi)
@@ -254,19 +531,22 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
             axes = [np.arange(lo[k] + VOXEL / 2, hi[k], VOXEL) for k in range(3)]
             grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
             if len(grid):
-                g = grid[inside_mesh(HV, HF, grid)]
+                g = grid[inside_mesh(HV, HF, grid, either_orientation=rig)]
                 if len(g):
                     volume = float(inside_mesh(obj.V, obj.F, g).sum()) * (VOXEL * 100) ** 3
-        # Force closure at the contact sensors' closest points.
+        # Force closure at the contacts' closest points.
         idx = np.nonzero(touching)[0]
         normals = []
         for i in idx:
+            if not sensors:
+                normals.append(-face_normal[i])  # inward: the object's faces point out
+                continue
             v = centres[i] - closest[i]
             nv = np.linalg.norm(v)
             out = v / nv if nv > 1e-9 else np.zeros(3)
             normals.append(-out if sd[i] >= 0 else out)
         eps = epsilon(closest[idx], normals, centre, radius) if len(idx) else 0.0
-        rows.append({
+        row = {
             "scene": os.path.basename(scene),
             "depth_mm": depth * 1e3,
             "contacts": int(touching.sum()),
@@ -274,9 +554,35 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
             "overlap_cm3": volume,
             "epsilon": eps,
             "force_closure": eps > 0,
-            "graspforge_epsilon": theirs[rank - 1] if rank <= len(theirs) else None,
+            # Set beside this one only when both are taken at the same sensors.
+            "graspforge_epsilon": theirs[rank - 1] if rank <= len(theirs) and sensors else None,
             "valid": bool(depth <= TOL and touching.sum() >= 3 and len(groups) >= 2),
-        })
+        }
+        if rig:
+            ov = scene_object(hand)
+            row.update({
+                "hand": "rig",
+                "skin_depth_mm": depth * 1e3,
+                "contact_source": "sensors" if sensors else "skin",
+                "skin": {
+                    "node": hand["name"],
+                    "vertices": hand["vertices"][0], "welded_vertices": hand["vertices"][1],
+                    "triangles": len(HF),
+                    "watertight_welded": hand["watertight"],
+                    "volume_cm3": hand["volume_m3"] * 1e6,
+                    "seam_gap_mm": hand["seam_gap_m"] * 1e3,
+                    "weight_sum": hand["weight_sum"],
+                    "unskinned_vertices": hand["unskinned"],
+                    "repeated_joints": hand["repeated_joints"],
+                    "joints_without_joint_parent": hand["joints_without_joint_parent"],
+                    "animation_end_delta": hand["animation_end_delta"],
+                    "contact_groups": {g: int(sum(hand["groups"][i] == g for i in idx)) for g in ("thumb", "fingers", "palm")},
+                },
+                # The scene's object against the object's own file (largest box corner offset).
+                "object_box_offset_mm": None if ov is None else float(
+                    max(np.abs(ov.min(axis=0) - obj.lo).max(), np.abs(ov.max(axis=0) - obj.hi).max()) * 1e3),
+            })
+        rows.append(row)
     return {"object": object_path, "dir": synth_dir, "grasps": rows}
 
 
@@ -290,6 +596,7 @@ def summary(run):
         "grasps": n,
         "valid": sum(r["valid"] for r in g),
         "max_depth_mm": max(r["depth_mm"] for r in g),
+        "max_skin_depth_mm": max((r["skin_depth_mm"] for r in g if r.get("skin_depth_mm") is not None), default=None),
         "median_overlap_cm3": float(np.median([r["overlap_cm3"] for r in g])),
         "force_closure": sum(r["force_closure"] for r in g),
         "median_contacts": float(np.median([r["contacts"] for r in g])),
@@ -299,17 +606,18 @@ def summary(run):
 
 
 def table(runs):
-    lines = ["| object | grasps | valid | max depth (mm) | median overlap (cm^3) | force closure | median contacts | max epsilon difference |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| object | grasps | valid | max depth (mm) | max skin depth (mm) | median overlap (cm^3) | force closure | median contacts | max epsilon difference |",
+             "|---|---|---|---|---|---|---|---|---|"]
     tot = {"grasps": 0, "valid": 0, "fc": 0, "overlaps": []}
     for run in runs:
         s = summary(run)
         if s["grasps"] == 0:
-            lines.append(f"| {s['object']} | 0 | - | - | - | - | - | - |")
+            lines.append(f"| {s['object']} | 0 | - | - | - | - | - | - | - |")
             continue
         lines.append(
             f"| {s['object']} | {s['grasps']} | {s['valid']} ({100 * s['valid'] / s['grasps']:.0f}%) | "
-            f"{s['max_depth_mm']:.2f} | {s['median_overlap_cm3']:.3f} | {s['force_closure']} "
+            f"{s['max_depth_mm']:.2f} | {'-' if s['max_skin_depth_mm'] is None else format(s['max_skin_depth_mm'], '.2f')} | "
+            f"{s['median_overlap_cm3']:.3f} | {s['force_closure']} "
             f"({100 * s['force_closure'] / s['grasps']:.0f}%) | {s['median_contacts']:.0f} | "
             f"{'-' if s['max_epsilon_difference'] is None else format(s['max_epsilon_difference'], '.1e')} |")
         tot["grasps"] += s["grasps"]
@@ -318,9 +626,39 @@ def table(runs):
         tot["overlaps"] += [r["overlap_cm3"] for r in run["grasps"]]
     if tot["grasps"]:
         lines.append(
-            f"| **all** | {tot['grasps']} | {tot['valid']} ({100 * tot['valid'] / tot['grasps']:.1f}%) | | "
+            f"| **all** | {tot['grasps']} | {tot['valid']} ({100 * tot['valid'] / tot['grasps']:.1f}%) | | | "
             f"{np.median(tot['overlaps']):.3f} | {tot['fc']} ({100 * tot['fc'] / tot['grasps']:.1f}%) | | |")
     return "\n".join(lines)
+
+
+def compare_blender(scene, blender="blender", states=("stored", "end", "current")):
+    """This script's skinned vertices against Blender's evaluated mesh (blender_skin.py)
+    in each state: the largest and median distance in mm, matched by vertex order when
+    Blender kept every vertex (the importer keeps the file's order without
+    merge_vertices), else each Blender vertex to its nearest skinned vertex."""
+    from scipy.spatial import cKDTree
+    hand = read_glb(scene)
+    assert hand["kind"] == "rig", f"{scene}: not a rig scene"
+    P = hand["posed"]
+    script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "blender_skin.py")
+    out = {"scene": scene, "vertices": len(P)}
+    with tempfile.TemporaryDirectory() as tmp:
+        for state in states:
+            npy = os.path.join(tmp, f"{state}.npy")
+            run = subprocess.run([blender, "-b", "--factory-startup", "--python", script, "--", scene, npy,
+                                  "--state", state], capture_output=True, text=True)
+            info = [json.loads(l.split(" ", 1)[1]) for l in run.stdout.splitlines() if l.startswith("BLENDER_SKIN ")]
+            if run.returncode != 0 or not info or not os.path.exists(npy):
+                raise RuntimeError(f"blender failed on {scene} ({state}):\n{run.stdout[-2000:]}\n{run.stderr[-2000:]}")
+            B = np.load(npy)
+            if len(B) == len(P):
+                d, match = np.linalg.norm(B - P, axis=1), "order"
+            else:
+                d, match = cKDTree(P).query(B)[0], "nearest"
+            out[state] = {"max_mm": float(d.max() * 1e3), "median_mm": float(np.median(d) * 1e3),
+                          "match": match, "blender_vertices": len(B), "frame": info[0]["frame"],
+                          "action": info[0]["action"]}
+    return out
 
 
 def main():
@@ -331,7 +669,19 @@ def main():
     ap.add_argument("--samples", type=int, default=3000)
     ap.add_argument("--json")
     ap.add_argument("--table", nargs="+")
+    ap.add_argument("--compare-blender", nargs="+", metavar="SCENE")
+    ap.add_argument("--blender", default="blender")
     a = ap.parse_args()
+    if a.compare_blender:
+        rows = [compare_blender(s, a.blender) for s in a.compare_blender]
+        if a.json:
+            json.dump(rows, open(a.json, "w"), indent=1)
+        print("| scene | state (frame) | match | max (mm) | median (mm) |\n|---|---|---|---|---|")
+        for r in rows:
+            for state in ("stored", "end", "current"):
+                s = r[state]
+                print(f"| {r['scene']} | {state} ({s['frame']:g}) | {s['match']} | {s['max_mm']:.2e} | {s['median_mm']:.2e} |")
+        return
     if a.table:
         print(table([json.load(open(p)) for p in a.table]))
         return

@@ -59,6 +59,68 @@ fn format_of(path: &Path) -> Option<&'static str> {
     })
 }
 
+/// A mesh given as arrays (vertex positions in the file's units, triangles as vertex
+/// indices), cleaned as a file's mesh is: scaled to metres, non-finite positions and
+/// indices out of range refused (naming the vertex or triangle), bit-identical
+/// vertices welded, degenerate triangles removed. `name` names it in errors.
+///
+/// ```
+/// use graspforge::mesh::{LoadOptions, load::from_arrays};
+/// let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// let f = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+/// let (mesh, _) = from_arrays("tetrahedron", &v, &f, &LoadOptions::default()).unwrap();
+/// assert_eq!((mesh.positions.len(), mesh.triangles.len()), (4, 4));
+/// assert!(from_arrays("bad", &v, &[[0, 1, 7]], &LoadOptions::default()).is_err());
+/// ```
+pub fn from_arrays(
+    name: &str,
+    positions: &[[f64; 3]],
+    triangles: &[[i64; 3]],
+    options: &LoadOptions,
+) -> Result<(Mesh, LoadReport), MeshError> {
+    let err = |kind| MeshError::new(Path::new(name), kind);
+    let start = Instant::now();
+    let factor = options.factor();
+    if !(factor.is_finite() && factor > 0.0) {
+        return Err(err(MeshErrorKind::BadScale(options.scale)));
+    }
+    let mut raw = raw::RawMesh::default();
+    for (vertex, p) in positions.iter().enumerate() {
+        // Non-finite, or beyond what f32 holds: refused as a file's would be.
+        if let Some(&value) = p.iter().find(|v| !v.is_finite() || v.abs() > f32::MAX as f64) {
+            return Err(err(MeshErrorKind::NonFinite {
+                vertex,
+                value: value as f32,
+            }));
+        }
+        raw.positions.push(glam::DVec3::from_array(*p).as_vec3());
+    }
+    for (triangle, t) in triangles.iter().enumerate() {
+        if let Some(&index) = t.iter().find(|&&i| i < 0) {
+            return Err(err(MeshErrorKind::IndexOutOfRange {
+                triangle,
+                index: index as u64,
+                vertices: positions.len(),
+            }));
+        }
+        raw.triangles.push(t.map(|i| i as u64));
+    }
+    let input_triangles = raw.triangles.len();
+    let finished = clean::finish(raw, factor).map_err(err)?;
+    let warnings = clean::unit_warnings(&finished.mesh, options);
+    Ok((
+        finished.mesh,
+        LoadReport {
+            format: "arrays",
+            input_triangles,
+            degenerate_removed: finished.degenerate_removed,
+            duplicate_vertices_merged: finished.duplicates_merged,
+            warnings,
+            load_seconds: start.elapsed().as_secs_f64(),
+        },
+    ))
+}
+
 /// Parses mesh `bytes` whose format is chosen from `path`'s extension; `path` also
 /// names the mesh in errors and locates .mtl files and external glTF buffers.
 pub fn load_bytes(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<(Mesh, LoadReport), MeshError> {

@@ -4,8 +4,10 @@
 //! them may be the class, e.g. `feix_taxonomy`). Without a header, rows are 51 numbers
 //! (global, pose, translation) and an optional last class field.
 //!
-//! Frames: MANO's pose vectors are turned into graspforge's hand frame by
-//! [`crate::hand::mano`] (`(x, y, z) -> (x, z, -y)`). Poses are taken relative to the flat hand
+//! Frames: the rows are poses of MANO's model of one side (the caller says which);
+//! their vectors are turned into the hand frame of graspforge's hand of that side by
+//! [`crate::hand::mano`] (right: `(a, b, c) -> (-a, c, b)`; left: `(a, b, c) -> (a, -c,
+//! b)`). Poses are taken relative to the flat hand
 //! (MANO's `flat_hand_mean`); the global rotation and translation place the hand and
 //! are not part of a posture: they are read past.
 
@@ -15,10 +17,12 @@ use super::{
     Demonstrations, ImportError, ImportReport, column_index, csv_reader, file_error, headers, line_error, number,
     read_text, rows,
 };
-use crate::hand::POSTURE_LEN;
 use crate::hand::mano::from_mano_frame;
+use crate::hand::{POSTURE_LEN, Side};
 
-pub fn read(path: &Path, class_column: Option<&str>) -> Result<Demonstrations, ImportError> {
+/// The postures of the MANO rows in `path`, rows of MANO's `side` model, in the
+/// frame of graspforge's hand of that side.
+pub fn read(path: &Path, class_column: Option<&str>, side: Side) -> Result<Demonstrations, ImportError> {
     let text = read_text(path)?;
     let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
     let has_header = first.contains("j0_x");
@@ -74,7 +78,7 @@ pub fn read(path: &Path, class_column: Option<&str>) -> Result<Demonstrations, I
         };
         let mut posture = [0f32; POSTURE_LEN];
         for j in 0..15 {
-            let v = from_mano_frame([values[3 * j], values[3 * j + 1], values[3 * j + 2]]);
+            let v = from_mano_frame(side, [values[3 * j], values[3 * j + 1], values[3 * j + 2]]);
             for k in 0..3 {
                 posture[3 * j + k] = v[k] as f32;
             }
