@@ -8,8 +8,10 @@
 //! and their Rust twins), [`eval`] (batches of candidates on the GPU or the CPU),
 //! [`optimize`] (search and closing), [`quality`] (the field's measures), [`io`]
 //! (records, scenes, arrays), [`render`] (pictures) and [`library`] (one object's
-//! grasps and bulk libraries). The command line is the binary's, not the library's.
+//! grasps and bulk libraries); [`api`] is what the Python package calls. The command
+//! line is the binary's, not the library's.
 
+pub mod api;
 pub mod eval;
 pub mod gpu;
 pub mod hand;

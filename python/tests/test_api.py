@@ -1,0 +1,153 @@
+"""graspforge's Python API: round trips, the command line's equality for a seed, bad
+input, the lock released while it works."""
+
+import json
+import os
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspforge
+
+ROOT = Path(__file__).resolve().parents[2]
+SHARED = Path(os.environ.get("GRASPFORGE_SHARED", ROOT.parent / "shared"))
+
+
+def binary():
+    """The command built by `cargo build --release` (the README's test command
+    builds it before pytest runs), or GRASPFORGE_BIN."""
+    b = Path(os.environ.get("GRASPFORGE_BIN", ROOT / "target" / "release" / "graspforge"))
+    assert b.is_file(), f"no graspforge binary at {b}: run cargo build --release first"
+    return b
+
+
+def box_mesh(size=0.03):
+    """A closed box of 12 triangles, outward faces (x, y, z half-sizes)."""
+    h = np.asarray(size, dtype=np.float64) * np.ones(3)
+    v = np.array([[sx, sy, sz] for sz in (-1, 1) for sy in (-1, 1) for sx in (-1, 1)], dtype=np.float64) * h
+    f = np.array(
+        [[0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4], [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]]
+    )
+    return v, f
+
+
+def test_synthesize_gives_one_row_per_grasp_in_every_array():
+    trimesh = pytest.importorskip("trimesh")
+    g = graspforge.synthesize(trimesh.creation.icosphere(radius=0.04), grasps=3, budget=200, backend="cpu")
+    n = len(g["records"])
+    assert n == 3
+    assert g["posture"].shape == (n, 45) and g["posture"].dtype == np.float64
+    assert g["wrist_rotation"].shape == (n, 3) and g["wrist_translation"].shape == (n, 3)
+    assert g["metric"].shape == (n,) and g["epsilon"].shape == (n,)
+    assert g["force_closure"].dtype == bool and g["force_closure"].all()
+    assert g["sensor_centers"].shape == (n, 18, 3)
+    # The arrays are the records' numbers.
+    for k, r in enumerate(g["records"]):
+        assert np.allclose(g["posture"][k], r["posture"])
+        assert g["epsilon"][k] == r["epsilon"] > 0
+        assert r["object"]["format"] == "arrays"
+    # The sensors sit on the hand at the grasp: near the 4 cm ball, none far inside.
+    radius = np.linalg.norm(g["sensor_centers"], axis=2)
+    assert (radius < 0.04 + 0.15).all()
+
+
+def test_load_mesh_round_trips_a_file_and_synthesize_matches_the_command_line(tmp_path):
+    mesh = SHARED / "meshes" / "ycb" / "banana.obj"
+    v, f = graspforge.load_mesh(mesh)
+    assert v.ndim == 2 and v.shape[1] == 3 and v.dtype == np.float64
+    assert f.ndim == 2 and f.shape[1] == 3 and f.dtype == np.int64
+    assert f.max() < len(v)
+    args = ["--grasps", "3", "--seed", "7", "--budget", "200", "--backend", "cpu"]
+    out = subprocess.run(
+        [binary(), "synth", mesh, *args, "--no-scenes", "--no-thumbnails", "-o", tmp_path],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    cli = [json.loads(line) for line in (tmp_path / "grasps.jsonl").read_text().splitlines()]
+    py = graspforge.synthesize(v, f, grasps=3, seed=7, budget=200, backend="cpu")["records"]
+    assert len(py) == len(cli) == 3
+    for a, b in zip(py, cli):
+        # The same grasps, number for number; only where the mesh came from differs.
+        for key in ("posture", "wrist", "metric", "epsilon", "closing", "seed", "run", "intrinsic"):
+            assert a[key] == b[key], key
+        assert a["object"]["triangles"] == b["object"]["triangles"]
+
+
+def test_hand_describes_the_default_hands_and_files():
+    right, left = graspforge.Hand("default-right"), graspforge.Hand("default-left")
+    assert (right.side, left.side) == ("right", "left")
+    assert right.joint_rest.shape == (15, 3) and len(right.joint_names) == 15
+    assert len(right.sensor_names) == 18 and right.sensor_radii.shape == (18,)
+    # A left hand is the right one mirrored across the hand frame's x-z plane.
+    assert np.allclose(left.joint_rest * [1, -1, 1], right.joint_rest)
+    rig = graspforge.Hand(str(SHARED / "hands" / "webxr-generic-hand" / "left.glb"))
+    assert rig.side == "left"
+
+
+def test_a_left_hand_synthesizes_mirrored_grasps():
+    v, f = box_mesh([0.03, 0.02, 0.05])
+    g = graspforge.synthesize(v, f, grasps=2, budget=200, hand="default-left", backend="cpu")
+    assert len(g["records"]) == 2
+    assert all(r["side"] == "left" and r["hand"] == "default-left" for r in g["records"])
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda v, f: graspforge.synthesize(v[:, :2], f), "vertices must have shape (N, 3)"),
+        (lambda v, f: graspforge.synthesize(v, f[:, :2]), "faces must have shape (M, 3)"),
+        (lambda v, f: graspforge.synthesize(v[:0], f), "the mesh is empty"),
+        (lambda v, f: graspforge.synthesize(v, f[:0]), "the mesh is empty"),
+        (lambda v, f: graspforge.synthesize(np.where(v > 0.02, np.nan, v), f), "NaN or infinite"),
+        (lambda v, f: graspforge.synthesize(v, f + 100), "refers to vertex"),
+        (lambda v, f: graspforge.synthesize(v, -f), "refers to vertex"),
+        (lambda v, f: graspforge.synthesize(v, f.astype(float) + 0.5), "integer vertex indices"),
+        (lambda v, f: graspforge.synthesize([["a", "b", "c"]], f), "not numbers"),
+        (lambda v, f: graspforge.synthesize(object()), "give vertices"),
+        (lambda v, f: graspforge.synthesize(v, f, grasps=0), "grasps must be a whole number of at least 1"),
+        (lambda v, f: graspforge.synthesize(v, f, budgt=10), "unknown option budgt"),
+        (lambda v, f: graspforge.synthesize(v, f, optimizer="newton"), '"newton" is not one of dhc, sa, ga'),
+        (lambda v, f: graspforge.synthesize(v, f, budget=0), "must be at least 1 evaluation per run"),
+        (lambda v, f: graspforge.synthesize(v, f, friction=-1), "friction"),
+        (lambda v, f: graspforge.synthesize(v, f, hand="no-such-hand"), "no-such-hand"),
+        (lambda v, f: graspforge.synthesize(v, f, units="furlong"), "unknown unit"),
+        (lambda v, f: graspforge.load_mesh("/nonexistent/mesh.obj"), "cannot load mesh"),
+        (lambda v, f: graspforge.Hand("/nonexistent/hand.glb"), "hand.glb"),
+    ],
+)
+def test_bad_input_is_refused_in_one_line(call, message):
+    v, f = box_mesh()
+    with pytest.raises(graspforge.GraspforgeError) as e:
+        call(v, f)
+    text = str(e.value)
+    assert message in text, text
+    assert "\n" not in text.strip(), text
+
+
+def test_the_lock_is_released_while_a_synthesis_runs():
+    """A Python thread keeps running while another synthesizes."""
+    v, f = box_mesh()
+    ticks = []
+    done = threading.Event()
+
+    def tick():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=tick)
+    t.start()
+    start = time.monotonic()
+    graspforge.synthesize(v, f, grasps=4, budget=1500, runs_per_grasp=4, backend="cpu")
+    end = time.monotonic()
+    done.set()
+    t.join()
+    during = [x for x in ticks if start + 0.05 < x < end - 0.05]
+    # With the lock held the thread could not tick at all until the call returned.
+    assert end - start > 0.2
+    assert len(during) > 20, f"{len(during)} ticks in {end - start:.2f} s"

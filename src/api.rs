@@ -1,0 +1,310 @@
+//! What the Python package (`python/`) calls, in plain Rust: meshes from arrays,
+//! one object's synthesis from options given by name, a hand as JSON. Each is the
+//! command line's own path ([`crate::library::object::synthesize_object`], the mesh
+//! cleaning of [`crate::mesh::load`]), so that the same seed gives the same grasps
+//! as `graspforge synth`.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::Context;
+use serde_json::{Map, Value};
+
+use crate::eval::Backend;
+use crate::hand::Hand;
+use crate::library::bulk;
+use crate::library::object::{ObjectJob, Proxy, Settings, Source, synthesize_object};
+use crate::mesh::{self, LoadOptions, Mesh, Units};
+use crate::optimize::OptimizerKind;
+use crate::optimize::synth::Require;
+use crate::space::ModelSet;
+
+/// The options [`synthesize`] takes, with `synth`'s defaults: the names of its
+/// command-line options with `_` for `-`.
+pub const SYNTH_OPTIONS: [&str; 18] = [
+    "grasps",
+    "seed",
+    "hand",
+    "model",
+    "budget",
+    "runs_per_grasp",
+    "optimizer",
+    "backend",
+    "require",
+    "keep_unsound",
+    "quality",
+    "proxy_triangles",
+    "grasp_type",
+    "friction",
+    "contact_tolerance_mm",
+    "penetration_penalty",
+    "penetration_allowance_mm",
+    "name",
+];
+
+/// A mesh file, cleaned as every command reads it, and the loader's warnings.
+pub fn load_mesh(path: &Path, units: &str, scale: f64) -> anyhow::Result<(Mesh, Vec<String>)> {
+    let units: Units = units.parse().map_err(|e: String| anyhow::anyhow!(e))?;
+    let (mesh, report) = mesh::load(path, &LoadOptions { units, scale })?;
+    Ok((mesh, report.warnings))
+}
+
+/// A mesh's vertices (N x 3, metres) and faces (M x 3), flat.
+pub fn mesh_arrays(mesh: &Mesh) -> (Vec<f64>, Vec<i64>) {
+    (
+        mesh.positions
+            .iter()
+            .flat_map(|p| p.to_array())
+            .map(f64::from)
+            .collect(),
+        mesh.triangles.iter().flatten().map(|&i| i64::from(i)).collect(),
+    )
+}
+
+/// A JSON object's field as `T`, or `default` when it is absent or null.
+fn field<T: serde::de::DeserializeOwned>(o: &Map<String, Value>, key: &str, default: T) -> anyhow::Result<T> {
+    match o.get(key) {
+        None | Some(Value::Null) => Ok(default),
+        Some(v) => serde_json::from_value(v.clone()).with_context(|| format!("option {key}: {v} is not of its type")),
+    }
+}
+
+/// A name among `all`'s.
+fn named<T: Copy>(
+    o: &Map<String, Value>,
+    key: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    default: T,
+) -> anyhow::Result<T> {
+    let Some(given) = field::<Option<String>>(o, key, None)? else {
+        return Ok(default);
+    };
+    all.iter().copied().find(|&t| name(t) == given).ok_or_else(|| {
+        let names: Vec<&str> = all.iter().map(|&t| name(t)).collect();
+        anyhow::anyhow!("option {key}: \"{given}\" is not one of {}", names.join(", "))
+    })
+}
+
+/// The options as a JSON object, every key known (`extra`: keys besides
+/// [`SYNTH_OPTIONS`], `units` and `scale`).
+fn options_of(options: &str, extra: &[&str]) -> anyhow::Result<Map<String, Value>> {
+    let o: Map<String, Value> = serde_json::from_str(options).context("the options are not a JSON object")?;
+    let known = |k: &str| SYNTH_OPTIONS.contains(&k) || ["units", "scale"].contains(&k) || extra.contains(&k);
+    if let Some(k) = o.keys().find(|k| !known(k)) {
+        let mut all: Vec<&str> = SYNTH_OPTIONS.to_vec();
+        all.extend(["units", "scale"]);
+        all.extend(extra);
+        anyhow::bail!("unknown option {k} (known: {})", all.join(", "));
+    }
+    Ok(o)
+}
+
+/// The model set the options name (`model`: a file; default: the embedded models),
+/// and its name for records.
+fn models_of(o: &Map<String, Value>) -> anyhow::Result<(ModelSet, String)> {
+    Ok(match field::<Option<String>>(o, "model", None)? {
+        Some(p) => (ModelSet::load(Path::new(&p))?, p),
+        None => (ModelSet::embedded_default(), "default".to_string()),
+    })
+}
+
+/// `synth`'s settings from the options, checked as the command line checks them.
+fn settings_of<'a>(o: &Map<String, Value>, models: &'a ModelSet, model_name: String) -> anyhow::Result<Settings<'a>> {
+    let proxy: Proxy = field::<Value>(o, "proxy_triangles", Value::String("auto".into())).and_then(|v| {
+        let text = match v {
+            Value::String(s) => s,
+            other => other.to_string(),
+        };
+        text.parse()
+            .map_err(|e: String| anyhow::anyhow!("option proxy_triangles: {e}"))
+    })?;
+    let metric = crate::metric::MetricConfig {
+        friction: field(o, "friction", 0.5)?,
+        contact_tolerance_m: field::<f32>(o, "contact_tolerance_mm", 2.0)? / 1000.0,
+        penetration_penalty: field(o, "penetration_penalty", 100.0)?,
+        penetration_allowance_m: field::<f32>(o, "penetration_allowance_mm", 1.0)? / 1000.0,
+        ..Default::default()
+    };
+    metric.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let settings = Settings {
+        models,
+        model_name,
+        hand: field(o, "hand", None)?,
+        synth: crate::optimize::synth::SynthConfig {
+            grasps: field(o, "grasps", 10)?,
+            budget: field(o, "budget", 600)?,
+            runs_per_grasp: field(o, "runs_per_grasp", 1)?,
+            optimizer: named(
+                o,
+                "optimizer",
+                &OptimizerKind::ALL,
+                OptimizerKind::name,
+                OptimizerKind::Dhc,
+            )?,
+            seed: field(o, "seed", 1)?,
+            backend: named(o, "backend", &Backend::ALL, Backend::name, Backend::Auto)?,
+            fixed: Default::default(),
+            require: named(o, "require", &Require::ALL, Require::name, Require::ForceClosure)?,
+            keep_unsound: field(o, "keep_unsound", false)?,
+        },
+        metric,
+        proxy,
+        quality: field(o, "quality", false)?,
+    };
+    settings.validate()?;
+    Ok(settings)
+}
+
+/// The `units` and `scale` options.
+fn units_of(o: &Map<String, Value>) -> anyhow::Result<(Units, f64)> {
+    let units: Units = field::<String>(o, "units", "m".into())?
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!(e))?;
+    Ok((units, field(o, "scale", 1.0)?))
+}
+
+/// One object's grasps, as `graspforge synth` makes them: `vertices` (metres, or
+/// the `units` option's) and `faces` cleaned as a file's mesh, `options` a JSON
+/// object of [`SYNTH_OPTIONS`] (any left out take `synth`'s defaults). The records
+/// as JSON Lines, and every grasp's sensor centres (G x 18 x 3, the object's frame,
+/// flat).
+pub fn synthesize(vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> anyhow::Result<(String, Vec<f64>)> {
+    let o = options_of(options, &[])?;
+    let name: String = field(&o, "name", "<arrays>".to_string())?;
+    let (units, scale) = units_of(&o)?;
+    let (mesh, _) = mesh::load::from_arrays(&name, vertices, faces, &LoadOptions { units, scale })?;
+    let (models, model_name) = models_of(&o)?;
+    let settings = settings_of(&o, &models, model_name)?;
+    let job = ObjectJob {
+        source: Source::Given {
+            name,
+            mesh: Arc::new(mesh),
+        },
+        units,
+        scale,
+        grasp_type: field(&o, "grasp_type", None)?,
+        aoi: None,
+    };
+    let outcome = synthesize_object(&job, &settings, |_, _| {})?;
+    let mut text = String::new();
+    for r in &outcome.records {
+        text.push_str(&serde_json::to_string(r)?);
+        text.push('\n');
+    }
+    let centres = outcome
+        .result
+        .grasps
+        .iter()
+        .flat_map(|g| outcome.hand.sensor_centers(&g.posture, &g.wrist))
+        .flat_map(|c| c.to_array())
+        .map(f64::from)
+        .collect();
+    Ok((text, centres))
+}
+
+/// The options of a library besides synth's: write scenes, thumbnails.
+const LIBRARY_OPTIONS: [&str; 2] = ["scenes", "thumbnails"];
+
+/// A library's objects (a folder or a manifest, as `graspforge library` reads it).
+fn library_entries(input: &str, o: &Map<String, Value>) -> anyhow::Result<Vec<bulk::Entry>> {
+    let (units, scale) = units_of(o)?;
+    bulk::entries(Path::new(input), units, scale)
+}
+
+/// Readies a library run (`graspforge library`'s checks, `run.json`): its objects
+/// as JSON, `{"entries": [{"id": ..., "done": bool}]}`.
+pub fn library_begin(input: &str, out: &str, options: &str, resume: bool) -> anyhow::Result<String> {
+    let o = options_of(options, &LIBRARY_OPTIONS)?;
+    let entries = library_entries(input, &o)?;
+    let (models, model_name) = models_of(&o)?;
+    let settings = settings_of(&o, &models, model_name)?;
+    let out = Path::new(out);
+    bulk::begin(&entries, out, &settings, resume)?;
+    let list: Vec<Value> = entries
+        .iter()
+        .map(|e| serde_json::json!({"id": e.id, "done": bulk::is_done(out, &e.id)}))
+        .collect();
+    Ok(serde_json::json!({ "entries": list }).to_string())
+}
+
+/// One object of a library, made and committed (`{"id", "grasps", "asked",
+/// "rounds"}`), or `{"id", "already_done": true}` when it is committed already.
+pub fn library_object(input: &str, out: &str, options: &str, id: &str) -> anyhow::Result<String> {
+    let o = options_of(options, &LIBRARY_OPTIONS)?;
+    let out = Path::new(out);
+    if bulk::is_done(out, id) {
+        return Ok(serde_json::json!({"id": id, "already_done": true}).to_string());
+    }
+    let entries = library_entries(input, &o)?;
+    let entry = entries
+        .iter()
+        .find(|e| e.id == id)
+        .with_context(|| format!("{input} has no object {id}"))?;
+    let (models, model_name) = models_of(&o)?;
+    let settings = settings_of(&o, &models, model_name)?;
+    let done = bulk::run_object(
+        entry,
+        out,
+        &settings,
+        field(&o, "scenes", true)?,
+        field(&o, "thumbnails", false)?,
+    )?;
+    let mut v = serde_json::to_value(done)?;
+    v["id"] = id.into();
+    Ok(v.to_string())
+}
+
+/// Ends a library run: `tally` is the run's `{"synthesized", "already_done",
+/// "failed", "failures": [[id, why]], "made", "seconds"}`; the summary as JSON.
+pub fn library_finish(input: &str, out: &str, options: &str, tally: &str) -> anyhow::Result<String> {
+    let o = options_of(options, &LIBRARY_OPTIONS)?;
+    let entries = library_entries(input, &o)?;
+    let (models, model_name) = models_of(&o)?;
+    let settings = settings_of(&o, &models, model_name)?;
+    let t: Map<String, Value> = serde_json::from_str(tally).context("the tally is not a JSON object")?;
+    let seconds: f64 = field(&t, "seconds", 0.0)?;
+    let mut summary = bulk::Summary {
+        objects: entries.len(),
+        synthesized: field(&t, "synthesized", 0)?,
+        already_done: field(&t, "already_done", 0)?,
+        failed: field(&t, "failed", 0)?,
+        failures: field(&t, "failures", Vec::new())?,
+        seconds,
+        grasps_per_s: field::<f64>(&t, "made", 0.0)? / seconds.max(1e-9),
+        ..Default::default()
+    };
+    bulk::conclude(&entries, Path::new(out), &settings, &mut summary)?;
+    Ok(serde_json::to_string(&summary)?)
+}
+
+/// Whether a library holds an object, committed.
+pub fn library_is_done(out: &str, id: &str) -> bool {
+    bulk::is_done(Path::new(out), id)
+}
+
+/// A hand (an id such as `default-right`, or a hand file) as JSON: its id, side,
+/// length (metres), joints (name, rest position in the hand frame) and sensors
+/// (name, group, joint, rest position, radius).
+pub fn hand_json(spec: &str) -> anyhow::Result<String> {
+    let h = Hand::resolve(spec, None)?;
+    let joints: Vec<Value> = h
+        .joints
+        .iter()
+        .map(|j| serde_json::json!({"name": j.name, "rest": j.rest.to_array()}))
+        .collect();
+    let sensors: Vec<Value> = h
+        .sensors
+        .iter()
+        .map(|s| {
+            serde_json::json!({
+                "name": s.name, "group": format!("{:?}", s.group).to_lowercase(),
+                "joint": s.joint, "rest": s.rest.to_array(), "radius": s.radius,
+            })
+        })
+        .collect();
+    Ok(serde_json::json!({
+        "id": h.id, "side": h.side.name(), "length": h.length, "joints": joints, "sensors": sensors,
+    })
+    .to_string())
+}
