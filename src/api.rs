@@ -10,8 +10,12 @@ use std::sync::Arc;
 use anyhow::Context;
 use serde_json::{Map, Value};
 
+use std::collections::HashMap;
+
 use crate::eval::Backend;
+use crate::eval::records::{Graded, evaluate_all, evaluation_fields};
 use crate::hand::Hand;
+use crate::io::GraspRecord;
 use crate::library::bulk;
 use crate::library::object::{ObjectJob, Proxy, Settings, Source, synthesize_object};
 use crate::mesh::{self, LoadOptions, Mesh, Units};
@@ -109,6 +113,19 @@ fn models_of(o: &Map<String, Value>) -> anyhow::Result<(ModelSet, String)> {
     })
 }
 
+/// The metric's settings from the options (`synth`'s and `eval`'s defaults), checked.
+fn metric_of(o: &Map<String, Value>) -> anyhow::Result<crate::metric::MetricConfig> {
+    let metric = crate::metric::MetricConfig {
+        friction: field(o, "friction", 0.5)?,
+        contact_tolerance_m: field::<f32>(o, "contact_tolerance_mm", 2.0)? / 1000.0,
+        penetration_penalty: field(o, "penetration_penalty", 100.0)?,
+        penetration_allowance_m: field::<f32>(o, "penetration_allowance_mm", 1.0)? / 1000.0,
+        ..Default::default()
+    };
+    metric.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(metric)
+}
+
 /// `synth`'s settings from the options, checked as the command line checks them.
 fn settings_of<'a>(o: &Map<String, Value>, models: &'a ModelSet, model_name: String) -> anyhow::Result<Settings<'a>> {
     let proxy: Proxy = field::<Value>(o, "proxy_triangles", Value::String("auto".into())).and_then(|v| {
@@ -119,14 +136,7 @@ fn settings_of<'a>(o: &Map<String, Value>, models: &'a ModelSet, model_name: Str
         text.parse()
             .map_err(|e: String| anyhow::anyhow!("option proxy_triangles: {e}"))
     })?;
-    let metric = crate::metric::MetricConfig {
-        friction: field(o, "friction", 0.5)?,
-        contact_tolerance_m: field::<f32>(o, "contact_tolerance_mm", 2.0)? / 1000.0,
-        penetration_penalty: field(o, "penetration_penalty", 100.0)?,
-        penetration_allowance_m: field::<f32>(o, "penetration_allowance_mm", 1.0)? / 1000.0,
-        ..Default::default()
-    };
-    metric.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let metric = metric_of(o)?;
     let settings = Settings {
         models,
         model_name,
@@ -201,6 +211,218 @@ pub fn synthesize(vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> a
         .map(f64::from)
         .collect();
     Ok((text, centres))
+}
+
+/// Grasp records from JSON Lines text (blank lines skipped), each checked; a bad
+/// line is named.
+fn records_of(text: &str) -> anyhow::Result<Vec<GraspRecord>> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let r = GraspRecord::parse(line).map_err(|e| anyhow::anyhow!("record {}: {e}", i + 1))?;
+        out.push(r);
+    }
+    if out.is_empty() {
+        anyhow::bail!("no grasp records given");
+    }
+    Ok(out)
+}
+
+/// The records' hands, each resolved once (an id, or a hand file as written).
+fn hands_of(records: &[GraspRecord]) -> anyhow::Result<HashMap<String, Hand>> {
+    let mut hands = HashMap::new();
+    for (i, r) in records.iter().enumerate() {
+        if !hands.contains_key(&r.hand) {
+            let h = Hand::resolve(&r.hand, None).map_err(|e| anyhow::anyhow!("record {}: {e}", i + 1))?;
+            hands.insert(r.hand.clone(), h);
+        }
+    }
+    Ok(hands)
+}
+
+/// The mesh of `vertices` and `faces` with the `units`, `scale` and `name` options.
+fn mesh_of(vertices: &[[f64; 3]], faces: &[[i64; 3]], o: &Map<String, Value>) -> anyhow::Result<Mesh> {
+    let name: String = field(o, "name", "<arrays>".to_string())?;
+    let (units, scale) = units_of(o)?;
+    Ok(mesh::load::from_arrays(&name, vertices, faces, &LoadOptions { units, scale })?.0)
+}
+
+/// The grasp type a record was made for (`all` when it names none).
+fn grasp_type(r: &GraspRecord) -> &str {
+    r.extra.get("grasp_type").and_then(Value::as_str).unwrap_or("all")
+}
+
+/// `graspforge eval --json` of records (JSON Lines) on a mesh: each record with its
+/// metric, sensors, collisions, pairs and angles, as JSON Lines. Options: `backend`,
+/// the metric's, `units`, `scale`, `name`.
+pub fn evaluate(records: &str, vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> anyhow::Result<String> {
+    let o = options_of(options, &[])?;
+    let records = records_of(records)?;
+    let hands = hands_of(&records)?;
+    let surface = crate::mesh::Surface::new(mesh_of(vertices, faces, &o)?);
+    let config = metric_of(&o)?;
+    let backend = named(&o, "backend", &Backend::ALL, Backend::name, Backend::Auto)?;
+    let graded: Vec<Graded> = records
+        .iter()
+        .map(|r| Graded {
+            hand: &hands[&r.hand],
+            grasp_type: grasp_type(r),
+            posture: r.posture(),
+            wrist: r.wrist,
+        })
+        .collect();
+    let (results, _) = evaluate_all(&graded, &surface, config, backend)?;
+    let mut text = String::new();
+    for (k, (r, e)) in records.iter().zip(&results).enumerate() {
+        let mut v = serde_json::to_value(r)?;
+        let obj = v.as_object_mut().expect("a record is an object");
+        obj.insert("line".into(), (k + 1).into());
+        obj.extend(evaluation_fields(e, &hands[&r.hand], grasp_type(r), &config)?);
+        text.push_str(&serde_json::to_string(&v)?);
+        text.push('\n');
+    }
+    Ok(text)
+}
+
+/// `graspforge quality --json` of records (JSON Lines) on a mesh: `{"grasps": [...],
+/// "summary": ..., "naturalness": ...}`. Options: `friction`, `reference` (a MANO
+/// pose CSV of human grasps), `units`, `scale`, `name`.
+pub fn quality(records: &str, vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> anyhow::Result<String> {
+    let o = options_of(options, &["reference"])?;
+    let records = records_of(records)?;
+    let hands = hands_of(&records)?;
+    let reference = field::<Option<String>>(&o, "reference", None)?
+        .map(|p| crate::quality::natural::Reference::load(Path::new(&p)))
+        .transpose()?;
+    let rigs: HashMap<&str, crate::hand::gltf_hand::Rig> = hands
+        .keys()
+        .filter_map(|spec| crate::hand::gltf_hand::rig_of(spec).map(|r| (spec.as_str(), r)))
+        .collect();
+    let surface = crate::mesh::Surface::new(mesh_of(vertices, faces, &o)?);
+    let object = crate::quality::Object::new(&surface);
+    let config = crate::metric::MetricConfig {
+        friction: field(&o, "friction", 0.5)?,
+        ..Default::default()
+    };
+    config.validate().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let grasps: Vec<crate::quality::set::Measured> = records
+        .iter()
+        .map(|r| crate::quality::set::Measured {
+            hand: &hands[&r.hand],
+            skin: rigs.get(r.hand.as_str()).map(|rig| &rig.hand.skin),
+            posture: r.posture(),
+            wrist: r.wrist,
+        })
+        .collect();
+    let m = crate::quality::set::measure_set(&object, &grasps, &config, reference.as_ref());
+    let rows: Vec<Value> = m
+        .grasps
+        .iter()
+        .enumerate()
+        .map(|(k, q)| {
+            let mut v = serde_json::to_value(q).expect("a quality serializes");
+            v["line"] = (k + 1).into();
+            if let Some(n) = &m.naturalness {
+                v["human_nn_deg"] = n.human_nn_deg[k].into();
+            }
+            v
+        })
+        .collect();
+    Ok(serde_json::json!({"grasps": rows, "summary": m.summary, "naturalness": m.naturalness}).to_string())
+}
+
+/// `graspforge train` of demonstration files: the model set (JSON, as a model file
+/// holds it) and the summary (JSON, as `train --json` prints it less `output`).
+/// Options: `format` (exp-map, glove, bvh, mano, synthetic), `mapping`,
+/// `class_column`, `labels`, `sequence_column`, `side` (MANO rows' side), `dims`,
+/// `max_k`, `seed`, `restarts`, `tau_percentile`, `hand`.
+pub fn train(inputs: &[String], options: &str) -> anyhow::Result<(String, String)> {
+    use crate::space::training::{DemoFormat, TrainRequest};
+    let o: Map<String, Value> = serde_json::from_str(options).context("the options are not a JSON object")?;
+    const KNOWN: [&str; 12] = [
+        "format",
+        "mapping",
+        "class_column",
+        "labels",
+        "sequence_column",
+        "side",
+        "dims",
+        "max_k",
+        "seed",
+        "restarts",
+        "tau_percentile",
+        "hand",
+    ];
+    if let Some(k) = o.keys().find(|k| !KNOWN.contains(&k.as_str())) {
+        anyhow::bail!("unknown option {k} (known: {})", KNOWN.join(", "));
+    }
+    let side = match field::<String>(&o, "side", "right".into())?.as_str() {
+        "right" => crate::hand::Side::Right,
+        "left" => crate::hand::Side::Left,
+        other => anyhow::bail!("option side: \"{other}\" is not right or left"),
+    };
+    let request = TrainRequest {
+        inputs: inputs.iter().map(std::path::PathBuf::from).collect(),
+        format: named(&o, "format", &DemoFormat::ALL, DemoFormat::name, DemoFormat::ExpMap)?,
+        mapping: field::<Option<String>>(&o, "mapping", None)?.map(Into::into),
+        class_column: field(&o, "class_column", None)?,
+        labels: field(&o, "labels", Vec::new())?,
+        sequence_column: field(&o, "sequence_column", None)?,
+        mano_side: side,
+        config: crate::space::TrainConfig {
+            dims: field(&o, "dims", 2)?,
+            max_k: field(&o, "max_k", 10)?,
+            seed: field(&o, "seed", crate::space::synthetic::DEFAULT_SEED)?,
+            em: crate::space::EmConfig {
+                restarts: field(&o, "restarts", 3)?,
+                ..Default::default()
+            },
+            tau: crate::space::TauRule::Percentile {
+                percentile: field(&o, "tau_percentile", 1.0)?,
+            },
+        },
+    };
+    let hand = Hand::resolve(&field::<String>(&o, "hand", "default-right".into())?, None)?;
+    let (set, summary) = crate::space::training::train(&request, &hand)?;
+    Ok((set.to_json(), serde_json::to_string(&summary)?))
+}
+
+/// `graspforge export` of records (JSON Lines) into `out`: options `format` (gltf,
+/// bvh, mano) and `up_z`; glTF scenes need the object (`vertices`, `faces`). The
+/// line the command prints.
+pub fn export(
+    records: &str,
+    out: &str,
+    object: Option<(&[[f64; 3]], &[[i64; 3]])>,
+    options: &str,
+) -> anyhow::Result<String> {
+    use crate::io::export::{ExportFormat, Hands};
+    let o: Map<String, Value> = serde_json::from_str(options).context("the options are not a JSON object")?;
+    if let Some(k) = o
+        .keys()
+        .find(|k| !["format", "up_z", "units", "scale", "name"].contains(&k.as_str()))
+    {
+        anyhow::bail!("unknown option {k} (known: format, up_z, units, scale, name)");
+    }
+    let records = records_of(records)?;
+    let hands = hands_of(&records)?;
+    let rigs: HashMap<String, crate::hand::gltf_hand::Rig> = hands
+        .keys()
+        .filter_map(|spec| crate::hand::gltf_hand::rig_of(spec).map(|r| (spec.clone(), r)))
+        .collect();
+    let mesh = object.map(|(v, f)| mesh_of(v, f, &o)).transpose()?;
+    let lines: Vec<(usize, GraspRecord)> = records.into_iter().enumerate().map(|(i, r)| (i + 1, r)).collect();
+    let done = crate::io::export::export(
+        &lines,
+        &Hands {
+            hands: &hands,
+            rigs: &rigs,
+        },
+        mesh.as_ref(),
+        Path::new(out),
+        named(&o, "format", &ExportFormat::ALL, ExportFormat::name, ExportFormat::Gltf)?,
+        field(&o, "up_z", false)?,
+    )?;
+    Ok(done.message)
 }
 
 /// The options of a library besides synth's: write scenes, thumbnails.

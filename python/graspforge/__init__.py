@@ -45,7 +45,7 @@ _quiet_vulkan_loader()
 from . import _native  # noqa: E402
 from ._native import GraspforgeError  # noqa: E402
 
-__all__ = ["GraspforgeError", "Hand", "load_mesh", "synthesize", "__version__"]
+__all__ = ["GraspforgeError", "Hand", "evaluate", "export", "load_mesh", "quality", "synthesize", "train", "__version__"]
 
 __version__ = _native.version()
 
@@ -146,6 +146,122 @@ def synthesize(
         "sensor_centers": np.asarray(centres, dtype=np.float64).reshape(g, -1, 3),
         "records": records,
     }
+
+
+def _records_text(records: Any) -> str:
+    """JSON Lines of grasp records: a path to a .jsonl file, a list of record dicts
+    (``synthesize(...)["records"]``), or the dict ``synthesize`` returns."""
+    if isinstance(records, dict) and "records" in records:
+        records = records["records"]
+    if isinstance(records, (str, Path)):
+        try:
+            return Path(records).read_text()
+        except OSError as e:
+            raise GraspforgeError(f"cannot read the records {records}: {e.strerror}") from None
+    if not isinstance(records, (list, tuple)):
+        raise GraspforgeError("records are a .jsonl path, a list of record dicts, or synthesize's result")
+    return "".join(json.dumps(r) + "\n" for r in records)
+
+
+def evaluate(records: Any, vertices: Any, faces: Any = None, backend: str = "auto", **metric_options: Any) -> Dict[str, Any]:
+    """``graspforge eval`` in Python: every component of the grasp metric for each
+    record on a mesh (each scored on its grasp type's pairs), on ``backend``
+    (``auto``, ``gpu`` or ``cpu``). ``metric_options``: ``friction``,
+    ``contact_tolerance_mm``, ``penetration_penalty``, ``penetration_allowance_mm``,
+    ``units``, ``scale``.
+
+    Returns ``metric`` (G,) (M, the total), ``contacts`` (G,), ``penetrating`` (G,)
+    and ``evaluations``: per record the dict ``graspforge eval --json`` prints (the
+    record with its ``metric``, ``sensors``, ``collisions``, ``pairs`` and
+    ``angles``)."""
+    v, f = _as_mesh(vertices, faces)
+    options = dict(metric_options, backend=backend)
+    text = _native.evaluate(_records_text(records), v, f, json.dumps(options))
+    ev = [json.loads(line) for line in text.splitlines() if line.strip()]
+    return {
+        "metric": np.array([e["metric"]["total"] for e in ev], dtype=np.float64),
+        "contacts": np.array([e["metric"]["contacts"] for e in ev], dtype=np.int64),
+        "penetrating": np.array([e["metric"]["penetrating"] for e in ev], dtype=np.int64),
+        "evaluations": ev,
+    }
+
+
+def quality(records: Any, vertices: Any, faces: Any = None, friction: float = 0.5, reference: Optional[Union[str, Path]] = None) -> Dict[str, Any]:
+    """``graspforge quality`` in Python: the field's measures of each grasp (depth
+    and volume of the drawn hand inside the object, contact, epsilon, force closure,
+    the physics hold test) and of the set; with ``reference`` (a MANO pose CSV of
+    human grasps), naturalness. Returns ``{"grasps": [...], "summary": {...},
+    "naturalness": {...} or None}`` as ``graspforge quality --json`` prints it, plus
+    ``hold`` (G,) and ``penetration_depth_m`` (G,) arrays."""
+    v, f = _as_mesh(vertices, faces)
+    options: Dict[str, Any] = {"friction": float(friction)}
+    if reference is not None:
+        options["reference"] = str(reference)
+    out = json.loads(_native.quality(_records_text(records), v, f, json.dumps(options)))
+    out["hold"] = np.array([g["hold"] for g in out["grasps"]], dtype=bool)
+    out["penetration_depth_m"] = np.array([g["penetration_depth_m"] for g in out["grasps"]], dtype=np.float64)
+    return out
+
+
+def train(
+    inputs: Any = (),
+    format: str = "exp-map",
+    output: Optional[Union[str, Path]] = None,
+    hand: str = "default-right",
+    **train_options: Any,
+) -> Dict[str, Any]:
+    """``graspforge train`` in Python: a grasp-space model set (PCA + GMM, K by BIC,
+    tau; one model over all postures and one per class) from demonstration files of
+    ``format`` (``exp-map``, ``glove``, ``bvh``, ``mano``, ``synthetic``), or from an
+    array of postures (N, 45) (exponential maps in MANO's joint order, radians).
+    ``train_options``: ``class_column``, ``labels`` (one per file), ``mapping``,
+    ``sequence_column``, ``side`` (MANO rows' model), ``dims`` (2), ``max_k`` (10),
+    ``seed``, ``restarts`` (3), ``tau_percentile`` (1). Writes the model file to
+    ``output`` when given (what ``synthesize(model=...)`` reads). Returns the summary
+    ``train --json`` prints, with ``model`` (the model file's JSON text)."""
+    import tempfile as _tempfile
+
+    files: List[str]
+    with _tempfile.TemporaryDirectory() as tmp:
+        if isinstance(inputs, np.ndarray) or (isinstance(inputs, (list, tuple)) and inputs and not isinstance(inputs[0], (str, Path))):
+            p = np.asarray(inputs, dtype=np.float64)
+            if p.ndim != 2 or p.shape[1] != 45:
+                raise GraspforgeError(f"postures must have shape (N, 45), not {p.shape}")
+            if not np.isfinite(p).all():
+                raise GraspforgeError("a posture holds NaN or infinity")
+            csv = Path(tmp) / "postures.csv"
+            np.savetxt(csv, p, delimiter=",", fmt="%.9g")
+            files, format = [str(csv)], "exp-map"
+        else:
+            files = [str(x) for x in ([inputs] if isinstance(inputs, (str, Path)) else inputs)]
+        options = dict(train_options, format=format, hand=str(hand))
+        model, summary = _native.train(files, json.dumps(options))
+    if output is not None:
+        Path(output).write_text(model)
+    out = json.loads(summary)
+    out["model"] = model
+    return out
+
+
+def export(
+    records: Any,
+    out: Union[str, Path],
+    format: str = "gltf",
+    vertices: Any = None,
+    faces: Any = None,
+    up_z: bool = False,
+) -> str:
+    """``graspforge export`` in Python: ``records`` (a .jsonl path, record dicts or
+    :func:`synthesize`'s result) into the folder ``out`` as glTF scenes
+    (``format="gltf"``, a glTF hand's own rig posed and animated; the object's
+    ``vertices`` and ``faces``, or a trimesh, needed; ``up_z`` turns a Z-up scene
+    upright), BVH motions (``bvh``) or MANO parameters (``mano``, for MANO's model
+    of the records' side). Returns the line the command prints."""
+    v = f = None
+    if vertices is not None:
+        v, f = _as_mesh(vertices, faces)
+    options = {"format": format, "up_z": bool(up_z)}
+    return _native.export(_records_text(records), str(out), v, f, json.dumps(options))
 
 
 class Hand:

@@ -22,6 +22,22 @@ def synthesize(
     **synth_options: Any,
 ) -> Dict[str, Any]: ...
 
+def evaluate(records: Any, vertices: Any, faces: Any = None, backend: str = "auto", **metric_options: Any) -> Dict[str, Any]: ...
+def quality(
+    records: Any, vertices: Any, faces: Any = None, friction: float = 0.5, reference: Optional[Union[str, Path]] = None
+) -> Dict[str, Any]: ...
+
+def train(
+    inputs: Any = (),
+    format: str = "exp-map",
+    output: Optional[Union[str, Path]] = None,
+    hand: str = "default-right",
+    **train_options: Any,
+) -> Dict[str, Any]: ...
+def export(
+    records: Any, out: Union[str, Path], format: str = "gltf", vertices: Any = None, faces: Any = None, up_z: bool = False
+) -> str: ...
+
 class Hand:
     spec: str
     id: str

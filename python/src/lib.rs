@@ -69,6 +69,73 @@ fn synthesize<'py>(
     Ok((records, PyArray1::from_vec(py, centres)))
 }
 
+/// One of the library's calls on records and a mesh, the lock released.
+fn on_mesh(
+    py: Python<'_>,
+    records: String,
+    vertices: &PyReadonlyArray2<'_, f64>,
+    faces: &PyReadonlyArray2<'_, i64>,
+    options: &str,
+    call: fn(&str, &[[f64; 3]], &[[i64; 3]], &str) -> anyhow::Result<String>,
+) -> PyResult<String> {
+    let v = rows(vertices, "vertices")?;
+    let f = rows(faces, "faces")?;
+    let options = options.to_string();
+    py.detach(move || call(&records, &v, &f, &options)).map_err(error)
+}
+
+/// `graspforge eval --json` of records (JSON Lines) on a mesh, as JSON Lines.
+#[pyfunction]
+fn evaluate<'py>(
+    py: Python<'py>,
+    records: String,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    options: &str,
+) -> PyResult<String> {
+    on_mesh(py, records, &vertices, &faces, options, api::evaluate)
+}
+
+/// `graspforge quality --json` of records (JSON Lines) on a mesh, as JSON.
+#[pyfunction]
+fn quality<'py>(
+    py: Python<'py>,
+    records: String,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: PyReadonlyArray2<'py, i64>,
+    options: &str,
+) -> PyResult<String> {
+    on_mesh(py, records, &vertices, &faces, options, api::quality)
+}
+
+/// `graspforge train` of files: the model set (JSON) and the summary (JSON).
+#[pyfunction]
+fn train(py: Python<'_>, inputs: Vec<String>, options: String) -> PyResult<(String, String)> {
+    py.detach(move || api::train(&inputs, &options)).map_err(error)
+}
+
+/// `graspforge export` of records into a folder; the line it prints.
+#[pyfunction]
+#[pyo3(signature = (records, out, vertices, faces, options))]
+fn export<'py>(
+    py: Python<'py>,
+    records: String,
+    out: String,
+    vertices: Option<PyReadonlyArray2<'py, f64>>,
+    faces: Option<PyReadonlyArray2<'py, i64>>,
+    options: String,
+) -> PyResult<String> {
+    let object = match (vertices, faces) {
+        (Some(v), Some(f)) => Some((rows(&v, "vertices")?, rows(&f, "faces")?)),
+        _ => None,
+    };
+    py.detach(move || {
+        let object = object.as_ref().map(|(v, f)| (&v[..], &f[..]));
+        api::export(&records, &out, object, &options)
+    })
+    .map_err(error)
+}
+
 /// A hand (an id such as `default-right`, or a hand file) as JSON: its id, side,
 /// length, joints and sensors.
 #[pyfunction]
@@ -123,6 +190,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(hand, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(quality, m)?)?;
+    m.add_function(wrap_pyfunction!(train, m)?)?;
+    m.add_function(wrap_pyfunction!(export, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add_function(wrap_pyfunction!(synth_options, m)?)?;
     m.add_function(wrap_pyfunction!(library_begin, m)?)?;

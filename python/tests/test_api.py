@@ -151,3 +151,77 @@ def test_the_lock_is_released_while_a_synthesis_runs():
     # With the lock held the thread could not tick at all until the call returned.
     assert end - start > 0.2
     assert len(during) > 20, f"{len(during)} ticks in {end - start:.2f} s"
+
+
+def test_evaluate_and_quality_match_the_command_line(tmp_path):
+    mesh = SHARED / "meshes" / "ycb" / "tomato_soup_can.obj"
+    v, f = graspforge.load_mesh(mesh)
+    g = graspforge.synthesize(v, f, grasps=2, budget=200, backend="cpu")
+    records = tmp_path / "grasps.jsonl"
+    records.write_text("".join(json.dumps(r) + "\n" for r in g["records"]))
+    # eval: the same metric as synth kept, and as the command prints.
+    e = graspforge.evaluate(g, v, f, backend="cpu")
+    assert np.allclose(e["metric"], g["metric"], rtol=1e-6)
+    out = subprocess.run([binary(), "eval", mesh, "--grasps", records, "--backend", "cpu", "--json"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    cli = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [c["metric"] for c in cli] == [x["metric"] for x in e["evaluations"]]
+    assert [c["sensors"] for c in cli] == [x["sensors"] for x in e["evaluations"]]
+    # quality: the measures the command gives.
+    q = graspforge.quality(records, v, f, reference=SHARED / "data" / "ycb_affordance_mano" / "mano_pose_367.csv")
+    out = subprocess.run(
+        [binary(), "quality", records, mesh, "--json", "--reference", SHARED / "data" / "ycb_affordance_mano" / "mano_pose_367.csv"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    cli = json.loads(out.stdout)
+    assert q["summary"] == cli["summary"]
+    assert q["naturalness"] == cli["naturalness"]
+    for a, b in zip(q["grasps"], cli["grasps"]):
+        assert a == b
+    assert q["hold"].shape == (2,) and q["penetration_depth_m"].shape == (2,)
+    with pytest.raises(graspforge.GraspforgeError, match="no grasp records"):
+        graspforge.quality([], v, f)
+
+
+def test_train_and_export_match_the_command_line(tmp_path):
+    csv = SHARED / "data" / "ycb_affordance_mano" / "mano_pose_367.csv"
+    t = graspforge.train(csv, format="mano", output=tmp_path / "py.json", class_column="feix_taxonomy")
+    out = subprocess.run(
+        [binary(), "train", csv, "--format", "mano", "--class-column", "feix_taxonomy", "-o", tmp_path / "cli.json", "--json"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    cli = json.loads(out.stdout)
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    assert t["samples"] == cli["samples"] == 367 and t["log_tau"] == cli["log_tau"]
+    # From an array of postures, and the model used to synthesize.
+    postures = graspforge.synthesize(*box_mesh(), grasps=4, budget=150, require="sound", backend="cpu")["posture"]
+    many = np.repeat(postures, 30, axis=0) + np.random.default_rng(1).normal(0, 0.02, (120, 45))
+    a = graspforge.train(many, output=tmp_path / "mine.json", max_k=3)
+    assert a["samples"] == 120
+    g = graspforge.synthesize(*box_mesh(), grasps=1, budget=100, model=tmp_path / "mine.json", require="sound", keep_unsound=True, backend="cpu")
+    assert g["records"][0]["model"] == str(tmp_path / "mine.json")
+    with pytest.raises(graspforge.GraspforgeError, match="shape"):
+        graspforge.train(np.zeros((5, 44)))
+    # export: the same files as the command writes.
+    v, f = box_mesh()
+    g = graspforge.synthesize(v, f, grasps=2, budget=150, hand="default-left", backend="cpu")
+    records = tmp_path / "grasps.jsonl"
+    records.write_text("".join(json.dumps(r) + "\n" for r in g["records"]))
+    mesh = tmp_path / "box.obj"
+    mesh.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v) + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in f))
+    for fmt in ["mano", "bvh", "gltf"]:
+        line = graspforge.export(g, tmp_path / f"py-{fmt}", format=fmt, vertices=v, faces=f)
+        assert "wrote" in line
+        r = subprocess.run([binary(), "export", records, mesh, "--format", fmt, "-o", tmp_path / f"cli-{fmt}"], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        names = sorted(p.name for p in (tmp_path / f"cli-{fmt}").iterdir())
+        assert names == sorted(p.name for p in (tmp_path / f"py-{fmt}").iterdir())
+        for n in names:
+            if fmt != "gltf":
+                assert (tmp_path / f"cli-{fmt}" / n).read_bytes() == (tmp_path / f"py-{fmt}" / n).read_bytes(), n
+    with pytest.raises(graspforge.GraspforgeError, match="need the object"):
+        graspforge.export(g, tmp_path / "none", format="gltf")

@@ -13,10 +13,9 @@ use super::args::MeshArgs;
 use graspforge::io::read_records;
 use graspforge::mesh::Surface;
 use graspforge::metric::MetricConfig;
-use graspforge::quality::diversity::joint_positions;
-use graspforge::quality::natural::{Reference, as_right, naturalness};
-use graspforge::quality::set::{Stat, set_quality};
-use graspforge::quality::{Object, Quality, measure_drawn};
+use graspforge::quality::natural::Reference;
+use graspforge::quality::set::{Measured, SetMeasures, Stat, measure_set};
+use graspforge::quality::{Object, Quality};
 
 #[derive(Args)]
 pub struct QualityArgs {
@@ -67,41 +66,33 @@ pub fn run(args: QualityArgs) -> anyhow::Result<ExitCode> {
         friction: args.friction,
         ..MetricConfig::default()
     };
-    let mut rows: Vec<Row> = records
-        .par_iter()
-        .map(|(line, r)| Row {
-            line: *line,
-            quality: measure_drawn(
-                &object,
-                &hands[&r.hand],
-                skins.get(&r.hand),
-                &r.posture(),
-                &r.wrist,
-                &config,
-            ),
-            human_nn_deg: None,
+    let grasps: Vec<Measured> = records
+        .iter()
+        .map(|(_, r)| Measured {
+            hand: &hands[&r.hand],
+            skin: skins.get(&r.hand),
+            posture: r.posture(),
+            wrist: r.wrist,
         })
         .collect();
-    let natural = reference.as_ref().map(|reference| {
-        let postures: Vec<_> = records
-            .iter()
-            .map(|(_, r)| as_right(&r.posture(), hands[&r.hand].side))
-            .collect();
-        let n = naturalness(reference, &postures);
-        for (row, d) in rows.iter_mut().zip(&n.human_nn_deg) {
-            row.human_nn_deg = Some(*d);
-        }
-        n
-    });
+    let SetMeasures {
+        grasps: measured,
+        summary,
+        naturalness: natural,
+    } = measure_set(&object, &grasps, &config, reference.as_ref());
+    let rows: Vec<Row> = records
+        .iter()
+        .zip(&measured)
+        .enumerate()
+        .map(|(k, ((line, _), q))| Row {
+            line: *line,
+            quality: *q,
+            human_nn_deg: natural.as_ref().map(|n| n.human_nn_deg[k]),
+        })
+        .collect();
     if let Some(path) = &args.hold_scenes {
         write_hold_scenes(path, &object, &records, &hands, &rows, &config)?;
     }
-    let joints: Vec<Vec<f64>> = records
-        .iter()
-        .map(|(_, r)| joint_positions(&hands[&r.hand], &r.posture(), &r.wrist))
-        .collect();
-    let measured: Vec<Quality> = rows.iter().map(|r| r.quality).collect();
-    let summary = set_quality(&measured, &joints);
     if args.json {
         println!(
             "{}",

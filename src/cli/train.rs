@@ -3,14 +3,13 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 
 use graspforge::hand::Hand;
-use graspforge::space::import::{self, Demonstrations, glove::GloveMapping};
-use graspforge::space::{self, ModelSet, TauRule, TrainConfig, synthetic};
+use graspforge::space::training::{DemoFormat, TrainRequest, TrainSummary, train};
+use graspforge::space::{self, TauRule, TrainConfig, synthetic};
 
 #[derive(Clone, Copy, Debug, PartialEq, ValueEnum)]
 pub enum Format {
@@ -78,111 +77,49 @@ pub struct TrainArgs {
 }
 
 #[derive(serde::Serialize)]
-struct ModelSummary {
-    label: String,
-    samples: usize,
-    explained_variance_ratio: Vec<f64>,
-    spectrum: Vec<f64>,
-    bic: Vec<f64>,
-    k: usize,
-    mean_log_likelihood: f64,
-    tau: f64,
-    log_tau: f64,
-}
-
-#[derive(serde::Serialize)]
 struct Summary {
     output: String,
     #[serde(flatten)]
-    general: ModelSummary,
-    classes: Vec<ModelSummary>,
-    /// Classes with too few postures for a model, and why.
-    skipped_classes: Vec<String>,
-    imports: Vec<import::ImportReport>,
-    seconds: f64,
+    trained: TrainSummary,
+}
+
+impl From<Format> for DemoFormat {
+    fn from(f: Format) -> DemoFormat {
+        match f {
+            Format::ExpMap => DemoFormat::ExpMap,
+            Format::Glove => DemoFormat::Glove,
+            Format::Bvh => DemoFormat::Bvh,
+            Format::Mano => DemoFormat::Mano,
+            Format::Synthetic => DemoFormat::Synthetic,
+        }
+    }
 }
 
 pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
-    let start = Instant::now();
-    let config = TrainConfig {
-        dims: args.dims,
-        max_k: args.max_k,
-        seed: args.seed,
-        em: space::EmConfig {
-            restarts: args.restarts,
-            ..Default::default()
-        },
-        tau: TauRule::Percentile {
-            percentile: args.tau_percentile,
-        },
-    };
-    config.validate().map_err(|e| anyhow::anyhow!(e))?;
     let hand = Hand::resolve(&args.hand, None)?;
-    if args.format == Format::Synthetic {
-        if !args.inputs.is_empty() {
-            anyhow::bail!("--format synthetic generates its demonstrations: give no INPUT files");
-        }
-    } else if args.inputs.is_empty() {
-        anyhow::bail!("no INPUT files: give the demonstrations to train on");
-    }
-    if !args.labels.is_empty() && args.labels.len() != args.inputs.len() {
-        anyhow::bail!(
-            "{} --label values for {} input files: give one per file",
-            args.labels.len(),
-            args.inputs.len()
-        );
-    }
-    if !args.labels.is_empty() && args.class_column.is_some() {
-        anyhow::bail!("--label and --class-column both give classes: use one");
-    }
-    let mut demos = Demonstrations::default();
-    let glove_mapping = match (args.format, &args.mapping) {
-        (Format::Glove, Some(p)) => Some(GloveMapping::load(p)?),
-        (Format::Glove, None) => Some(GloveMapping::parse(
-            import::glove::CYBERGLOVE_MAPPING,
-            std::path::Path::new("assets/mappings/cyberglove-reach-to-grasp.json"),
-        )?),
-        _ => None,
+    let request = TrainRequest {
+        inputs: args.inputs.clone(),
+        format: args.format.into(),
+        mapping: args.mapping.clone(),
+        class_column: args.class_column.clone(),
+        labels: args.labels.clone(),
+        sequence_column: args.sequence_column.clone(),
+        mano_side: args.side.into(),
+        config: TrainConfig {
+            dims: args.dims,
+            max_k: args.max_k,
+            seed: args.seed,
+            em: space::EmConfig {
+                restarts: args.restarts,
+                ..Default::default()
+            },
+            tau: TauRule::Percentile {
+                percentile: args.tau_percentile,
+            },
+        },
     };
-    let bvh_map = match (args.format, &args.mapping) {
-        (Format::Bvh, Some(p)) => Some(import::bvh::BvhNameMap::load(p)?),
-        _ => None,
-    };
-    if args.format == Format::Synthetic {
-        demos = synthetic::generate(&hand, &synthetic::SyntheticConfig::default(), args.seed);
-    }
-    for (i, path) in args.inputs.iter().enumerate() {
-        let class = args.class_column.as_deref();
-        let mut d = match args.format {
-            Format::ExpMap => import::exp_map::read(path, class, args.sequence_column.as_deref())?,
-            Format::Glove => import::glove::read(path, glove_mapping.as_ref().expect("set for glove"), &hand, class)?,
-            Format::Bvh => import::bvh::read(path, bvh_map.as_ref(), &hand)?,
-            Format::Mano => {
-                let side = graspforge::hand::Side::from(args.side);
-                let mut d = import::mano::read(path, class, side)?;
-                if side != hand.side {
-                    d.postures
-                        .iter_mut()
-                        .for_each(|p| *p = graspforge::hand::posture::mirror(p));
-                    if let Some(r) = d.reports.last_mut() {
-                        r.notes.push(format!(
-                            "{}-hand MANO poses mirrored onto {}, a {} hand",
-                            side.name(),
-                            hand.id,
-                            hand.side.name()
-                        ));
-                    }
-                }
-                d
-            }
-            Format::Synthetic => unreachable!("no inputs"),
-        };
-        if let Some(label) = args.labels.get(i) {
-            d.labels.iter_mut().for_each(|l| *l = label.clone());
-        }
-        demos.extend(d);
-    }
-    for r in &demos.reports {
+    let (set, trained) = train(&request, &hand)?;
+    for r in &trained.imports {
         let why: Vec<String> = r.skipped_because.iter().map(|(w, n)| format!("{n} {w}")).collect();
         eprintln!(
             "{}: {} rows read, {} kept, {} skipped{}{}\n",
@@ -202,52 +139,19 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             }
         );
     }
-    let description = if args.format == Format::Synthetic {
-        synthetic::DESCRIPTION.to_string()
-    } else {
-        format!(
-            "trained from {} ({:?} format)",
-            args.inputs
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
-            args.format
-        )
-    };
-    let (set, skipped): (ModelSet, Vec<String>) =
-        space::train_set(&demos, &hand, &config, &description).map_err(|e| anyhow::anyhow!(e))?;
-    for s in &skipped {
+    for s in &trained.skipped_classes {
         eprintln!("warning: no model for {s}");
     }
     std::fs::write(&args.output, set.to_json()).with_context(|| format!("cannot write {}", args.output.display()))?;
-    let summarize = |m: &space::GraspSpace| {
-        let total: f64 = m.pca.spectrum.iter().sum();
-        ModelSummary {
-            label: m.label.clone(),
-            samples: m.samples,
-            explained_variance_ratio: m.pca.explained_variance_ratio(),
-            spectrum: m.pca.spectrum.iter().map(|v| v / total).collect(),
-            bic: m.bic.iter().map(|b| b.bic).collect(),
-            k: m.gmm.k(),
-            mean_log_likelihood: m.mean_log_likelihood,
-            tau: m.tau(),
-            log_tau: m.log_tau,
-        }
-    };
     let summary = Summary {
         output: args.output.display().to_string(),
-        general: summarize(&set.models[0]),
-        classes: set.models[1..].iter().map(summarize).collect(),
-        skipped_classes: skipped,
-        imports: demos.reports.clone(),
-        seconds: start.elapsed().as_secs_f64(),
+        trained,
     };
     if args.json {
         println!("{}", serde_json::to_string(&summary)?);
         return Ok(ExitCode::SUCCESS);
     }
-    let print = |m: &ModelSummary| {
+    let print = |m: &graspforge::space::training::ModelSummary| {
         let evr: Vec<String> = m
             .explained_variance_ratio
             .iter()
@@ -263,18 +167,19 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             m.log_tau
         );
     };
-    println!("wrote {} in {:.2} s", summary.output, summary.seconds);
-    print(&summary.general);
-    for c in &summary.classes {
+    println!("wrote {} in {:.2} s", summary.output, summary.trained.seconds);
+    print(&summary.trained.general);
+    for c in &summary.trained.classes {
         print(c);
     }
     let bic: Vec<String> = summary
+        .trained
         .general
         .bic
         .iter()
         .enumerate()
         .map(|(k, b)| format!("K={} {:.0}", k + 1, b))
         .collect();
-    println!("  BIC ({}): {}", summary.general.label, bic.join(", "));
+    println!("  BIC ({}): {}", summary.trained.general.label, bic.join(", "));
     Ok(ExitCode::SUCCESS)
 }

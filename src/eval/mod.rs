@@ -8,6 +8,7 @@ pub mod batch;
 pub mod cpu;
 pub mod gpu;
 pub mod open;
+pub mod records;
 pub mod skin;
 pub mod throughput;
 

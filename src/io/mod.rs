@@ -4,6 +4,7 @@
 
 pub mod atomic;
 pub mod bvh;
+pub mod export;
 pub mod gltf;
 pub mod mano;
 pub mod npy;

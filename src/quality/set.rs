@@ -74,3 +74,52 @@ pub fn set_quality(grasps: &[Quality], joints: &[Vec<f64>]) -> SetQuality {
         diversity: diversity(joints),
     }
 }
+
+/// A grasp to measure: its hand, a rigged hand's skin, and its pose.
+pub struct Measured<'a> {
+    pub hand: &'a crate::hand::Hand,
+    pub skin: Option<&'a crate::hand::gltf_hand::SkinnedMesh>,
+    pub posture: crate::hand::Posture,
+    pub wrist: crate::hand::WristPose,
+}
+
+/// A set's measures: each grasp's ([`measure_drawn`]), the set's
+/// ([`set_quality`], diversity over the joints), and with a reference of human
+/// grasps the naturalness ([`super::natural::naturalness`], left hands mirrored onto the
+/// right reference).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SetMeasures {
+    pub grasps: Vec<Quality>,
+    pub summary: SetQuality,
+    pub naturalness: Option<super::natural::Naturalness>,
+}
+
+/// Measures every grasp (in parallel) and the set.
+pub fn measure_set(
+    object: &super::Object<'_>,
+    grasps: &[Measured<'_>],
+    config: &crate::metric::MetricConfig,
+    reference: Option<&super::natural::Reference>,
+) -> SetMeasures {
+    use rayon::prelude::*;
+    let measured: Vec<Quality> = grasps
+        .par_iter()
+        .map(|g| super::measure_drawn(object, g.hand, g.skin, &g.posture, &g.wrist, config))
+        .collect();
+    let naturalness = reference.map(|r| {
+        let postures: Vec<crate::hand::Posture> = grasps
+            .iter()
+            .map(|g| super::natural::as_right(&g.posture, g.hand.side))
+            .collect();
+        super::natural::naturalness(r, &postures)
+    });
+    let joints: Vec<Vec<f64>> = grasps
+        .iter()
+        .map(|g| super::diversity::joint_positions(g.hand, &g.posture, &g.wrist))
+        .collect();
+    SetMeasures {
+        summary: set_quality(&measured, &joints),
+        grasps: measured,
+        naturalness,
+    }
+}

@@ -11,6 +11,7 @@ pub mod import;
 pub mod model;
 pub mod pca;
 pub mod synthetic;
+pub mod training;
 
 use crate::hand::Hand;
 use rand::SeedableRng;
