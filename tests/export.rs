@@ -34,15 +34,25 @@ fn capsules_and_the_hand_face_outward() {
 
 #[test]
 fn a_scene_round_trips_through_the_gltf_crate_and_the_mesh_loader() {
+    for side in [graspforge::hand::Side::Right, graspforge::hand::Side::Left] {
+        scene_round_trip(side);
+    }
+}
+
+/// A scene of the default hand of `side` read back: the object's and the hand's
+/// vertices and triangles, and the mesh loader's reading of the whole scene.
+fn scene_round_trip(side: graspforge::hand::Side) {
     let (bottle, _) = mesh::load_demo(&LoadOptions::default()).unwrap();
+    let default = Hand::resolve(&format!("default-{}", side.name()), None).unwrap();
     let hand = posed_hand(
-        &Hand::default_right(),
+        &default,
         &[0.1; POSTURE_LEN],
         &WristPose {
             rotation: Vec3::new(0.0, 1.0, 0.0),
             translation: Vec3::new(0.1, 0.0, 0.1),
         },
     );
+    assert!(volume(&hand) > 0.0, "the {} hand's faces point inward", side.name());
     let bytes = glb(&SceneObject::new(&bottle), std::slice::from_ref(&hand), &[], true);
     let g = gltf::Gltf::from_slice(&bytes).unwrap();
     let buffers = gltf::import_buffers(&g.document, None, g.blob.clone()).unwrap();
