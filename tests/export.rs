@@ -220,6 +220,8 @@ fn every_hand_round_trips_through_bvh_and_mano() {
             .arg(dir.join("skeleton.json"))
             .output()
             .unwrap();
+        // The check's figures (worst joint distance), for the record.
+        eprintln!("{hand}: {}", String::from_utf8_lossy(&check.stdout).trim());
         assert!(
             check.status.success(),
             "{hand}: {}{}",
@@ -483,6 +485,10 @@ fn a_gltf_hand_exported_z_up_keeps_its_rig_turned() {
             .zip(&z_skin)
             .map(|(y, z)| (turn * *y - *z).length())
             .fold(0.0f32, f32::max);
+        eprintln!(
+            "grasp {line}: the Z-up skin is {:.5} mm from the turned Y-up skin at most",
+            worst * 1000.0
+        );
         assert!(
             worst < 1e-4,
             "grasp {line}: the Z-up skin is {:.3} mm from the turned Y-up skin",
