@@ -102,7 +102,7 @@ def synthesize(
     faces: Any = None,
     grasps: int = 10,
     seed: int = 1,
-    hand: str = "default-right",
+    hand: Optional[str] = None,
     model: Optional[Union[str, Path]] = None,
     **synth_options: Any,
 ) -> Dict[str, Any]:
@@ -111,7 +111,8 @@ def synthesize(
 
     ``vertices`` (N, 3) float and ``faces`` (M, 3) int, or one object with
     ``.vertices`` and ``.faces`` (a trimesh.Trimesh). ``hand``: ``default-right``,
-    ``default-left`` or a hand file (``.json``, a rigged ``.glb``/``.gltf``);
+    ``default-left`` or a hand file (``.json``, a rigged ``.glb``/``.gltf``; default:
+    the model's hand, as ``graspforge synth``);
     ``model``: a grasp-space model file (default: the embedded models);
     ``synth_options``: any of :data:`SYNTH_OPTIONS` (``budget=600``,
     ``optimizer="dhc"``, ``backend="auto"``, ``require="force-closure"``, ...).
@@ -130,7 +131,9 @@ def synthesize(
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < (1 if key == "grasps" else 0):
             raise GraspforgeError(f"{key} must be a whole number{' of at least 1' if key == 'grasps' else ''}, not {value!r}")
     v, f = _as_mesh(vertices, faces)
-    options = dict(synth_options, grasps=int(grasps), seed=int(seed), hand=str(hand))
+    options = dict(synth_options, grasps=int(grasps), seed=int(seed))
+    if hand is not None:
+        options["hand"] = str(hand)
     if model is not None:
         options["model"] = str(model)
     text, centres = _native.synthesize(v, f, json.dumps(options))
@@ -143,7 +146,7 @@ def synthesize(
         "metric": np.array([r["metric"]["total"] for r in records], dtype=np.float64),
         "epsilon": np.array([r["epsilon"] for r in records], dtype=np.float64),
         "force_closure": np.array([bool(r["force_closure"]) for r in records], dtype=bool),
-        "sensor_centers": np.asarray(centres, dtype=np.float64).reshape(g, -1, 3),
+        "sensor_centers": np.asarray(centres, dtype=np.float64).reshape(g, -1, 3) if g else np.zeros((0, 18, 3)),
         "records": records,
     }
 

@@ -17,7 +17,7 @@ def synthesize(
     faces: Any = None,
     grasps: int = 10,
     seed: int = 1,
-    hand: str = "default-right",
+    hand: Optional[str] = None,
     model: Optional[Union[str, Path]] = None,
     **synth_options: Any,
 ) -> Dict[str, Any]: ...

@@ -64,11 +64,15 @@ def library(
 
     if not ray.is_initialized():
         ray.init()
+    # Paths absolute: workers on other nodes resolve them from their own folders.
+    for key in ("model", "hand"):
+        if key in synth_options and synth_options[key] is not None and Path(str(synth_options[key])).exists():
+            synth_options[key] = str(Path(str(synth_options[key])).resolve())
     options = dict(synth_options, grasps=int(grasps_per_object))
     options.setdefault("scenes", bool(scenes))
     options.setdefault("thumbnails", bool(thumbnails))
     text = json.dumps(options)
-    input, out = str(input), str(out)
+    input, out = str(Path(input).resolve()), str(Path(out).resolve())
     start = time.monotonic()
     plan = json.loads(_native.library_begin(input, out, text, bool(resume)))
     todo = [e["id"] for e in plan["entries"] if not e["done"]]

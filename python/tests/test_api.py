@@ -225,3 +225,12 @@ def test_train_and_export_match_the_command_line(tmp_path):
                 assert (tmp_path / f"cli-{fmt}" / n).read_bytes() == (tmp_path / f"py-{fmt}" / n).read_bytes(), n
     with pytest.raises(graspforge.GraspforgeError, match="need the object"):
         graspforge.export(g, tmp_path / "none", format="gltf")
+
+
+def test_no_grasp_found_gives_empty_arrays_of_the_same_shapes():
+    """A 1 mm box cannot be grasped: nothing meets the requirement, and every array
+    has zero rows of the usual width."""
+    g = graspforge.synthesize(*box_mesh(0.0005), grasps=2, budget=20, backend="cpu")
+    assert g["records"] == []
+    assert g["posture"].shape == (0, 45) and g["wrist_rotation"].shape == (0, 3)
+    assert g["sensor_centers"].shape == (0, 18, 3) and g["force_closure"].shape == (0,)

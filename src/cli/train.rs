@@ -8,7 +8,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 
 use graspforge::hand::Hand;
-use graspforge::space::training::{DemoFormat, TrainRequest, TrainSummary, train};
+use graspforge::space::training::{DemoFormat, TrainRequest, TrainSummary, read_demonstrations, train_on};
 use graspforge::space::{self, TauRule, TrainConfig, synthetic};
 
 #[derive(Clone, Copy, Debug, PartialEq, ValueEnum)]
@@ -96,6 +96,7 @@ impl From<Format> for DemoFormat {
 }
 
 pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
+    let start = std::time::Instant::now();
     let hand = Hand::resolve(&args.hand, None)?;
     let request = TrainRequest {
         inputs: args.inputs.clone(),
@@ -118,8 +119,8 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             },
         },
     };
-    let (set, trained) = train(&request, &hand)?;
-    for r in &trained.imports {
+    let demos = read_demonstrations(&request, &hand)?;
+    for r in &demos.reports {
         let why: Vec<String> = r.skipped_because.iter().map(|(w, n)| format!("{n} {w}")).collect();
         eprintln!(
             "{}: {} rows read, {} kept, {} skipped{}{}\n",
@@ -139,10 +140,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<ExitCode> {
             }
         );
     }
+    let (set, mut trained) = train_on(&request, &hand, &demos, start)?;
     for s in &trained.skipped_classes {
         eprintln!("warning: no model for {s}");
     }
     std::fs::write(&args.output, set.to_json()).with_context(|| format!("cannot write {}", args.output.display()))?;
+    trained.seconds = start.elapsed().as_secs_f64();
     let summary = Summary {
         output: args.output.display().to_string(),
         trained,

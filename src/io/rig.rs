@@ -132,6 +132,9 @@ pub fn self_contained(bytes: &[u8], base: &Path) -> Result<(Value, Vec<u8>), Rig
     } else {
         (serde_json::from_slice(bytes)?, Vec::new())
     };
+    if !doc.is_object() {
+        return Err(RigError::NotGltf("its JSON is not an object".into()));
+    }
     let buffers: Vec<Value> = doc
         .get("buffers")
         .and_then(Value::as_array)
@@ -161,13 +164,16 @@ pub fn self_contained(bytes: &[u8], base: &Path) -> Result<(Value, Vec<u8>), Rig
         .into_iter()
         .flatten()
     {
+        let Some(v) = v.as_object_mut() else {
+            return Err(RigError::NotGltf("a buffer view that is not an object".into()));
+        };
         let b = v.get("buffer").and_then(Value::as_u64).unwrap_or(0) as usize;
         let start = *starts
             .get(b)
             .ok_or_else(|| RigError::NotGltf(format!("a buffer view of buffer {b}, which is not there")))?;
         let offset = v.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
-        v["buffer"] = json!(0);
-        v["byteOffset"] = json!(start + offset);
+        v.insert("buffer".into(), json!(0));
+        v.insert("byteOffset".into(), json!(start + offset));
     }
     let images: Vec<(usize, String)> = doc
         .get("images")
@@ -178,14 +184,16 @@ pub fn self_contained(bytes: &[u8], base: &Path) -> Result<(Value, Vec<u8>), Rig
         .filter_map(|(i, im)| im.get("uri").and_then(Value::as_str).map(|u| (i, u.to_string())))
         .collect();
     for (i, uri) in images {
-        let (data, mime) = resource(&uri, base)?;
-        let mime = mime
-            .or_else(|| {
-                doc["images"][i]
-                    .get("mimeType")
-                    .and_then(Value::as_str)
-                    .map(String::from)
-            })
+        // An image that cannot be read (gone, remote, of no known type) keeps its
+        // reference: the rig is written all the same, as the hand was read without it.
+        let Ok((data, data_mime)) = resource(&uri, base) else {
+            continue;
+        };
+        let mime = doc["images"][i]
+            .get("mimeType")
+            .and_then(Value::as_str)
+            .map(String::from)
+            .or(data_mime.filter(|m| m == "image/png" || m == "image/jpeg"))
             .or_else(|| {
                 let ext = Path::new(&uri).extension()?.to_str()?.to_ascii_lowercase();
                 Some(match ext.as_str() {
@@ -194,13 +202,17 @@ pub fn self_contained(bytes: &[u8], base: &Path) -> Result<(Value, Vec<u8>), Rig
                     _ => return None,
                 })
                 .map(String::from)
-            })
-            .ok_or_else(|| RigError::NotGltf(format!("image {uri} is neither PNG nor JPEG")))?;
+            });
+        let Some(mime) = mime else {
+            continue;
+        };
         let view = view(&mut doc, &mut bin, &data, None);
-        let image = &mut doc["images"][i];
-        image.as_object_mut().expect("an image").remove("uri");
-        image["bufferView"] = json!(view);
-        image["mimeType"] = json!(mime);
+        let image = doc["images"][i]
+            .as_object_mut()
+            .expect("an image with a uri is an object");
+        image.remove("uri");
+        image.insert("bufferView".into(), json!(view));
+        image.insert("mimeType".into(), json!(mime));
     }
     if u32::try_from(bin.len() + 1024).is_err() {
         return Err(RigError::NotGltf(
@@ -613,6 +625,10 @@ mod tests {
             let view = &out["bufferViews"][image["bufferView"].as_u64().unwrap() as usize];
             assert_eq!(bytes_of(view), data);
         }
+        // An image that cannot be read keeps its reference (the hand was read without it).
+        let doc = json!({"asset": {"version": "2.0"}, "images": [{"uri": "gone.png"}]});
+        let (out, _) = self_contained(&serde_json::to_vec(&doc).unwrap(), &dir).unwrap();
+        assert_eq!(out["images"][0]["uri"], "gone.png");
         // What cannot be embedded is refused, with its reason.
         for (buffers, why) in [
             (json!([{"uri": "missing.bin", "byteLength": 1}]), "missing.bin"),
@@ -636,6 +652,17 @@ mod tests {
                 .to_string();
             assert!(e.contains(why), "{e}");
         }
+        let doc = json!({"asset": {"version": "2.0"}, "buffers": [], "bufferViews": [5]});
+        let e = self_contained(&serde_json::to_vec(&doc).unwrap(), &dir)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not an object"), "{e}");
+        assert!(
+            self_contained(b"[1, 2]", &dir)
+                .unwrap_err()
+                .to_string()
+                .contains("not an object")
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

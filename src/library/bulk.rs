@@ -453,6 +453,7 @@ pub fn conclude(entries: &[Entry], out: &Path, settings: &Settings, summary: &mu
     summary.asked = settings.synth.grasps * entries.len();
     summary.shortfalls = entries
         .iter()
+        .filter(|e| is_done(out, &e.id))
         .filter_map(|e| marker(out, &e.id))
         .filter_map(|m| {
             let asked = m.asked.unwrap_or(settings.synth.grasps);

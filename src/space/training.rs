@@ -89,9 +89,17 @@ pub struct TrainSummary {
     pub seconds: f64,
 }
 
-/// Trains the models `request` asks for, for `hand`'s postures.
+/// Trains the models `request` asks for, for `hand`'s postures:
+/// [`read_demonstrations`] then [`train_on`].
 pub fn train(request: &TrainRequest, hand: &Hand) -> anyhow::Result<(ModelSet, TrainSummary)> {
     let start = Instant::now();
+    let demos = read_demonstrations(request, hand)?;
+    train_on(request, hand, &demos, start)
+}
+
+/// The demonstrations `request` names, read (or generated), with each file's
+/// import report; the request checked first.
+pub fn read_demonstrations(request: &TrainRequest, hand: &Hand) -> anyhow::Result<Demonstrations> {
     let r = request;
     r.config.validate().map_err(|e| anyhow::anyhow!(e))?;
     if r.format == DemoFormat::Synthetic {
@@ -143,6 +151,18 @@ pub fn train(request: &TrainRequest, hand: &Hand) -> anyhow::Result<(ModelSet, T
         }
         demos.extend(d);
     }
+    Ok(demos)
+}
+
+/// The models of `demos` (read by [`read_demonstrations`] for `request`); the
+/// summary's seconds count from `start`.
+pub fn train_on(
+    request: &TrainRequest,
+    hand: &Hand,
+    demos: &Demonstrations,
+    start: Instant,
+) -> anyhow::Result<(ModelSet, TrainSummary)> {
+    let r = request;
     let description = if r.format == DemoFormat::Synthetic {
         synthetic::DESCRIPTION.to_string()
     } else {
@@ -156,7 +176,7 @@ pub fn train(request: &TrainRequest, hand: &Hand) -> anyhow::Result<(ModelSet, T
             r.format.debug_name()
         )
     };
-    let (set, skipped) = super::train_set(&demos, hand, &r.config, &description).map_err(|e| anyhow::anyhow!(e))?;
+    let (set, skipped) = super::train_set(demos, hand, &r.config, &description).map_err(|e| anyhow::anyhow!(e))?;
     let summarize = |m: &super::GraspSpace| {
         let total: f64 = m.pca.spectrum.iter().sum();
         ModelSummary {
