@@ -93,13 +93,17 @@ fn named<T: Copy>(
 /// The options as a JSON object, every key known (`extra`: keys besides
 /// [`SYNTH_OPTIONS`], `units` and `scale`).
 fn options_of(options: &str, extra: &[&str]) -> anyhow::Result<Map<String, Value>> {
+    let mut known: Vec<&str> = SYNTH_OPTIONS.to_vec();
+    known.extend(["units", "scale"]);
+    known.extend(extra);
+    checked_options(options, &known)
+}
+
+/// The options as a JSON object whose every key is one of `known`.
+fn checked_options(options: &str, known: &[&str]) -> anyhow::Result<Map<String, Value>> {
     let o: Map<String, Value> = serde_json::from_str(options).context("the options are not a JSON object")?;
-    let known = |k: &str| SYNTH_OPTIONS.contains(&k) || ["units", "scale"].contains(&k) || extra.contains(&k);
-    if let Some(k) = o.keys().find(|k| !known(k)) {
-        let mut all: Vec<&str> = SYNTH_OPTIONS.to_vec();
-        all.extend(["units", "scale"]);
-        all.extend(extra);
-        anyhow::bail!("unknown option {k} (known: {})", all.join(", "));
+    if let Some(k) = o.keys().find(|k| !known.contains(&k.as_str())) {
+        anyhow::bail!("unknown option {k} (known: {})", known.join(", "));
     }
     Ok(o)
 }
@@ -337,7 +341,6 @@ pub fn quality(records: &str, vertices: &[[f64; 3]], faces: &[[i64; 3]], options
 /// `max_k`, `seed`, `restarts`, `tau_percentile`, `hand`.
 pub fn train(inputs: &[String], options: &str) -> anyhow::Result<(String, String)> {
     use crate::space::training::{DemoFormat, TrainRequest};
-    let o: Map<String, Value> = serde_json::from_str(options).context("the options are not a JSON object")?;
     const KNOWN: [&str; 12] = [
         "format",
         "mapping",
@@ -352,9 +355,7 @@ pub fn train(inputs: &[String], options: &str) -> anyhow::Result<(String, String
         "tau_percentile",
         "hand",
     ];
-    if let Some(k) = o.keys().find(|k| !KNOWN.contains(&k.as_str())) {
-        anyhow::bail!("unknown option {k} (known: {})", KNOWN.join(", "));
-    }
+    let o = checked_options(options, &KNOWN)?;
     let side = match field::<String>(&o, "side", "right".into())?.as_str() {
         "right" => crate::hand::Side::Right,
         "left" => crate::hand::Side::Left,
@@ -396,13 +397,7 @@ pub fn export(
     options: &str,
 ) -> anyhow::Result<String> {
     use crate::io::export::{ExportFormat, Hands};
-    let o: Map<String, Value> = serde_json::from_str(options).context("the options are not a JSON object")?;
-    if let Some(k) = o
-        .keys()
-        .find(|k| !["format", "up_z", "units", "scale", "name"].contains(&k.as_str()))
-    {
-        anyhow::bail!("unknown option {k} (known: format, up_z, units, scale, name)");
-    }
+    let o = checked_options(options, &["format", "up_z", "units", "scale", "name"])?;
     let records = records_of(records)?;
     let hands = hands_of(&records)?;
     let rigs: HashMap<String, crate::hand::gltf_hand::Rig> = hands
@@ -451,7 +446,7 @@ pub fn library_begin(input: &str, out: &str, options: &str, resume: bool) -> any
 }
 
 /// One object of a library, made and committed (`{"id", "grasps", "asked",
-/// "rounds"}`), or `{"id", "already_done": true}` when it is committed already.
+/// "rounds", "note"}`, the note naming a shortfall as `graspforge library` does), or `{"id", "already_done": true}` when it is committed already.
 pub fn library_object(input: &str, out: &str, options: &str, id: &str) -> anyhow::Result<String> {
     let o = options_of(options, &LIBRARY_OPTIONS)?;
     let out = Path::new(out);
@@ -474,6 +469,7 @@ pub fn library_object(input: &str, out: &str, options: &str, id: &str) -> anyhow
     )?;
     let mut v = serde_json::to_value(done)?;
     v["id"] = id.into();
+    v["note"] = done.shortfall_note(id, &settings).into();
     Ok(v.to_string())
 }
 

@@ -97,11 +97,8 @@ def library(
                 continue
             tally["synthesized"] += 1
             tally["made"] += r["grasps"]
-            if r["grasps"] < options["grasps"]:
-                print(
-                    f"note: {object_id}: {r['grasps']} of {options['grasps']} grasps: no more met the requirement "
-                    f"in {r['rounds']} rounds of search"
-                )
+            if r.get("note"):
+                print(r["note"])
     tally["seconds"] = time.monotonic() - start
     return json.loads(_native.library_finish(input, out, text, json.dumps(tally)))
 
