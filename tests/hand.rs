@@ -355,3 +355,140 @@ fn the_webxr_glb_hands_import() {
         "{err}"
     );
 }
+
+/// A rig's skin read point by point, by brute force, as [`SkinProbe`] documents it:
+/// the deepest point, the points in contact, their groups, each digit's nearest gap.
+fn skin_by_every_point(
+    g: &GltfHand,
+    posture: &Posture,
+    wrist: &WristPose,
+    surface: &graspforge::mesh::Surface,
+    config: &graspforge::metric::MetricConfig,
+) -> (f32, usize, u32, [f32; 5]) {
+    use graspforge::eval::skin::REACH_M;
+    let skin = &g.skin;
+    let mut points = skin.pose(&g.hand, posture, wrist);
+    let owner: Vec<Option<usize>> = skin
+        .joints
+        .iter()
+        .zip(&skin.weights)
+        .map(|(js, ws)| {
+            let best = (0..4).max_by(|&p, &q| ws[p].total_cmp(&ws[q])).unwrap();
+            skin.follows[js[best] as usize].map(|j| j / 3)
+        })
+        .collect();
+    let mut owners = owner.clone();
+    for t in &skin.triangles {
+        points.push(t.iter().map(|&v| points[v as usize]).sum::<Vec3>() / 3.0);
+        owners.push(owner[t[0] as usize]);
+    }
+    let (mut depth, mut contacts, mut groups, mut gaps) = (0.0f32, 0, [false; 3], [REACH_M; 5]);
+    for (p, o) in points.iter().zip(&owners) {
+        let Some(sd) = surface.signed_distance_within(*p, REACH_M) else {
+            continue;
+        };
+        let s = sd.distance;
+        depth = depth.max(-s);
+        if let Some(d) = o {
+            gaps[*d] = gaps[*d].min(s.max(0.0));
+        }
+        if s.abs() <= config.contact_tolerance_m && !config.penetrates(-s) {
+            contacts += 1;
+            groups[match o {
+                Some(4) => 0,
+                Some(_) => 1,
+                None => 2,
+            }] = true;
+        }
+    }
+    (depth, contacts, groups.iter().filter(|&&g| g).count() as u32, gaps)
+}
+
+#[test]
+fn the_skin_probe_reads_what_every_point_reads_and_a_moved_digit_alone_reads_the_same() {
+    use graspforge::eval::skin::{SkinProbe, TOUCH_M};
+    use graspforge::mesh::Surface;
+    use graspforge::metric::MetricConfig;
+    let config = MetricConfig::default();
+    let near = config.contact_tolerance_m.max(TOUCH_M);
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(26);
+    let (mut touching, mut inside) = (0, 0);
+    for side in ["right", "left"] {
+        let g = GltfHand::load(&shared(&format!("hands/webxr-generic-hand/{side}.glb")), None).unwrap();
+        let probe = SkinProbe::new(&g.skin);
+        for case in 0..20 {
+            let posture = random_posture(&g.hand, &mut rng);
+            let wrist = WristPose {
+                rotation: Vec3::ZERO,
+                translation: Vec3::ZERO,
+            };
+            // A box somewhere about the hand: through it, touching it, or beside it.
+            let posed = g.skin.pose(&g.hand, &posture, &wrist);
+            let mean = posed.iter().sum::<Vec3>() / posed.len() as f32;
+            let half = Vec3::new(
+                rng.random_range(0.01..0.04),
+                rng.random_range(0.01..0.04),
+                rng.random_range(0.01..0.04),
+            );
+            let offset = Vec3::new(
+                rng.random_range(-0.05..0.05),
+                rng.random_range(-0.05..0.05),
+                rng.random_range(-0.06..0.0),
+            );
+            let mut mesh = common::cuboid(half);
+            for p in &mut mesh.positions {
+                *p += mean + offset;
+            }
+            let surface = Surface::new(mesh);
+            let (depth, contacts, groups, gaps) = skin_by_every_point(&g, &posture, &wrist, &surface, &config);
+            let all = probe.touch(&surface, &g.hand, &posture, &wrist, &config, None);
+            let (r, _) = probe.reading(&all);
+            assert!(
+                (r.depth_m - depth).abs() < 1e-6,
+                "{side} {case}: depth {} against {depth}",
+                r.depth_m
+            );
+            assert_eq!((r.contacts, r.groups), (contacts, groups), "{side} {case}");
+            for d in 0..5 {
+                if gaps[d] <= near {
+                    assert!(
+                        (r.digit_gap[d] - gaps[d]).abs() < 1e-6,
+                        "{side} {case} digit {d}: {} {}",
+                        r.digit_gap[d],
+                        gaps[d]
+                    );
+                } else {
+                    assert!(
+                        r.digit_gap[d] > near && r.digit_gap[d] <= gaps[d] + 1e-6,
+                        "{side} {case} digit {d}"
+                    );
+                }
+            }
+            touching += (contacts > 0) as usize;
+            inside += (depth > config.penetration_allowance_m) as usize;
+            // One digit moved: re-reading only the skin it moves reads as a full reading.
+            let d = rng.random_range(0..5);
+            let mut moved = posture;
+            for k in 0..3 {
+                for a in 0..3 {
+                    moved[9 * d + 3 * k + a] += rng.random_range(-0.2..0.2);
+                }
+            }
+            let full = probe.reading(&probe.touch(&surface, &g.hand, &moved, &wrist, &config, None));
+            let part = probe.reading(&probe.touch(&surface, &g.hand, &moved, &wrist, &config, Some((&all, d))));
+            assert_eq!(
+                (full.0.depth_m, full.0.contacts, full.0.groups),
+                (part.0.depth_m, part.0.contacts, part.0.groups),
+                "{side} {case}"
+            );
+            assert_eq!(full.1, part.1, "{side} {case}: the same contacts");
+            for k in 0..5 {
+                assert!(
+                    full.0.digit_gap[k] == part.0.digit_gap[k] || full.0.digit_gap[k].min(part.0.digit_gap[k]) > near
+                );
+            }
+        }
+    }
+    // The cases cover skin in contact and skin deep inside.
+    assert!(touching >= 8 && inside >= 4, "touching {touching}, inside {inside}");
+}

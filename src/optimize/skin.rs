@@ -6,18 +6,20 @@
 //! skin but only an approximation of it. A grasp about to be kept is then settled on
 //! the skin itself ([`settle`]): wherever the posed skin reaches deeper than the
 //! penetration allowance, the digit that carries that skin opens along its synergy (or,
-//! for the palm's skin, the wrist backs away); then each digit whose skin touches
-//! nothing closes along its synergy until its skin does, never stepping out of the
-//! model's natural postures. The skin's reading ([`SkinReading`]: its deepest point, its
-//! contacts by opposition group, their force closure) decides whether the grasp is
-//! sound.
+//! for the palm's skin, or where opening would leave the model's natural postures, the
+//! wrist backs away); then each digit whose skin touches nothing closes along its
+//! synergy until its skin does, never stepping out of the natural postures. The skin's
+//! reading ([`SkinReading`]: its deepest point, its contacts by opposition group,
+//! their force closure) decides whether the grasp is sound and in force closure; the
+//! primitives' own force closure only orders which grasps settle first.
 //!
-//! The skin is read by [`crate::eval::skin`].
+//! The skin is read by [`crate::eval::skin`]; a step that moves one digit re-reads
+//! only the skin that digit moves.
 
 use glam::Vec3;
 
 use super::close::Synergy;
-pub use crate::eval::skin::{SkinProbe, SkinReading, TOUCH_M};
+pub use crate::eval::skin::{SkinProbe, SkinReading, TOUCH_M, Touch};
 use crate::hand::{Hand, Posture, WristPose};
 use crate::mesh::Surface;
 use crate::mesh::centre::Extent;
@@ -45,29 +47,43 @@ pub fn settle(
         space.is_none_or(|s| s.is_natural(to) || s.full_log_density(to) >= s.full_log_density(from))
     };
     let (mut p, mut w) = (*posture, *wrist);
-    let mut reading = probe.read(surface, extent, hand, &p, &w, config);
+    // A touch of the whole skin, or with `digit`, of the skin it moves (the rest as in
+    // `since`).
+    let touch = |p: &Posture, w: &WristPose, since: Option<(&Touch, usize)>| {
+        let t = probe.touch(surface, hand, p, w, config, since);
+        let reading = probe.reading(&t).0;
+        (t, reading)
+    };
+    let (mut now, mut reading) = touch(&p, &w, None);
     // 1. Out of the object: open the digit that carries the deepest skin, or back the
     //    wrist away for the palm's.
     for _ in 0..MAX_STEPS {
         if !config.penetrates(reading.depth_m) {
             break;
         }
-        match reading.deepest.flatten() {
-            Some(d) => {
-                let mut next = p;
-                if !synergy.extend(hand, &mut next, d, 0.05) {
-                    // Open already: the wrist has to give.
-                    w.translation += w.matrix().transform_vector3(Vec3::Z).normalize_or_zero() * reading.depth_m;
-                } else {
-                    p = next;
-                }
-            }
-            None => {
-                let back = reading.depth_m - 0.5 * config.penetration_allowance_m;
-                w.translation += w.matrix().transform_vector3(Vec3::Z).normalize_or_zero() * back.max(1e-4);
+        let mut opened = None;
+        if let Some(Some(d)) = reading.deepest {
+            let mut next = p;
+            if synergy.extend(hand, &mut next, d, 0.05) && natural(&p, &next) {
+                opened = Some((next, d));
             }
         }
-        reading = probe.read(surface, extent, hand, &p, &w, config);
+        (now, reading) = match opened {
+            Some((next, d)) => {
+                p = next;
+                touch(&p, &w, Some((&now, d)))
+            }
+            None => {
+                // The palm's skin, or a digit open already or whose opening would leave
+                // the natural postures: the wrist has to give.
+                let back = match reading.deepest {
+                    Some(None) => (reading.depth_m - 0.5 * config.penetration_allowance_m).max(1e-4),
+                    _ => reading.depth_m,
+                };
+                w.translation += w.matrix().transform_vector3(Vec3::Z).normalize_or_zero() * back;
+                touch(&p, &w, None)
+            }
+        };
     }
     // 2. Each digit whose skin touches nothing closes until it does.
     for d in 0..5 {
@@ -81,14 +97,16 @@ pub fn settle(
                 step *= 0.5;
                 continue;
             }
-            let trial = probe.read(surface, extent, hand, &next, &w, config);
-            if config.penetrates(trial.depth_m) {
+            let trial = touch(&next, &w, Some((&now, d)));
+            if config.penetrates(trial.1.depth_m) {
                 step *= 0.5;
                 continue;
             }
             p = next;
-            reading = trial;
+            (now, reading) = trial;
         }
     }
+    // The force closure of where it settled (the loops above need only the touch).
+    let reading = probe.reading_with_epsilon(&now, extent, config);
     (p, w, reading)
 }

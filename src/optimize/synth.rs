@@ -204,6 +204,10 @@ pub const UNSOUND: f64 = 1e6;
 pub const NO_FORCE_CLOSURE: f64 = 1e5;
 /// Added to the ranking value of a grasp in force closure that failed the hold test.
 pub const NO_HOLD: f64 = 1e4;
+/// Added to the ranking value of a rigged hand's grasp not yet settled on its skin
+/// whose collision primitives are not in force closure: its skin may be, but is less
+/// often than when they are, so it is settled after those.
+pub const UNSETTLED_NO_FORCE_CLOSURE: f64 = 1e3;
 
 /// The seed of run `r`.
 pub fn run_seed(seed: u64, r: usize) -> u64 {
@@ -539,9 +543,16 @@ fn meets(pool: &Pool, i: usize, require: Require) -> bool {
     sound(pool, i)
         && match require {
             Require::Sound => true,
-            Require::ForceClosure => pool.epsilons[i] > 0.0,
-            Require::Hold => pool.epsilons[i] > 0.0 && pool.held[i] != Some(false),
+            Require::ForceClosure => in_force_closure(pool, i),
+            Require::Hold => in_force_closure(pool, i) && pool.held[i] != Some(false),
         }
+}
+
+/// Whether pooled grasp `i` is in force closure; with a rigged hand not yet settled on
+/// its skin, it may be: the skin's contacts decide (the primitives' sensors are a few
+/// of them).
+fn in_force_closure(pool: &Pool, i: usize) -> bool {
+    (pool.rig && pool.skin[i].is_none()) || pool.epsilons[i] > 0.0
 }
 
 /// The ranking value of every pooled grasp: M; sound grasps in force closure first,
@@ -551,9 +562,12 @@ fn meets(pool: &Pool, i: usize, require: Require) -> bool {
 fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<f64> {
     (0..pool.metrics.len())
         .map(|i| {
-            let (m, eps) = (&pool.metrics[i], pool.epsilons[i]);
-            let value = match (sound(pool, i), eps > 0.0) {
+            let m = &pool.metrics[i];
+            let value = match (sound(pool, i), in_force_closure(pool, i)) {
                 (true, true) if pool.held[i] == Some(false) => m.total as f64 + NO_HOLD,
+                (true, true) if pool.rig && pool.skin[i].is_none() && !(pool.epsilons[i] > 0.0) => {
+                    m.total as f64 + UNSETTLED_NO_FORCE_CLOSURE
+                }
                 (true, true) => m.total as f64,
                 (true, false) => m.total as f64 + NO_FORCE_CLOSURE,
                 (false, _) => m.total as f64 + UNSOUND,
@@ -770,8 +784,10 @@ pub fn synthesize(
         evaluations,
         optima,
         sound_optima: pool.metrics.iter().filter(|m| m.is_sound()).count(),
+        // Known to be in force closure (a rig's grasps not settled on the skin are not
+        // known to be).
         force_closure_optima: (0..pool.metrics.len())
-            .filter(|&i| meets(&pool, i, Require::ForceClosure))
+            .filter(|&i| sound(&pool, i) && pool.epsilons[i] > 0.0)
             .count(),
         outside_aoi: pool.outside_aoi.iter().filter(|&&o| o).count(),
         evaluator: evaluator.describe(),
