@@ -463,12 +463,11 @@ fn close_and_score(
 fn settle_on_skin(
     input: &SynthInput,
     extent: &Extent,
-    skin: &crate::hand::gltf_hand::SkinnedMesh,
+    probe: &super::skin::SkinProbe,
     evaluator: &mut dyn Evaluator,
     which: &[usize],
     pool: &mut Pool,
 ) -> Result<(), EvalError> {
-    let probe = super::skin::SkinProbe::new(skin);
     let synergy = Synergy::human(input.hand);
     let settled: Vec<(Posture, WristPose, SkinReading)> = which
         .par_iter()
@@ -477,7 +476,7 @@ fn settle_on_skin(
                 input.surface,
                 extent,
                 input.hand,
-                &probe,
+                probe,
                 &synergy,
                 Some(input.space),
                 &pool.postures[i],
@@ -654,6 +653,8 @@ pub fn synthesize(
     let per = cfg.runs_per_grasp.max(1);
     let (mut first, mut count, mut runs_total) = (0, cfg.grasps, 0);
     let mut keep = Vec::new();
+    // A rig's skin, grouped for reading once for the whole synthesis.
+    let probe = input.skin.map(super::skin::SkinProbe::new);
     while rounds < MAX_ROUNDS {
         let t = Instant::now();
         let mut runs: Vec<Box<dyn Optimizer>> = (first..first + count * per)
@@ -718,11 +719,11 @@ pub fn synthesize(
         // what then falls short is dropped and the next chosen.
         loop {
             let mut changed = false;
-            if let Some(skin) = input.skin {
+            if let Some(probe) = &probe {
                 let unsettled: Vec<usize> = keep.iter().copied().filter(|&i| pool.skin[i].is_none()).collect();
                 if !unsettled.is_empty() {
                     let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
-                    settle_on_skin(input, &extent, skin, scorer, &unsettled, &mut pool)?;
+                    settle_on_skin(input, &extent, probe, scorer, &unsettled, &mut pool)?;
                     changed = true;
                 }
             }
