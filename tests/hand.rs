@@ -492,3 +492,52 @@ fn the_skin_probe_reads_what_every_point_reads_and_a_moved_digit_alone_reads_the
     // The cases cover skin in contact and skin deep inside.
     assert!(touching >= 8 && inside >= 4, "touching {touching}, inside {inside}");
 }
+
+/// A rig's palm slab is fitted to the skin its palm carries: the WebXR hand's palm is
+/// thicker than the default hand's and lies mostly on the palmar side of its bones, so
+/// a slab about the bones (as the default hand's) leaves the palm's skin 14 mm out.
+#[test]
+fn a_rigs_palm_slab_holds_the_skin_its_palm_carries() {
+    for side in ["right", "left"] {
+        let g = GltfHand::load(&shared(&format!("hands/webxr-generic-hand/{side}.glb")), None).unwrap();
+        let palm = g.hand.collision.palm;
+        let c = palm.corners;
+        let mid = c[0].z;
+        assert!(
+            c.iter().all(|p| (p.z - mid).abs() < 1e-6),
+            "{side}: a flat quadrilateral"
+        );
+        let wrist = WristPose {
+            rotation: Vec3::ZERO,
+            translation: Vec3::ZERO,
+        };
+        let posed = g.skin.pose(&g.hand, &[0.0; POSTURE_LEN], &wrist);
+        let turn = |a: Vec3, b: Vec3, p: Vec3| (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+        let way = turn(c[0], c[1], c[2]).signum();
+        let over = |p: Vec3| (0..4).all(|k| way * turn(c[k], c[(k + 1) % 4], p) >= 0.0);
+        let z: Vec<f32> = posed
+            .iter()
+            .enumerate()
+            .filter(|&(i, p)| {
+                let (js, ws) = (g.skin.joints[i], g.skin.weights[i]);
+                let best = (0..4).max_by(|&a, &b| ws[a].total_cmp(&ws[b])).unwrap();
+                g.skin.follows[js[best] as usize].is_none() && ws[best] > 0.5 && over(*p)
+            })
+            .map(|(_, p)| p.z)
+            .collect();
+        assert!(z.len() > 50, "{side}: {} palm vertices over the slab", z.len());
+        let within = z.iter().filter(|&&z| (z - mid).abs() <= palm.radius + 0.001).count();
+        let share = within as f32 / z.len() as f32;
+        println!(
+            "{side}: palm slab at z = {:.1} mm, {:.1} mm thick; {within} of {} palm vertices over it within 1 mm of it",
+            mid * 1e3,
+            2e3 * palm.radius,
+            z.len()
+        );
+        assert!(
+            share >= 0.85,
+            "{side}: only {:.0}% of the palm's skin within the slab",
+            100.0 * share
+        );
+    }
+}

@@ -80,18 +80,21 @@ struct Group {
     moved_by: u8,
 }
 
-/// At most `n` of `contacts` (each with its gap), spread apart: the nearest the
-/// surface first, then each time the one farthest from those taken.
-fn spread(mut contacts: Vec<(f32, Contact)>, n: usize) -> Vec<Contact> {
+/// At most `n` of `contacts` (each with its gap), spread apart as force closure sees
+/// them: the nearest the surface first, then each time the one farthest from those
+/// taken, by the squared distance of their points over the object's radius `r` plus
+/// that of their normals: which way a contact pushes matters to force closure as much
+/// as where it is.
+fn spread(mut contacts: Vec<(f32, Contact)>, n: usize, r: f32) -> Vec<Contact> {
     if contacts.len() <= n {
         return contacts.into_iter().map(|(_, c)| c).collect();
     }
+    let apart = |a: &Contact, b: &Contact| {
+        a.point.distance_squared(b.point) / (r * r).max(f32::MIN_POSITIVE) + a.normal.distance_squared(b.normal)
+    };
     contacts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut taken = vec![contacts[0].1];
-    let mut far: Vec<f32> = contacts
-        .iter()
-        .map(|(_, c)| c.point.distance_squared(taken[0].point))
-        .collect();
+    let mut far: Vec<f32> = contacts.iter().map(|(_, c)| apart(c, &taken[0])).collect();
     while taken.len() < n {
         let (k, _) = far
             .iter()
@@ -100,7 +103,7 @@ fn spread(mut contacts: Vec<(f32, Contact)>, n: usize) -> Vec<Contact> {
         let c = contacts[k].1;
         taken.push(c);
         for (d, (_, o)) in far.iter_mut().zip(&contacts) {
-            *d = d.min(o.point.distance_squared(c.point));
+            *d = d.min(apart(o, &c));
         }
     }
     taken
@@ -228,6 +231,7 @@ impl<'a> SkinProbe<'a> {
     /// The reading of a touch with its force closure.
     pub fn reading_with_epsilon(&self, touch: &Touch, extent: &Extent, config: &MetricConfig) -> SkinReading {
         let (mut out, contacts) = self.reading(touch);
+        let contacts = spread(contacts, MAX_CONTACTS, extent.radius);
         out.epsilon = epsilon(&contacts, extent.centre, extent.radius, config.friction, CONE_EDGES);
         out
     }
@@ -291,9 +295,9 @@ impl<'a> SkinProbe<'a> {
     }
 
     /// The reading of a touch (`epsilon` NaN: the force closure costs most of a
-    /// reading), and the contacts of the skin: each patch's ([`PATCH_M`]) nearest, at
-    /// most [`MAX_CONTACTS`] spread apart.
-    pub fn reading(&self, touch: &Touch) -> (SkinReading, Vec<Contact>) {
+    /// reading), and the contacts of the skin: each patch's ([`PATCH_M`]) nearest, with
+    /// its |distance| from the surface.
+    pub fn reading(&self, touch: &Touch) -> (SkinReading, Vec<(f32, Contact)>) {
         let mut out = SkinReading {
             epsilon: f64::NAN,
             digit_gap: [REACH_M; 5],
@@ -326,8 +330,7 @@ impl<'a> SkinProbe<'a> {
             }
         }
         out.groups = groups.iter().filter(|&&g| g).count() as u32;
-        let contacts = spread(nearest.into_iter().flatten().collect(), MAX_CONTACTS);
-        (out, contacts)
+        (out, nearest.into_iter().flatten().collect())
     }
 }
 

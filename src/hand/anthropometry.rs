@@ -42,6 +42,10 @@ pub struct HandGeometry {
     pub thickness: [f32; JOINT_COUNT],
     /// Half the palm's thickness (metres).
     pub palm_half_thickness: f32,
+    /// The palm's mid-plane, as its hand-frame z (metres): 0 where the bones run
+    /// through the middle of the palm (the default hand); a skinned hand's palm may be
+    /// thicker on its palmar side than on its back.
+    pub palm_mid_z: f32,
     /// Each segment's collision capsule radius, where it is not half the segment's
     /// thickness (a skinned hand's capsules enclose its skin, which reaches farther
     /// from the bone than the pad its sensor sits on).
@@ -97,6 +101,7 @@ impl HandGeometry {
             tips,
             thickness,
             palm_half_thickness: 0.07 * s,
+            palm_mid_z: 0.0,
             capsule_radius: None,
         }
     }
@@ -142,7 +147,7 @@ impl HandGeometry {
         // Three palm sensors, their palmar poles on the palm's skin.
         let (index, middle, pinky, ring) = (self.joints[0], self.joints[3], self.joints[6], self.joints[9]);
         let r = 0.8 * self.palm_half_thickness;
-        let z = -(self.palm_half_thickness - r);
+        let z = self.palm_mid_z - (self.palm_half_thickness - r);
         let palm = [
             ("palm_center", Vec3::new(0.6 * middle.x, 0.25 * index.y, z)),
             (
@@ -188,23 +193,30 @@ impl HandGeometry {
         }
     }
 
+    /// The corners of the palm's quadrilateral (see [`HandGeometry::collision`]), in
+    /// its mid-plane.
+    pub fn palm_corners(&self) -> [Vec3; 4] {
+        let t = self.palm_half_thickness;
+        let (index, pinky) = (self.joints[0], self.joints[6]);
+        let flat = |x: f32, y: f32| Vec3::new(x, y, self.palm_mid_z);
+        [
+            flat(0.08 * pinky.x, 0.72 * pinky.y),
+            flat(pinky.x - 0.5 * t, pinky.y + 0.3 * t),
+            flat(index.x - 0.5 * t, index.y - 0.3 * t),
+            flat(0.08 * index.x, 0.67 * index.y),
+        ]
+    }
+
     /// The collision geometry of this geometry: a capsule per segment with the
     /// segment's sensor radius (half its thickness) anchored on that sensor, and the
     /// palm as a slab as thick as the palm, swept around a quadrilateral in the hand
-    /// frame's z = 0 plane: from the wrist (at 8% of the MCPs' distance, 72% of the
+    /// frame's mid-palm plane (z = [`HandGeometry::palm_mid_z`]): from the wrist (at 8% of the MCPs' distance, 72% of the
     /// little finger's and 67% of the index finger's lateral offset) to half a palm
     /// radius short of the index and little finger MCP joints, so that its rounded
     /// edges reach them. Every palm sensor projects inside it.
     pub fn collision(&self, sensors: &[Sensor]) -> Collision {
         let t = self.palm_half_thickness;
-        let (index, pinky) = (self.joints[0], self.joints[6]);
-        let flat = |x: f32, y: f32| Vec3::new(x, y, 0.0);
-        let corners = [
-            flat(0.08 * pinky.x, 0.72 * pinky.y),
-            flat(pinky.x - 0.5 * t, pinky.y + 0.3 * t),
-            flat(index.x - 0.5 * t, index.y - 0.3 * t),
-            flat(0.08 * index.x, 0.67 * index.y),
-        ];
+        let corners = self.palm_corners();
         let anchor_of = |j: usize| {
             sensors
                 .iter()

@@ -69,6 +69,35 @@ pub const WEBXR_TIPS: [&str; 5] = [
     "thumb-tip",
 ];
 
+/// Fits the palm's slab to the skin the palm carries (vertices whose largest weight,
+/// over a half, is a joint that moves with the palm) over the slab's quadrilateral:
+/// from its 5th to its 95th percentile across the palm, as the capsules are fitted
+/// to their segments' skin. A rig's palm is often thicker than the default hand's and
+/// not centred on its bones (the WebXR hand's reaches 27 mm to the palmar side and 15
+/// mm to the back), and a slab left inside it lets the palm's skin sink into the
+/// object by as much. Left as it is when fewer than 16 such vertices lie over it.
+fn fit_palm(geometry: &mut HandGeometry, mesh: &SkinnedMesh) {
+    let corners = geometry.palm_corners();
+    // Over the quadrilateral: on the inner side of each edge (the corners run one
+    // way round; which way is the sign of the first turn).
+    let turn = |a: Vec3, b: Vec3, p: Vec3| (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+    let way = turn(corners[0], corners[1], corners[2]).signum();
+    let over = |p: Vec3| (0..4).all(|k| way * turn(corners[k], corners[(k + 1) % 4], p) >= 0.0);
+    let mut z: Vec<f32> = mesh
+        .carried()
+        .filter(|&(p, j)| mesh.follows.get(j).is_some_and(Option::is_none) && over(p))
+        .map(|(p, _)| p.z)
+        .collect();
+    if z.len() < 16 {
+        return;
+    }
+    z.sort_by(f32::total_cmp);
+    let at = |q: f32| z[((z.len() - 1) as f32 * q).round() as usize];
+    let (low, high) = (at(0.05), at(0.95));
+    geometry.palm_mid_z = 0.5 * (low + high);
+    geometry.palm_half_thickness = 0.5 * (high - low);
+}
+
 /// The skin of a glTF hand in the hand frame, bind pose, for rendering.
 #[derive(Clone, Debug)]
 pub struct SkinnedMesh {
@@ -88,6 +117,21 @@ pub struct SkinnedMesh {
     /// its segment from bind to the flat hand (about that joint).
     pub bind_joints: [Vec3; JOINT_COUNT],
     pub bind_to_flat: [Mat3; JOINT_COUNT],
+}
+
+impl SkinnedMesh {
+    /// Each vertex (bind pose) whose largest weight, over a half, is one skin joint's,
+    /// and that joint.
+    pub fn carried(&self) -> impl Iterator<Item = (Vec3, usize)> + '_ {
+        self.positions
+            .iter()
+            .zip(&self.joints)
+            .zip(&self.weights)
+            .filter_map(|((p, js), ws)| {
+                let best = (0..4).max_by(|&a, &b| ws[a].total_cmp(&ws[b])).unwrap_or(0);
+                (ws[best] > 0.5).then_some((*p, js[best] as usize))
+            })
+    }
 }
 
 /// A glTF hand: the [`Hand`] and its skin.
@@ -377,17 +421,7 @@ fn build(
         let Some(skin_id) = skin_joints.iter().position(|&i| i == joint_nodes[j]) else {
             continue;
         };
-        let carried: Vec<Vec3> = mesh
-            .positions
-            .iter()
-            .zip(&mesh.joints)
-            .zip(&mesh.weights)
-            .filter(|((_, js), ws)| {
-                let best = (0..4).max_by(|&p, &q| ws[p].total_cmp(&ws[q])).unwrap_or(0);
-                js[best] as usize == skin_id && ws[best] > 0.5
-            })
-            .map(|((p, _), _)| *p)
-            .collect();
+        let carried: Vec<Vec3> = mesh.carried().filter(|&(_, j)| j == skin_id).map(|(p, _)| p).collect();
         if carried.len() < 8 {
             continue;
         }
@@ -423,6 +457,7 @@ fn build(
         geometry.thickness[j] = 2.0 * capsule_radius[j];
     }
     geometry.capsule_radius = Some(capsule_radius);
+    fit_palm(&mut geometry, &mesh);
     // The flat hand (see the module notes), and each segment's rest-to-flat turn.
     let metacarpals: Vec<Vec3> = metacarpals_g.iter().map(|&p| to_right(p)).collect();
     let rest = geometry.clone();

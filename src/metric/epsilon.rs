@@ -38,7 +38,7 @@
 //! assert!(epsilon(&tetra, Vec3::ZERO, 1.0, 0.5, 8) > 0.05);
 //! ```
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 
 /// The hull's maps hash small integer keys: a fast fixed hasher (the standard one is
 /// built against adversarial keys and cost about as much as the hull's arithmetic).
@@ -244,21 +244,30 @@ struct Facet {
     offset: f64,
     outside: Vec<u32>,
     alive: bool,
+    /// The last step whose eye sees it.
+    seen: usize,
 }
 
-/// The ridges (five vertices, sorted) of a facet's vertices (sorted).
-fn ridges(v: &[u32; 6]) -> [[u32; 5]; 6] {
+/// A ridge: five vertices, sorted, packed into one integer ([`RIDGE_BITS`] each) so
+/// that the hull's map hashes and compares one word, not five.
+type Ridge = u128;
+
+/// Bits per vertex index in a [`Ridge`]: hulls of up to 2^25 points.
+const RIDGE_BITS: u32 = 25;
+
+/// The ridges of a facet's vertices (sorted): each leaves one out.
+fn ridges(v: &[u32; 6]) -> [Ridge; 6] {
     std::array::from_fn(|skip| {
-        let mut r = [0; 5];
-        let mut j = 0;
-        for (k, &x) in v.iter().enumerate() {
-            if k != skip {
-                r[j] = x;
-                j += 1;
-            }
-        }
-        r
+        v.iter()
+            .enumerate()
+            .filter(|&(k, _)| k != skip)
+            .fold(0, |r, (_, &x)| (r << RIDGE_BITS) | Ridge::from(x))
     })
+}
+
+/// A ridge's five vertices, sorted.
+fn ridge_vertices(r: Ridge) -> [u32; 5] {
+    std::array::from_fn(|k| ((r >> (RIDGE_BITS * (4 - k as u32))) & ((1 << RIDGE_BITS) - 1)) as u32)
 }
 
 /// A convex hull: its facets, of the points moved by at most `joggle` (absolute).
@@ -285,6 +294,9 @@ pub fn convex_hull(points: &[Wrench]) -> Result<Hull, NoHull> {
     let scale = points.iter().map(norm).fold(0.0, f64::max);
     if points.len() < 7 || !scale.is_finite() || scale == 0.0 {
         return Err(NoHull::Flat);
+    }
+    if points.len() >= 1 << RIDGE_BITS {
+        return Err(NoHull::Failed);
     }
     // Flat or not is a property of the points themselves, decided before the joggle.
     let simplex = first_simplex(points, FLAT * scale)?;
@@ -347,14 +359,14 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
 
     let make = |vertices: [u32; 6]| -> Option<Facet> {
         let o = &p[vertices[0] as usize];
-        let mut basis: Vec<Wrench> = Vec::with_capacity(5);
-        for &v in &vertices[1..] {
-            let e = reject(sub(&p[v as usize], o), &basis);
+        let mut basis = [[0.0; 6]; 5];
+        for (k, &v) in vertices[1..].iter().enumerate() {
+            let e = reject(sub(&p[v as usize], o), &basis[..k]);
             let l = norm(&e);
             if l <= plane {
                 return None;
             }
-            basis.push(e.map(|x| x / l));
+            basis[k] = e.map(|x| x / l);
         }
         // Out: away from the interior point.
         let n = reject(sub(o, &interior), &basis);
@@ -369,13 +381,14 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
             offset: dot(&normal, o),
             outside: Vec::new(),
             alive: true,
+            seen: 0,
         })
     };
 
     let mut facets: Vec<Facet> = Vec::new();
-    let mut ridge_of: HashMap<[u32; 5], [u32; 2], Fast> = HashMap::default();
+    let mut ridge_of: HashMap<Ridge, [u32; 2], Fast> = HashMap::default();
     // A ridge joins two facets; a third means rounding broke the hull's structure.
-    let link = |ridge_of: &mut HashMap<[u32; 5], [u32; 2], Fast>, r: [u32; 5], f: u32| -> Result<(), NoHull> {
+    let link = |ridge_of: &mut HashMap<Ridge, [u32; 2], Fast>, r: Ridge, f: u32| -> Result<(), NoHull> {
         let e = ridge_of.entry(r).or_insert([u32::MAX; 2]);
         if e[0] == u32::MAX {
             e[0] = f;
@@ -433,21 +446,18 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
         }
         let eye = {
             let f = &facets[start as usize];
-            *f.outside
+            f.outside
                 .iter()
-                .max_by(|&&a, &&b| {
-                    let da = dot(&f.normal, &p[a as usize]);
-                    let db = dot(&f.normal, &p[b as usize]);
-                    da.total_cmp(&db)
-                })
+                .map(|&i| (i, dot(&f.normal, &p[i as usize])))
+                .max_by(|a, b| a.1.total_cmp(&b.1))
                 .expect("not empty")
+                .0
         };
         let x = p[eye as usize];
         // The facets the eye sees, by a walk over neighbours from `start`.
         let mut visible = vec![start];
-        let mut seen: HashSet<u32, Fast> = HashSet::default();
-        seen.insert(start);
-        let mut horizon: Vec<[u32; 5]> = Vec::new();
+        facets[start as usize].seen = steps;
+        let mut horizon: Vec<Ridge> = Vec::new();
         let mut k = 0;
         while k < visible.len() {
             let f = visible[k];
@@ -460,9 +470,10 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
                 if other == u32::MAX || (pair[0] != f && pair[1] != f) {
                     return Err(NoHull::Failed);
                 }
-                let g = &facets[other as usize];
+                let g = &mut facets[other as usize];
                 if dot(&g.normal, &x) - g.offset > plane {
-                    if seen.insert(other) {
+                    if g.seen != steps {
+                        g.seen = steps;
                         visible.push(other);
                     }
                 } else {
@@ -481,7 +492,7 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
                         pair[0] = pair[1];
                     }
                     pair[1] = u32::MAX;
-                    if pair[0] == u32::MAX || seen.contains(&pair[0]) {
+                    if pair[0] == u32::MAX || facets[pair[0] as usize].seen == steps {
                         ridge_of.remove(&r);
                     }
                 }
@@ -490,7 +501,7 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
         let mut created = Vec::with_capacity(horizon.len());
         for r in horizon {
             let mut v = [0u32; 6];
-            v[..5].copy_from_slice(&r);
+            v[..5].copy_from_slice(&ridge_vertices(r));
             v[5] = eye;
             v.sort_unstable();
             let f = make(v).ok_or(NoHull::Failed)?;
