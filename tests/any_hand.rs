@@ -2,7 +2,7 @@
 //! postures mean the same joint angles on every hand, and the binary says when it
 //! mirrors a model.
 
-mod common;
+use crate::common;
 use common::{bin, shared, tempdir};
 
 use std::path::Path;

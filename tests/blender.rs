@@ -5,7 +5,7 @@
 //! given as a `.gltf` with its buffer beside it, exported `--up-z`. Fails, not skips,
 //! without Blender.
 
-mod common;
+use crate::common;
 use common::{bin, shared, tempdir};
 
 #[test]

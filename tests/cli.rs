@@ -1,6 +1,6 @@
 //! The real binary: inspect, info, and every kind of bad input (exit 2, one line).
 
-mod common;
+use crate::common;
 use common::{bin, shared, tempdir};
 
 use std::path::Path;

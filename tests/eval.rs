@@ -1,7 +1,7 @@
 //! `graspforge eval`, the real binary: records around the bunny, every printed number
 //! recomputed independently from the printed sensor centres; bad records rejected.
 
-mod common;
+use crate::common;
 use common::{bin, shared, tempdir};
 
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! glTF scenes of grasps: they round-trip through the gltf crate and graspforge's own
 //! loader, and the posed hand's surface faces outward.
 
-mod common;
+use crate::common;
 use common::{bin, synth_command, tempdir};
 
 use glam::Vec3;

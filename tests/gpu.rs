@@ -2,7 +2,7 @@
 //! without any Vulkan driver may set GRASPFORGE_SKIP_GPU_TESTS=1 to skip them
 //! explicitly; CI never sets it.
 
-mod common;
+use crate::common;
 use common::shared;
 
 use glam::Vec3;

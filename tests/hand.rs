@@ -1,6 +1,6 @@
 //! The hand: shipped default, kinematics, mirroring, ranges, hand files, glTF import.
 
-mod common;
+use crate::common;
 use common::shared;
 
 use std::f32::consts::FRAC_PI_2;

@@ -1,7 +1,7 @@
 //! `graspforge library` and `merge`, the real binary: a folder with a bad mesh, shards,
 //! kill -9 and resume, NumPy export.
 
-mod common;
+use crate::common;
 use common::{bin, shared, tempdir};
 
 use std::path::{Path, PathBuf};

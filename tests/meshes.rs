@@ -1,6 +1,6 @@
 //! Mesh loading and the geometry core against brute force and analytic cases.
 
-mod common;
+use crate::common;
 use common::{shared, tempdir};
 
 use std::path::Path;

@@ -10,7 +10,7 @@ use graspforge::hand::posture::{exp_map, log_map};
 use graspforge::hand::{Group, Hand, WristPose};
 use graspforge::mesh::{self, Mesh, Surface};
 
-mod common;
+use crate::common;
 use common::cuboid;
 use graspforge::metric::{CollisionReading, MetricConfig, PostureTerms, SensorReading, pair_angles, score};
 use rand::SeedableRng;

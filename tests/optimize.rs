@@ -1,6 +1,6 @@
 //! The optimizers on analytic functions, the lockstep driver, distinct selection.
 
-mod common;
+use crate::common;
 
 use graspforge::hand::WristPose;
 use graspforge::optimize::distinct::best_distinct;

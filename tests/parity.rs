@@ -2,7 +2,7 @@
 //! on the adapter (lavapipe in CI). Fails, not skips, without an adapter (set
 //! GRASPFORGE_SKIP_GPU_TESTS=1 to skip explicitly).
 
-mod common;
+use crate::common;
 use common::shared;
 
 use graspforge::eval::cpu::{CpuEvaluator, collide, kinematics, score, sensors};

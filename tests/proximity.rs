@@ -3,7 +3,7 @@
 //! meshes, the drawn hand inside the colliding one, and known depths through the
 //! whole evaluation.
 
-mod common;
+use crate::common;
 use common::{cuboid, shared};
 
 use glam::{Vec3, Vec3A};

@@ -14,7 +14,7 @@ use graspforge::quality::volume::overlap_of;
 use graspforge::quality::{Object, measure};
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::{bin, cuboid, shared, synth_command, tempdir};
 
 /// A 20 cm box whose top face is at z = 0.

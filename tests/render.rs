@@ -2,7 +2,7 @@
 //! hand and the object. Fails, not skips, without an adapter (set
 //! GRASPFORGE_SKIP_GPU_TESTS=1 to skip explicitly).
 
-mod common;
+use crate::common;
 use common::shared;
 
 use glam::Vec3;

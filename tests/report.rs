@@ -4,7 +4,7 @@
 //! skips, without Chromium (or, like every GPU test, without an adapter for the
 //! thumbnails).
 
-mod common;
+use crate::common;
 use common::{bin, shared, tempdir};
 
 /// The `src` and `href` values of a page.

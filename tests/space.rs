@@ -1,6 +1,6 @@
 //! The grasp space: PCA, EM, BIC, continuity, importers, model files, the defaults.
 
-mod common;
+use crate::common;
 use common::{shared, tempdir};
 
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! `graspforge synth`, the real binary.
 
-mod common;
+use crate::common;
 use common::{bin, shared, synth_command, tempdir};
 
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! `graspforge train` and `graspforge space`, the real binary.
 
-mod common;
+use crate::common;
 use common::{bin, shared, tempdir};
 
 use std::path::Path;
