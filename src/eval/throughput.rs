@@ -11,7 +11,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use glam::Vec3;
 use rand::{Rng, SeedableRng};
 
 use super::batch::{Batch, Evaluator, Intrinsics, Scene};
@@ -71,11 +70,6 @@ pub fn random_candidates(surface: &Surface, hand: &Hand, n: usize, rng: &mut imp
 /// Candidates as a batch's columns: their postures and their wrist poses.
 pub fn columns(cands: &[Candidate]) -> (Vec<Posture>, Vec<WristPose>) {
     cands.iter().map(|c| (c.posture, c.wrist)).unzip()
-}
-
-/// The point a palm-centred candidate aims at, for checks.
-pub fn palm_target(hand: &Hand, c: &Candidate) -> Vec3 {
-    c.wrist.matrix().transform_point3(hand.palm().0)
 }
 
 pub const DEFAULT_BATCHES: &[usize] = &[1024, 4096, 16384, 65536];

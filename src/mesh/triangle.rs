@@ -69,13 +69,6 @@ pub fn closest_on_triangle(p: Vec3A, a: Vec3A, b: Vec3A, c: Vec3A) -> (Vec3A, Fe
     (a + ab * v + ac * w, Feature::Face)
 }
 
-/// Squared distance from `p` to the box `[lo, hi]` (0 inside).
-#[inline]
-pub fn box_distance_squared(p: Vec3A, lo: Vec3A, hi: Vec3A) -> f32 {
-    let d = (lo - p).max(p - hi).max(Vec3A::ZERO);
-    d.length_squared()
-}
-
 /// The unit normal of triangle `(a, b, c)` by the right-hand rule (counter-clockwise
 /// corners seen from outside give an outward normal).
 pub fn face_normal(a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
