@@ -266,28 +266,27 @@ fn next_round_runs(asked: usize, found: usize, runs_so_far: usize) -> usize {
     ((1.25 * missing / per_run).ceil() as usize).clamp(1, 2 * asked)
 }
 
-/// Optima closed and scored on the full object, ready for selection.
+/// A pooled grasp: closed and scored on the full object (on a rig, later settled on
+/// its skin, and perhaps hold-tested), ready for selection; a kept one is its grasp.
+struct Candidate {
+    grasp: Synthesized,
+    /// A contact lies outside the area of interest: never kept.
+    outside_aoi: bool,
+}
+
+/// Every grasp closed so far, with what selection needs to know of the synthesis.
 struct Pool {
-    coords: Vec<Vec<f32>>,
-    postures: Vec<Posture>,
-    wrists: Vec<WristPose>,
-    closings: Vec<Closing>,
-    closed_density: Vec<f32>,
-    epsilons: Vec<f64>,
-    metrics: Vec<Metric>,
-    sensors: Vec<SensorReading>,
-    collisions: Vec<CollisionReading>,
-    /// Run index and its evaluations.
-    runs: Vec<(usize, usize)>,
-    outside_aoi: Vec<bool>,
-    /// The hold test's verdicts (run only on grasps about to be kept).
-    held: Vec<Option<bool>>,
+    rows: Vec<Candidate>,
     config: MetricConfig,
     /// A rigged hand: grasps are settled on its skin before they are kept.
     rig: bool,
-    /// With a rigged hand, the skin's reading once the grasp settled on it (only
-    /// grasps about to be kept are settled).
-    skin: Vec<Option<SkinReading>>,
+}
+
+impl Pool {
+    /// Whether row `i` is a rig's grasp not yet settled on its skin.
+    fn unsettled(&self, i: usize) -> bool {
+        self.rig && self.rows[i].grasp.skin.is_none()
+    }
 }
 
 /// One closed grasp, scored on the full object.
@@ -434,26 +433,31 @@ fn close_and_score(
         .map(|(a, b)| if rank(&b) < rank(&a) { b } else { a })
         .collect();
     let tol = input.metric.contact_tolerance_m;
-    for ((coords, _), c) in decoded.into_iter().zip(closed) {
-        pool.outside_aoi.push(input.aoi.as_ref().is_some_and(|aoi| {
+    for (((coords, _), c), (run, evaluations)) in decoded.into_iter().zip(closed).zip(runs) {
+        let outside_aoi = input.aoi.as_ref().is_some_and(|aoi| {
             c.sensors
                 .iter()
                 .any(|r| r.gap <= tol && r.closest_point.distance(aoi.center) > aoi.radius)
-        }));
-        pool.closed_density
-            .push(input.space.full_log_density(&c.posture) as f32);
-        pool.coords.push(coords);
-        pool.postures.push(c.posture);
-        pool.wrists.push(c.wrist);
-        pool.closings.push(c.closing);
-        pool.metrics.push(c.metric);
-        pool.epsilons.push(c.epsilon);
-        pool.held.push(None);
-        pool.skin.push(None);
-        pool.sensors.extend_from_slice(&c.sensors);
-        pool.collisions.extend_from_slice(&c.collisions);
+        });
+        pool.rows.push(Candidate {
+            grasp: Synthesized {
+                coords,
+                closed_log_density: input.space.full_log_density(&c.posture) as f32,
+                posture: c.posture,
+                wrist: c.wrist,
+                metric: c.metric,
+                sensors: c.sensors,
+                collisions: c.collisions,
+                closing: c.closing,
+                epsilon: c.epsilon,
+                held: None,
+                skin: None,
+                evaluations,
+                run,
+            },
+            outside_aoi,
+        });
     }
-    pool.runs.extend(runs);
     Ok(())
 }
 
@@ -472,6 +476,7 @@ fn settle_on_skin(
     let settled: Vec<(Posture, WristPose, SkinReading)> = which
         .par_iter()
         .map(|&i| {
+            let g = &pool.rows[i].grasp;
             super::skin::settle(
                 input.surface,
                 extent,
@@ -479,8 +484,8 @@ fn settle_on_skin(
                 probe,
                 &synergy,
                 Some(input.space),
-                &pool.postures[i],
-                &pool.wrists[i],
+                &g.posture,
+                &g.wrist,
                 &input.metric,
             )
         })
@@ -493,37 +498,39 @@ fn settle_on_skin(
     let (s, np) = (input.hand.sensors.len(), PRIMITIVE_COUNT);
     let log_tau = input.space.log_tau as f32;
     for (k, (&i, (posture, wrist, reading))) in which.iter().zip(settled).enumerate() {
-        let x: Vec<f64> = pool.coords[i].iter().map(|&v| v as f64).collect();
+        let g = &mut pool.rows[i].grasp;
+        let x: Vec<f64> = g.coords.iter().map(|&v| v as f64).collect();
         let closed_penalty = input.metric.feasibility(
             input.space.full_log_density(&posture) as f32,
             input.space.full_log_tau() as f32,
         );
-        pool.metrics[i] = out.metrics[k]
+        g.metric = out.metrics[k]
             .with_density(input.space.log_density(&x) as f32, log_tau, &input.metric)
             .with_feasibility_at_least(closed_penalty);
-        pool.postures[i] = posture;
-        pool.wrists[i] = wrist;
-        pool.closed_density[i] = input.space.full_log_density(&posture) as f32;
-        pool.sensors[i * s..(i + 1) * s].copy_from_slice(&readings[k * s..(k + 1) * s]);
-        pool.collisions[i * np..(i + 1) * np].copy_from_slice(&collisions[k * np..(k + 1) * np]);
-        pool.epsilons[i] = reading.epsilon;
-        pool.skin[i] = Some(reading);
+        g.posture = posture;
+        g.wrist = wrist;
+        g.closed_log_density = input.space.full_log_density(&posture) as f32;
+        g.sensors.copy_from_slice(&readings[k * s..(k + 1) * s]);
+        g.collisions.copy_from_slice(&collisions[k * np..(k + 1) * np]);
+        g.epsilon = reading.epsilon;
+        g.skin = Some(reading);
     }
     Ok(())
 }
 
 /// Whether pooled grasp `i` is sound ([`is_sound`]).
 fn sound(pool: &Pool, i: usize) -> bool {
-    if pool.rig && pool.skin[i].is_none() {
+    let g = &pool.rows[i].grasp;
+    if pool.unsettled(i) {
         // Not settled on the skin yet: the primitives only approximate it (their
         // depth is not the skin's), so a natural grasp whose sensors touch as a sound
         // one's do may settle into one.
-        let m = &pool.metrics[i];
+        let m = &g.metric;
         return m.feasibility == 0.0
             && m.contacts >= crate::metric::MIN_CONTACTS
             && m.contact_groups >= crate::metric::MIN_CONTACT_GROUPS;
     }
-    is_sound(&pool.metrics[i], pool.skin[i].as_ref(), &pool.config)
+    g.is_sound(&pool.config)
 }
 
 /// Whether a grasp is sound: by its metric ([`Metric::is_sound`]), or with a rigged
@@ -543,7 +550,7 @@ fn meets(pool: &Pool, i: usize, require: Require) -> bool {
         && match require {
             Require::Sound => true,
             Require::ForceClosure => in_force_closure(pool, i),
-            Require::Hold => in_force_closure(pool, i) && pool.held[i] != Some(false),
+            Require::Hold => in_force_closure(pool, i) && pool.rows[i].grasp.held != Some(false),
         }
 }
 
@@ -551,7 +558,7 @@ fn meets(pool: &Pool, i: usize, require: Require) -> bool {
 /// its skin, it may be: the skin's contacts decide (the primitives' sensors are a few
 /// of them).
 fn in_force_closure(pool: &Pool, i: usize) -> bool {
-    (pool.rig && pool.skin[i].is_none()) || pool.epsilons[i] > 0.0
+    pool.unsettled(i) || pool.rows[i].grasp.epsilon > 0.0
 }
 
 /// The ranking value of every pooled grasp: M; sound grasps in force closure first,
@@ -559,19 +566,18 @@ fn in_force_closure(pool: &Pool, i: usize) -> bool {
 /// those that fall short of `require` unless they are kept, and for those with a
 /// contact outside the area of interest.
 fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<f64> {
-    (0..pool.metrics.len())
+    (0..pool.rows.len())
         .map(|i| {
-            let m = &pool.metrics[i];
+            let g = &pool.rows[i].grasp;
+            let total = g.metric.total as f64;
             let value = match (sound(pool, i), in_force_closure(pool, i)) {
-                (true, true) if pool.held[i] == Some(false) => m.total as f64 + NO_HOLD,
-                (true, true) if pool.rig && pool.skin[i].is_none() && !(pool.epsilons[i] > 0.0) => {
-                    m.total as f64 + UNSETTLED_NO_FORCE_CLOSURE
-                }
-                (true, true) => m.total as f64,
-                (true, false) => m.total as f64 + NO_FORCE_CLOSURE,
-                (false, _) => m.total as f64 + UNSOUND,
+                (true, true) if g.held == Some(false) => total + NO_HOLD,
+                (true, true) if pool.unsettled(i) && !(g.epsilon > 0.0) => total + UNSETTLED_NO_FORCE_CLOSURE,
+                (true, true) => total,
+                (true, false) => total + NO_FORCE_CLOSURE,
+                (false, _) => total + UNSOUND,
             };
-            if pool.outside_aoi[i] || !(keep_unsound || meets(pool, i, require)) {
+            if pool.rows[i].outside_aoi || !(keep_unsound || meets(pool, i, require)) {
                 f64::INFINITY
             } else {
                 value
@@ -583,11 +589,178 @@ fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<f64> {
 /// The best distinct grasps of the pool, by [`ranking`], at most `n`.
 fn select(pool: &Pool, require: Require, keep_unsound: bool, sigmas: &[f64], n: usize) -> Vec<usize> {
     let values = ranking(pool, require, keep_unsound);
-    let identities: Vec<(Vec<f32>, WristPose)> = pool.coords.iter().cloned().zip(pool.wrists.iter().copied()).collect();
+    let identities: Vec<(Vec<f32>, WristPose)> = pool
+        .rows
+        .iter()
+        .map(|r| (r.grasp.coords.clone(), r.grasp.wrist))
+        .collect();
     best_distinct(&values, &identities, sigmas, n)
         .into_iter()
         .filter(|&i| values[i].is_finite())
         .collect()
+}
+
+/// The evaluators of a synthesis: the search's (on the proxy, when there is one,
+/// sensors that close to it counting as penetrating), and the full object's that
+/// scores the closed grasps when the search ran on a proxy.
+struct Evaluators<'a> {
+    search: Box<dyn Evaluator + 'a>,
+    full: Option<Box<dyn Evaluator + 'a>>,
+}
+
+impl<'a> Evaluators<'a> {
+    fn open(input: &SynthInput<'a>, backend: Backend) -> Result<Evaluators<'a>, EvalError> {
+        let scene = Scene {
+            surface: input.proxy.map_or(input.surface, |p| p.0),
+            hand: input.hand,
+            space: Some(input.space),
+            config: MetricConfig {
+                penetration_margin_m: input.metric.penetration_margin_m + input.proxy.map_or(0.0, |p| p.1),
+                ..input.metric
+            },
+        };
+        let search = eval::open(backend, scene)?;
+        let full = match input.proxy {
+            Some(_) => Some(eval::open(
+                backend,
+                Scene {
+                    surface: input.surface,
+                    config: input.metric,
+                    ..scene
+                },
+            )?),
+            None => None,
+        };
+        Ok(Evaluators { search, full })
+    }
+
+    /// The evaluator that scores on the full object.
+    fn scorer(&mut self) -> &mut (dyn Evaluator + 'a) {
+        self.full.as_deref_mut().unwrap_or(self.search.as_mut())
+    }
+}
+
+/// A round's runs from run `first`, `count` of them, searched in lockstep.
+fn search_round(
+    search: &SearchSpace,
+    evaluator: &mut dyn Evaluator,
+    cfg: &SynthConfig,
+    first: usize,
+    count: usize,
+    done_before: usize,
+    progress: &mut impl FnMut(usize, usize),
+) -> Result<Vec<Box<dyn Optimizer>>, EvalError> {
+    let mut runs: Vec<Box<dyn Optimizer>> = (first..first + count)
+        .map(|r| cfg.optimizer.create(search.dims(), cfg.budget, run_seed(cfg.seed, r)))
+        .collect();
+    let total = (first + count) * cfg.budget;
+    let speculate = evaluator.speculates();
+    run_lockstep(
+        &mut runs,
+        speculate,
+        |xs, bounds| {
+            Ok::<_, EvalError>(
+                evaluate_points(search, evaluator, xs, bounds)?
+                    .iter()
+                    .map(|m| m.total as f64)
+                    .collect(),
+            )
+        },
+        |done| progress(done_before + done, total),
+    )?;
+    Ok(runs)
+}
+
+/// The optima of a round's runs (`first` the first run's index) worth closing,
+/// decoded, each with its run and that run's evaluations: every local optimum (a run
+/// restarts), those below tau left out unless unsound grasps are kept (a posture is
+/// natural when the searched point is, so they can never be sound), and with several
+/// runs per grasp, the best distinct [`CLOSED_PER_GRASP`] per grasp searched for.
+/// Also how many optima the runs found.
+fn round_optima(
+    input: &SynthInput,
+    search: &SearchSpace,
+    cfg: &SynthConfig,
+    runs: &[Box<dyn Optimizer>],
+    first: usize,
+    count: usize,
+    sigmas: &[f64],
+) -> (Vec<(Vec<f32>, WristPose)>, Vec<(usize, usize)>, usize) {
+    let mut xs = Vec::new();
+    let mut found = Vec::new();
+    for (k, run) in runs.iter().enumerate() {
+        for (x, f) in run.optima() {
+            xs.push(x);
+            found.push((first + k, run.evaluations(), f));
+        }
+    }
+    let optima = xs.len();
+    let log_tau = input.space.log_tau;
+    let (mut decoded, mut found): (Vec<_>, Vec<_>) = decode_all(search, &xs)
+        .into_iter()
+        .zip(found)
+        .filter(|((c, _), _)| {
+            cfg.keep_unsound
+                || input
+                    .space
+                    .log_density(&c.iter().map(|&v| v as f64).collect::<Vec<_>>())
+                    >= log_tau
+        })
+        .unzip();
+    if cfg.runs_per_grasp.max(1) > 1 {
+        let values: Vec<f64> = found.iter().map(|f| f.2).collect();
+        let mut best = best_distinct(&values, &decoded, sigmas, count * CLOSED_PER_GRASP);
+        best.sort_unstable();
+        decoded = best.iter().map(|&i| decoded[i].clone()).collect();
+        found = best.iter().map(|&i| found[i]).collect();
+    }
+    let which = found.iter().map(|f| (f.0, f.1)).collect();
+    (decoded, which, optima)
+}
+
+/// The grasps to keep from the pool: the best distinct that meet `require`; what is
+/// about to be kept settles on the rig's skin and takes the hold test, and what then
+/// falls short is dropped and the next chosen, until the choice stands.
+fn choose(
+    input: &SynthInput,
+    cfg: &SynthConfig,
+    extent: &Extent,
+    probe: Option<&super::skin::SkinProbe>,
+    scorer: &mut dyn Evaluator,
+    sigmas: &[f64],
+    pool: &mut Pool,
+) -> Result<Vec<usize>, EvalError> {
+    loop {
+        let keep = select(pool, cfg.require, false, sigmas, cfg.grasps);
+        let mut changed = false;
+        if let Some(probe) = probe {
+            let unsettled: Vec<usize> = keep.iter().copied().filter(|&i| pool.unsettled(i)).collect();
+            if !unsettled.is_empty() {
+                settle_on_skin(input, extent, probe, scorer, &unsettled, pool)?;
+                changed = true;
+            }
+        }
+        if let (Require::Hold, Some(test)) = (cfg.require, input.hold) {
+            let untested: Vec<usize> = keep
+                .iter()
+                .copied()
+                .filter(|&i| pool.rows[i].grasp.held.is_none())
+                .collect();
+            if !untested.is_empty() {
+                let verdicts: Vec<bool> = untested
+                    .par_iter()
+                    .map(|&i| test(&pool.rows[i].grasp.posture, &pool.rows[i].grasp.wrist))
+                    .collect();
+                for (i, v) in untested.into_iter().zip(verdicts) {
+                    pool.rows[i].grasp.held = Some(v);
+                }
+                changed = true;
+            }
+        }
+        if !changed {
+            return Ok(keep);
+        }
+    }
 }
 
 pub fn synthesize(
@@ -603,49 +776,16 @@ pub fn synthesize(
         input.aoi.as_ref(),
         cfg.fixed,
     );
-    let dims = search.dims();
-    let scene = Scene {
-        surface: input.proxy.map_or(input.surface, |p| p.0),
-        hand: input.hand,
-        space: Some(input.space),
-        config: MetricConfig {
-            penetration_margin_m: input.metric.penetration_margin_m + input.proxy.map_or(0.0, |p| p.1),
-            ..input.metric
-        },
-    };
-    let mut evaluator = eval::open(cfg.backend, scene)?;
-    let mut full_evaluator = match input.proxy {
-        Some(_) => Some(eval::open(
-            cfg.backend,
-            Scene {
-                surface: input.surface,
-                config: input.metric,
-                ..scene
-            },
-        )?),
-        None => None,
-    };
+    let mut evaluators = Evaluators::open(input, cfg.backend)?;
     let extent = crate::mesh::centre::extent(input.surface).unwrap_or(Extent {
         centre: glam::Vec3::ZERO,
         radius: 1.0,
     });
     let sigmas: Vec<f64> = input.space.pca.variances.iter().map(|v| v.sqrt()).collect();
     let mut pool = Pool {
-        coords: Vec::new(),
-        postures: Vec::new(),
-        wrists: Vec::new(),
-        closings: Vec::new(),
-        closed_density: Vec::new(),
-        epsilons: Vec::new(),
-        metrics: Vec::new(),
-        sensors: Vec::new(),
-        collisions: Vec::new(),
-        runs: Vec::new(),
-        outside_aoi: Vec::new(),
-        held: Vec::new(),
+        rows: Vec::new(),
         config: input.metric,
         rig: input.skin.is_some(),
-        skin: Vec::new(),
     };
     let (mut rounds, mut evaluations, mut search_s, mut optima) = (0, 0, 0.0, 0);
     // Rounds search for `count` grasps with `count * per` runs; `first` is the next
@@ -657,94 +797,39 @@ pub fn synthesize(
     let probe = input.skin.map(super::skin::SkinProbe::new);
     while rounds < MAX_ROUNDS {
         let t = Instant::now();
-        let mut runs: Vec<Box<dyn Optimizer>> = (first..first + count * per)
-            .map(|r| cfg.optimizer.create(dims, cfg.budget, run_seed(cfg.seed, r)))
-            .collect();
-        let total = (first + count * per) * cfg.budget;
-        let done_before = evaluations;
-        let speculate = evaluator.speculates();
-        run_lockstep(
-            &mut runs,
-            speculate,
-            |xs, bounds| {
-                Ok::<_, EvalError>(
-                    evaluate_points(&search, evaluator.as_mut(), xs, bounds)?
-                        .iter()
-                        .map(|m| m.total as f64)
-                        .collect(),
-                )
-            },
-            |done| progress(done_before + done, total),
+        let runs = search_round(
+            &search,
+            evaluators.search.as_mut(),
+            cfg,
+            first,
+            count * per,
+            evaluations,
+            &mut progress,
         )?;
         search_s += t.elapsed().as_secs_f64();
         rounds += 1;
         runs_total += runs.len();
         evaluations += runs.iter().map(|r| r.evaluations()).sum::<usize>();
-        // Every optimum of the round (a run restarts), closed and scored.
-        let mut xs = Vec::new();
-        let mut found = Vec::new();
-        for (k, run) in runs.iter().enumerate() {
-            for (x, f) in run.optima() {
-                xs.push(x);
-                found.push((first + k, run.evaluations(), f));
-            }
-        }
-        // A posture is natural when the searched point is, so an optimum below tau
-        // can never be sound: it is closed only to be kept as unsound.
-        optima += xs.len();
-        let log_tau = input.space.log_tau;
-        let (mut decoded, mut found): (Vec<_>, Vec<_>) = decode_all(&search, &xs)
-            .into_iter()
-            .zip(found)
-            .filter(|((c, _), _)| {
-                cfg.keep_unsound
-                    || input
-                        .space
-                        .log_density(&c.iter().map(|&v| v as f64).collect::<Vec<_>>())
-                        >= log_tau
-            })
-            .unzip();
-        if per > 1 {
-            let values: Vec<f64> = found.iter().map(|f| f.2).collect();
-            let mut best = best_distinct(&values, &decoded, &sigmas, count * CLOSED_PER_GRASP);
-            best.sort_unstable();
-            decoded = best.iter().map(|&i| decoded[i].clone()).collect();
-            found = best.iter().map(|&i| found[i]).collect();
-        }
-        let which: Vec<(usize, usize)> = found.iter().map(|f| (f.0, f.1)).collect();
-        let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
-        close_and_score(input, &extent, cfg.require, scorer, decoded, which, &mut pool)?;
-        keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
-        // What is about to be kept settles on the rig's skin and takes the hold test;
-        // what then falls short is dropped and the next chosen.
-        loop {
-            let mut changed = false;
-            if let Some(probe) = &probe {
-                let unsettled: Vec<usize> = keep.iter().copied().filter(|&i| pool.skin[i].is_none()).collect();
-                if !unsettled.is_empty() {
-                    let scorer = full_evaluator.as_deref_mut().unwrap_or(evaluator.as_mut());
-                    settle_on_skin(input, &extent, probe, scorer, &unsettled, &mut pool)?;
-                    changed = true;
-                }
-            }
-            if let (Require::Hold, Some(test)) = (cfg.require, input.hold) {
-                let untested: Vec<usize> = keep.iter().copied().filter(|&i| pool.held[i].is_none()).collect();
-                if !untested.is_empty() {
-                    let verdicts: Vec<bool> = untested
-                        .par_iter()
-                        .map(|&i| test(&pool.postures[i], &pool.wrists[i]))
-                        .collect();
-                    for (i, v) in untested.into_iter().zip(verdicts) {
-                        pool.held[i] = Some(v);
-                    }
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-            keep = select(&pool, cfg.require, false, &sigmas, cfg.grasps);
-        }
+        let (decoded, which, found) = round_optima(input, &search, cfg, &runs, first, count, &sigmas);
+        optima += found;
+        close_and_score(
+            input,
+            &extent,
+            cfg.require,
+            evaluators.scorer(),
+            decoded,
+            which,
+            &mut pool,
+        )?;
+        keep = choose(
+            input,
+            cfg,
+            &extent,
+            probe.as_ref(),
+            evaluators.scorer(),
+            &sigmas,
+            &mut pool,
+        )?;
         if keep.len() >= cfg.grasps {
             break;
         }
@@ -754,50 +839,39 @@ pub fn synthesize(
     if cfg.keep_unsound && keep.len() < cfg.grasps {
         keep = select(&pool, cfg.require, true, &sigmas, cfg.grasps);
     }
-    let (s, np) = (input.hand.sensors.len(), PRIMITIVE_COUNT);
     for &i in &keep {
-        if pool.epsilons[i].is_nan() {
-            pool.epsilons[i] = grasp_epsilon(input, &extent, &pool.sensors[i * s..(i + 1) * s]);
+        let g = &mut pool.rows[i].grasp;
+        if g.epsilon.is_nan() {
+            g.epsilon = grasp_epsilon(input, &extent, &g.sensors);
         }
     }
-    let grasps = keep
-        .into_iter()
-        .map(|i| Synthesized {
-            coords: pool.coords[i].clone(),
-            posture: pool.postures[i],
-            wrist: pool.wrists[i],
-            metric: pool.metrics[i],
-            sensors: pool.sensors[i * s..(i + 1) * s].to_vec(),
-            collisions: pool.collisions[i * np..(i + 1) * np].to_vec(),
-            closing: pool.closings[i],
-            closed_log_density: pool.closed_density[i],
-            epsilon: pool.epsilons[i],
-            held: pool.held[i],
-            skin: pool.skin[i].clone(),
-            evaluations: pool.runs[i].1,
-            run: pool.runs[i].0,
-        })
-        .collect();
+    let sound_optima = pool.rows.iter().filter(|r| r.grasp.metric.is_sound()).count();
+    // Known to be in force closure (a rig's grasps not settled on the skin are not
+    // known to be).
+    let force_closure_optima = (0..pool.rows.len())
+        .filter(|&i| sound(&pool, i) && pool.rows[i].grasp.epsilon > 0.0)
+        .count();
+    let outside_aoi = pool.rows.iter().filter(|r| r.outside_aoi).count();
+    let (search_ev, full_ev) = (&evaluators.search, &evaluators.full);
+    let grasps = {
+        let mut rows: Vec<Option<Candidate>> = pool.rows.into_iter().map(Some).collect();
+        keep.into_iter()
+            .map(|i| rows[i].take().expect("kept once").grasp)
+            .collect()
+    };
     Ok(SynthResult {
         grasps,
         runs: runs_total,
         rounds,
         evaluations,
         optima,
-        sound_optima: pool.metrics.iter().filter(|m| m.is_sound()).count(),
-        // Known to be in force closure (a rig's grasps not settled on the skin are not
-        // known to be).
-        force_closure_optima: (0..pool.metrics.len())
-            .filter(|&i| sound(&pool, i) && pool.epsilons[i] > 0.0)
-            .count(),
-        outside_aoi: pool.outside_aoi.iter().filter(|&&o| o).count(),
-        evaluator: evaluator.describe(),
-        scorer: full_evaluator
-            .as_ref()
-            .map_or_else(|| evaluator.describe(), |e| e.describe()),
-        evaluator_calls: evaluator.stats().submissions + full_evaluator.as_ref().map_or(0, |e| e.stats().submissions),
-        evaluated_candidates: evaluator.stats().candidates
-            + full_evaluator.as_ref().map_or(0, |e| e.stats().candidates),
+        sound_optima,
+        force_closure_optima,
+        outside_aoi,
+        evaluator: search_ev.describe(),
+        scorer: full_ev.as_ref().map_or_else(|| search_ev.describe(), |e| e.describe()),
+        evaluator_calls: search_ev.stats().submissions + full_ev.as_ref().map_or(0, |e| e.stats().submissions),
+        evaluated_candidates: search_ev.stats().candidates + full_ev.as_ref().map_or(0, |e| e.stats().candidates),
         search_s,
         total_s: start.elapsed().as_secs_f64(),
     })
