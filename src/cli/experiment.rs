@@ -162,7 +162,7 @@ fn quality_table(
     writeln!(md)?;
     writeln!(
         md,
-        "Measured by `graspforge quality` (see the README's Quality): penetration volume on 1 mm voxels and depth of the hand's drawn surface; simulation displacement, each grasp's mean over six gravity directions (rapier3d, 1 s each from where a 3 N squeeze left a 0.1 kg object), mean ± std over grasps; contact within 2 mm; force closure (Ferrari-Canny epsilon > 0, friction 0.5); hold (every direction under 2 cm); diversity, k-means with 20 clusters over the posed hands' joints (entropy in nats, cluster size in cm; the last row: the objects' mean); with a reference of human grasps, the median distance of a posture to the nearest human one (mean per-joint geodesic angle), the joint-profile error, precision and recall (3-NN balls)."
+        "Measured by `graspforge quality` (see docs/quality.md): penetration volume on 1 mm voxels and depth of the hand's drawn surface; simulation displacement, each grasp's mean over six gravity directions (rapier3d, 1 s each from where a 3 N squeeze left a 0.1 kg object), mean ± std over grasps; contact within 2 mm; force closure (Ferrari-Canny epsilon > 0, friction 0.5); hold (every direction under 2 cm); diversity, k-means with 20 clusters over the posed hands' joints (entropy in nats, cluster size in cm; the last row: the objects' mean); with a reference of human grasps, the median distance of a posture to the nearest human one (mean per-joint geodesic angle), the joint-profile error, precision and recall (3-NN balls)."
     )?;
     writeln!(md)?;
     writeln!(
