@@ -157,6 +157,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         )?;
     }
 
+    let tally = result.tally(&settings.metric);
     let summary = Summary {
         output: out.display().to_string(),
         grasps: result.grasps.len(),
@@ -168,19 +169,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         sound_optima: result.sound_optima,
         force_closure_optima: result.force_closure_optima,
         require: settings.synth.require.name(),
-        sound: result.grasps.iter().filter(|g| g.is_sound(&settings.metric)).count(),
-        force_closure: result
-            .grasps
-            .iter()
-            .filter(|g| g.is_sound(&settings.metric) && g.epsilon > 0.0)
-            .count(),
-        hold: settings.quality.then(|| {
-            outcome
-                .records
-                .iter()
-                .filter(|r| r.extra.get("quality").is_some_and(|q| q["hold"] == true))
-                .count()
-        }),
+        sound: tally.sound,
+        force_closure: tally.force_closure,
+        hold: outcome.holding(),
         outside_aoi: result.outside_aoi,
         backend: result.backend(),
         evaluator: &result.evaluator,
@@ -206,11 +197,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             hand.side.name()
         );
     }
-    let met = match settings.synth.require {
-        Require::Sound => summary.sound,
-        Require::ForceClosure => summary.force_closure,
-        Require::Hold => result.grasps.iter().filter(|g| g.held == Some(true)).count(),
-    };
+    let met = result.meeting(settings.synth.require, &settings.metric);
     if met < args.grasps {
         eprintln!(
             "warning: {} distinct {} grasps found of the {} asked for ({} of {} optima were sound once closed, {} of them in force closure{}){}",

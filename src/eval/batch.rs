@@ -143,6 +143,8 @@ pub struct EvalStats {
 pub trait Evaluator {
     /// What runs it: "gpu: <adapter> (<backend>)" or "cpu: N threads".
     fn describe(&self) -> String;
+    /// Which backend it evaluates on: [`Backend::Cpu`] or [`Backend::Gpu`].
+    fn backend(&self) -> Backend;
     /// Scores a batch; `sensors` asks for every sensor's reading too.
     fn evaluate(&mut self, batch: &Batch, sensors: bool) -> Result<Evaluated, EvalError>;
     fn stats(&self) -> EvalStats;

@@ -312,6 +312,10 @@ impl<'a> CpuEvaluator<'a> {
 }
 
 impl Evaluator for CpuEvaluator<'_> {
+    fn backend(&self) -> crate::eval::Backend {
+        crate::eval::Backend::Cpu
+    }
+
     fn describe(&self) -> String {
         format!("cpu: {} threads", rayon::current_num_threads())
     }

@@ -567,6 +567,10 @@ fn collision_of(o: &CollisionOut, radius: f32, config: &MetricConfig) -> Collisi
 }
 
 impl Evaluator for GpuEvaluator<'_> {
+    fn backend(&self) -> crate::eval::Backend {
+        crate::eval::Backend::Gpu
+    }
+
     fn describe(&self) -> String {
         format!("gpu: {}", self.adapter())
     }

@@ -52,6 +52,13 @@ struct Fallback<'a> {
 }
 
 impl Evaluator for Fallback<'_> {
+    fn backend(&self) -> Backend {
+        match &self.gpu {
+            Some(g) => g.backend(),
+            None => self.cpu.backend(),
+        }
+    }
+
     fn describe(&self) -> String {
         match &self.gpu {
             Some(g) => g.describe(),

@@ -187,6 +187,16 @@ pub struct ObjectOutcome {
     pub grasp_type: String,
     pub triangles: usize,
     pub proxy_triangles: Option<usize>,
+    /// With [`Settings::quality`], each grasp's measures (also in its record's
+    /// `quality`).
+    pub quality: Option<Vec<crate::quality::Quality>>,
+}
+
+impl ObjectOutcome {
+    /// How many grasps hold in the physics test, when it was measured.
+    pub fn holding(&self) -> Option<usize> {
+        self.quality.as_ref().map(|q| q.iter().filter(|q| q.hold).count())
+    }
 }
 
 pub fn synthesize_object(
@@ -334,6 +344,7 @@ pub fn synthesize_object(
         e.insert("program_version".into(), crate::PROGRAM_VERSION.into());
         records.push(r);
     }
+    let mut quality = None;
     if let (true, Some(object)) = (settings.quality, &measured_object) {
         let measured: Vec<crate::quality::Quality> = result
             .grasps
@@ -349,9 +360,10 @@ pub fn synthesize_object(
                 )
             })
             .collect();
-        for (r, q) in records.iter_mut().zip(measured) {
+        for (r, q) in records.iter_mut().zip(&measured) {
             r.extra.insert("quality".into(), serde_json::to_value(q)?);
         }
+        quality = Some(measured);
     }
     Ok(ObjectOutcome {
         records,
@@ -362,6 +374,7 @@ pub fn synthesize_object(
         model_mirrored,
         model_retargeted,
         grasp_type: space.label.clone(),
+        quality,
         triangles,
         proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),
     })

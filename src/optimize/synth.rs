@@ -169,6 +169,8 @@ pub struct SynthResult {
     pub outside_aoi: usize,
     /// The search's evaluator, in words.
     pub evaluator: String,
+    /// The backend that scored the grasps.
+    pub scored_on: Backend,
     /// The evaluator that scored the grasps (the full object's when the search ran on
     /// a proxy), in words.
     pub scorer: String,
@@ -182,18 +184,49 @@ pub struct SynthResult {
 
 impl SynthResult {
     /// Which backend scored the grasps: "cpu" or "gpu".
-    pub fn backend(&self) -> &str {
-        self.scorer.split(':').next().unwrap_or("")
+    pub fn backend(&self) -> &'static str {
+        self.scored_on.name()
     }
 
     /// What the records say scored them: "cpu" (the same on any machine, whatever its
     /// threads), or the GPU evaluator in words (adapter and graphics backend).
     pub fn scored_by(&self) -> &str {
-        match self.backend() {
-            "gpu" => &self.scorer,
-            other => other,
+        match self.scored_on {
+            Backend::Gpu => &self.scorer,
+            _ => self.scored_on.name(),
         }
     }
+
+    /// How many of the grasps are sound, sound and in force closure, and held in the
+    /// hold test.
+    pub fn tally(&self, config: &MetricConfig) -> Tally {
+        let sound = |g: &&Synthesized| g.is_sound(config);
+        Tally {
+            sound: self.grasps.iter().filter(sound).count(),
+            force_closure: self.grasps.iter().filter(sound).filter(|g| g.epsilon > 0.0).count(),
+            held: self.grasps.iter().filter(|g| g.held == Some(true)).count(),
+        }
+    }
+
+    /// How many of the grasps meet `require`.
+    pub fn meeting(&self, require: Require, config: &MetricConfig) -> usize {
+        let t = self.tally(config);
+        match require {
+            Require::Sound => t.sound,
+            Require::ForceClosure => t.force_closure,
+            Require::Hold => t.held,
+        }
+    }
+}
+
+/// Counts of a synthesis's grasps ([`SynthResult::tally`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    pub sound: usize,
+    /// Sound and in force closure.
+    pub force_closure: usize,
+    /// Passed the hold test ([`Require::Hold`]).
+    pub held: usize,
 }
 
 /// Added to the ranking value of a grasp that is not sound, when unsound grasps are
@@ -869,6 +902,7 @@ pub fn synthesize(
         force_closure_optima,
         outside_aoi,
         evaluator: search_ev.describe(),
+        scored_on: full_ev.as_ref().map_or_else(|| search_ev.backend(), |e| e.backend()),
         scorer: full_ev.as_ref().map_or_else(|| search_ev.describe(), |e| e.describe()),
         evaluator_calls: search_ev.stats().submissions + full_ev.as_ref().map_or(0, |e| e.stats().submissions),
         evaluated_candidates: search_ev.stats().candidates + full_ev.as_ref().map_or(0, |e| e.stats().candidates),
