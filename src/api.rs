@@ -356,11 +356,11 @@ pub fn train(inputs: &[String], options: &str) -> anyhow::Result<(String, String
         "hand",
     ];
     let o = checked_options(options, &KNOWN)?;
-    let side = match field::<String>(&o, "side", "right".into())?.as_str() {
-        "right" => crate::hand::Side::Right,
-        "left" => crate::hand::Side::Left,
-        other => anyhow::bail!("option side: \"{other}\" is not right or left"),
-    };
+    let side = field::<String>(&o, "side", "right".into())?;
+    let side = crate::hand::Side::ALL
+        .into_iter()
+        .find(|s| s.name() == side)
+        .ok_or_else(|| anyhow::anyhow!("option side: \"{side}\" is not right or left"))?;
     let request = TrainRequest {
         inputs: inputs.iter().map(std::path::PathBuf::from).collect(),
         format: named(&o, "format", &DemoFormat::ALL, DemoFormat::name, DemoFormat::ExpMap)?,

@@ -59,7 +59,13 @@ fn unknown_imports_are_errors() {
 
 #[test]
 fn pod_twins_match_naga_layout() {
-    for (module_name, struct_name, size, offsets) in layouts() {
+    for graspforge::gpu::structs::Layout {
+        module: module_name,
+        name: struct_name,
+        size,
+        offsets,
+    } in layouts()
+    {
         let module = resolved(module_name);
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();

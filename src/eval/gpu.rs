@@ -35,6 +35,30 @@ struct Kernel {
     bind: wgpu::BindGroup,
 }
 
+/// The evaluator's kernels, one per shader (see the module docs).
+struct Kernels {
+    kinematics: Kernel,
+    sensors: Kernel,
+    score_sensors: Kernel,
+    collide: Kernel,
+    score: Kernel,
+}
+
+impl Kernels {
+    /// The kernels in the order one submission runs them, each with its invocations
+    /// for `n` candidates of `s` sensors: one per candidate, per sensor, per
+    /// candidate, per collision primitive, per candidate.
+    fn in_order(&self, n: usize, s: usize) -> [(&Kernel, usize); 5] {
+        [
+            (&self.kinematics, n),
+            (&self.sensors, n * s),
+            (&self.score_sensors, n),
+            (&self.collide, n * PRIMITIVES),
+            (&self.score, n),
+        ]
+    }
+}
+
 pub struct GpuEvaluator<'a> {
     ctx: GpuContext,
     scene: Scene<'a>,
@@ -49,7 +73,7 @@ pub struct GpuEvaluator<'a> {
     /// Where a submission copies what comes back (records, then the readings, centres
     /// and collision readings when asked for), mapped once per submission.
     staging: wgpu::Buffer,
-    kernels: [Kernel; 5],
+    kernels: Kernels,
     collisions: wgpu::Buffer,
     stats: EvalStats,
 }
@@ -278,8 +302,8 @@ impl<'a> GpuEvaluator<'a> {
             ("centres", &centres),
             ("readings", &readings),
         ];
-        let kernels = [
-            kernel(
+        let kernels = Kernels {
+            kinematics: kernel(
                 &bindings::KINEMATICS,
                 &[
                     ("params", &params),
@@ -291,8 +315,8 @@ impl<'a> GpuEvaluator<'a> {
                     ("cores", &cores),
                 ],
             )?,
-            kernel(&bindings::SENSORS, &mesh_queries)?,
-            kernel(
+            sensors: kernel(&bindings::SENSORS, &mesh_queries)?,
+            score_sensors: kernel(
                 &bindings::SCORE_SENSORS,
                 &[
                     ("params", &params),
@@ -303,7 +327,7 @@ impl<'a> GpuEvaluator<'a> {
                     ("records", &records),
                 ],
             )?,
-            kernel(
+            collide: kernel(
                 &bindings::COLLIDE,
                 &[
                     &mesh_queries[..],
@@ -317,7 +341,7 @@ impl<'a> GpuEvaluator<'a> {
                 ]
                 .concat(),
             )?,
-            kernel(
+            score: kernel(
                 &bindings::SCORE,
                 &[
                     ("params", &params),
@@ -326,7 +350,7 @@ impl<'a> GpuEvaluator<'a> {
                     ("records", &records),
                 ],
             )?,
-        ];
+        };
         ctx.wait()?;
         let stats = EvalStats {
             upload_s: t.elapsed().as_secs_f64(),
@@ -442,7 +466,7 @@ impl<'a> GpuEvaluator<'a> {
         // One submission: the five kernels and the copies back.
         self.ctx.checked(|| {
             let mut encoder = device.create_command_encoder(&Default::default());
-            for (k, invocations) in kernels.iter().zip([n, n * s, n, n * PRIMITIVES, n]) {
+            for (k, invocations) in kernels.in_order(n, s) {
                 let groups = (invocations as u32).div_ceil(WORKGROUP);
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 pass.set_pipeline(&k.pipeline);

@@ -228,168 +228,151 @@ pub struct ThumbnailJoints {
     pub matrices: [[[f32; 4]; 4]; 32],
 }
 
-/// Every twin with the WGSL struct name it mirrors, its size and field offsets.
-pub fn layouts() -> Vec<(&'static str, &'static str, usize, Vec<usize>)> {
-    use std::mem::{offset_of, size_of};
+/// A `#[repr(C)]` twin's layout, for checking against the WGSL struct it mirrors.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// The shader module (file stem) that declares the WGSL struct.
+    pub module: &'static str,
+    /// The WGSL struct's name.
+    pub name: &'static str,
+    pub size: usize,
+    /// The fields' offsets, in declaration order.
+    pub offsets: Vec<usize>,
+}
+
+/// The layout of twin `$ty` of WGSL struct `$name` in shader module `$module`.
+macro_rules! layout {
+    ($module:literal, $name:literal, $ty:ty { $($field:ident),+ }) => {
+        Layout {
+            module: $module,
+            name: $name,
+            size: std::mem::size_of::<$ty>(),
+            offsets: vec![$(std::mem::offset_of!($ty, $field)),+],
+        }
+    };
+}
+
+/// Every twin with the WGSL struct it mirrors.
+pub fn layouts() -> Vec<Layout> {
     vec![
-        (
-            "geometry",
-            "Triangle",
-            size_of::<GpuTriangle>(),
-            vec![
-                offset_of!(GpuTriangle, a),
-                offset_of!(GpuTriangle, b),
-                offset_of!(GpuTriangle, c),
-            ],
-        ),
-        (
+        layout!("geometry", "Triangle", GpuTriangle { a, b, c }),
+        layout!(
             "point_triangle_distance",
             "Params",
-            size_of::<PointTriangleParams>(),
-            vec![
-                offset_of!(PointTriangleParams, queries),
-                offset_of!(PointTriangleParams, triangles),
-                offset_of!(PointTriangleParams, row_stride),
-                offset_of!(PointTriangleParams, _pad),
-            ],
+            PointTriangleParams {
+                queries,
+                triangles,
+                row_stride,
+                _pad
+            }
         ),
-        (
+        layout!(
             "evaluator",
             "Params",
-            size_of::<EvalParams>(),
-            vec![
-                offset_of!(EvalParams, candidates),
-                offset_of!(EvalParams, sensors),
-                offset_of!(EvalParams, pairs),
-                offset_of!(EvalParams, dims),
-                offset_of!(EvalParams, components),
-                offset_of!(EvalParams, stride),
-                offset_of!(EvalParams, row_stride),
-                offset_of!(EvalParams, has_model),
-                offset_of!(EvalParams, penetration_penalty),
-                offset_of!(EvalParams, distance_unit_m),
-                offset_of!(EvalParams, contact_tolerance_m),
-                offset_of!(EvalParams, cone_angle),
-                offset_of!(EvalParams, infeasible_penalty),
-                offset_of!(EvalParams, joint_limit_weight),
-                offset_of!(EvalParams, log_tau),
-                offset_of!(EvalParams, penetration_margin_m),
-                offset_of!(EvalParams, penetration_allowance_m),
-                offset_of!(EvalParams, depth_weight),
-                offset_of!(EvalParams, primitives),
-                offset_of!(EvalParams, feasibility_slope),
-            ],
+            EvalParams {
+                candidates,
+                sensors,
+                pairs,
+                dims,
+                components,
+                stride,
+                row_stride,
+                has_model,
+                penetration_penalty,
+                distance_unit_m,
+                contact_tolerance_m,
+                cone_angle,
+                infeasible_penalty,
+                joint_limit_weight,
+                log_tau,
+                penetration_margin_m,
+                penetration_allowance_m,
+                depth_weight,
+                primitives,
+                feasibility_slope
+            }
         ),
-        (
+        layout!(
             "evaluator",
             "Hand",
-            size_of::<GpuHand>(),
-            vec![
-                offset_of!(GpuHand, joint_rest),
-                offset_of!(GpuHand, tips),
-                offset_of!(GpuHand, axes),
-                offset_of!(GpuHand, ranges),
-                offset_of!(GpuHand, sensor_rest),
-                offset_of!(GpuHand, sensor_info),
-                offset_of!(GpuHand, pairs),
-                offset_of!(GpuHand, primitive_radius),
-                offset_of!(GpuHand, primitive_anchor),
-                offset_of!(GpuHand, palm),
-            ],
+            GpuHand {
+                joint_rest,
+                tips,
+                axes,
+                ranges,
+                sensor_rest,
+                sensor_info,
+                pairs,
+                primitive_radius,
+                primitive_anchor,
+                palm
+            }
         ),
-        (
+        layout!(
             "evaluator",
             "CollisionReading",
-            size_of::<CollisionOut>(),
-            vec![
-                offset_of!(CollisionOut, on_mesh),
-                offset_of!(CollisionOut, signed_distance),
-                offset_of!(CollisionOut, on_core),
-                offset_of!(CollisionOut, flags),
-            ],
+            CollisionOut {
+                on_mesh,
+                signed_distance,
+                on_core,
+                flags
+            }
         ),
-        (
-            "evaluator",
-            "SensorReading",
-            size_of::<SensorOut>(),
-            vec![
-                offset_of!(SensorOut, closest),
-                offset_of!(SensorOut, normal),
-                offset_of!(SensorOut, flags),
-            ],
-        ),
-        (
+        layout!("evaluator", "SensorReading", SensorOut { closest, normal, flags }),
+        layout!(
             "evaluator",
             "Record",
-            size_of::<GpuRecord>(),
-            vec![
-                offset_of!(GpuRecord, total),
-                offset_of!(GpuRecord, distance),
-                offset_of!(GpuRecord, angle),
-                offset_of!(GpuRecord, penetration),
-                offset_of!(GpuRecord, depth),
-                offset_of!(GpuRecord, penetrating),
-                offset_of!(GpuRecord, max_penetration_m),
-                offset_of!(GpuRecord, colliding),
-                offset_of!(GpuRecord, hand_penetration_m),
-                offset_of!(GpuRecord, contacts),
-                offset_of!(GpuRecord, contact_groups),
-                offset_of!(GpuRecord, pairs_in_cone),
-                offset_of!(GpuRecord, stable_pairs),
-                offset_of!(GpuRecord, joint_limit),
-                offset_of!(GpuRecord, joints_out_of_range),
-                offset_of!(GpuRecord, feasibility),
-                offset_of!(GpuRecord, log_density),
-                offset_of!(GpuRecord, flags),
-            ],
+            GpuRecord {
+                total,
+                distance,
+                angle,
+                penetration,
+                depth,
+                penetrating,
+                max_penetration_m,
+                colliding,
+                hand_penetration_m,
+                contacts,
+                contact_groups,
+                pairs_in_cone,
+                stable_pairs,
+                joint_limit,
+                joints_out_of_range,
+                feasibility,
+                log_density,
+                flags
+            }
         ),
-        (
+        layout!(
             "mesh",
             "SlotFeatures",
-            size_of::<SlotFeatures>(),
-            vec![
-                offset_of!(SlotFeatures, face),
-                offset_of!(SlotFeatures, open),
-                offset_of!(SlotFeatures, edges),
-                offset_of!(SlotFeatures, vertices),
-            ],
+            SlotFeatures {
+                face,
+                open,
+                edges,
+                vertices
+            }
         ),
-        (
+        layout!(
             "mesh",
             "WindingNode",
-            size_of::<GpuWindingNode>(),
-            vec![
-                offset_of!(GpuWindingNode, center_radius),
-                offset_of!(GpuWindingNode, dipole),
-                offset_of!(GpuWindingNode, quadrupole),
-            ],
+            GpuWindingNode {
+                center_radius,
+                dipole,
+                quadrupole
+            }
         ),
-        (
-            "thumbnail",
-            "Camera",
-            size_of::<ThumbnailCamera>(),
-            vec![
-                offset_of!(ThumbnailCamera, view_proj),
-                offset_of!(ThumbnailCamera, light),
-                offset_of!(ThumbnailCamera, eye),
-            ],
-        ),
-        (
-            "thumbnail",
-            "Joints",
-            size_of::<ThumbnailJoints>(),
-            vec![offset_of!(ThumbnailJoints, matrices)],
-        ),
-        (
+        layout!("thumbnail", "Camera", ThumbnailCamera { view_proj, light, eye }),
+        layout!("thumbnail", "Joints", ThumbnailJoints { matrices }),
+        layout!(
             "bvh",
             "BvhNode",
-            size_of::<BvhNode>(),
-            vec![
-                offset_of!(BvhNode, min),
-                offset_of!(BvhNode, left_first),
-                offset_of!(BvhNode, max),
-                offset_of!(BvhNode, count),
-            ],
+            BvhNode {
+                min,
+                left_first,
+                max,
+                count
+            }
         ),
     ]
 }

@@ -102,6 +102,8 @@ pub enum Side {
 }
 
 impl Side {
+    pub const ALL: [Side; 2] = [Side::Right, Side::Left];
+
     /// `"right"` or `"left"`.
     pub fn name(self) -> &'static str {
         match self {

@@ -278,7 +278,12 @@ pub fn synthesize_object(
     let scoring = crate::space::scoring_hand(&hand, &space.label);
     let input = SynthInput {
         surface: &surface,
-        proxy: proxy.as_ref().map(|(s, e)| (s, *e)),
+        proxy: proxy
+            .as_ref()
+            .map(|(surface, deviation_m)| crate::optimize::synth::Proxy {
+                surface,
+                deviation_m: *deviation_m,
+            }),
         // Approach points are taken on the proxy when there is one (the search runs on it).
         approach_surface: approach.as_ref().or(proxy.as_ref().map(|p| &p.0)).unwrap_or(&surface),
         aoi: job.aoi,

@@ -95,9 +95,8 @@ pub struct SynthConfig {
 /// object, or its part in the area of interest), hand, grasp space, metric.
 pub struct SynthInput<'a> {
     pub surface: &'a Surface,
-    /// A simplified copy to search on, and how far it deviates from the object
-    /// (metres): sensors that close to the proxy count as penetrating in the search.
-    pub proxy: Option<(&'a Surface, f32)>,
+    /// A simplified copy to search on.
+    pub proxy: Option<Proxy<'a>>,
     pub approach_surface: &'a Surface,
     pub aoi: Option<AreaOfInterest>,
     pub hand: &'a Hand,
@@ -111,6 +110,16 @@ pub struct SynthInput<'a> {
     /// ([`super::skin`]), and its reading decides whether they are sound and in force
     /// closure.
     pub skin: Option<&'a crate::hand::gltf_hand::SkinnedMesh>,
+}
+
+/// A simplified copy of the object that the search runs on.
+#[derive(Clone, Copy)]
+pub struct Proxy<'a> {
+    pub surface: &'a Surface,
+    /// How far it deviates from the object (metres): sensors that close to the proxy
+    /// count as penetrating in the search, and closing on it presses that much
+    /// shallower.
+    pub deviation_m: f32,
 }
 
 /// A hold test: the posture and wrist of a closed grasp.
@@ -364,7 +373,7 @@ fn close_batch(
 ) -> Result<Vec<Closed>, EvalError> {
     // Closing needs many small queries: on the proxy, when there is one, pressing
     // shallower by its deviation; the closed grasps are scored on the object.
-    let (surface, deviation_m) = input.proxy.unwrap_or((input.surface, 0.0));
+    let (surface, deviation_m) = input.proxy.map_or((input.surface, 0.0), |p| (p.surface, p.deviation_m));
     let synergy = Synergy::human(input.hand);
     let closed: Vec<(Posture, WristPose, Closing)> = which
         .par_iter()
@@ -644,11 +653,11 @@ struct Evaluators<'a> {
 impl<'a> Evaluators<'a> {
     fn open(input: &SynthInput<'a>, backend: Backend) -> Result<Evaluators<'a>, EvalError> {
         let scene = Scene {
-            surface: input.proxy.map_or(input.surface, |p| p.0),
+            surface: input.proxy.map_or(input.surface, |p| p.surface),
             hand: input.hand,
             space: Some(input.space),
             config: MetricConfig {
-                penetration_margin_m: input.metric.penetration_margin_m + input.proxy.map_or(0.0, |p| p.1),
+                penetration_margin_m: input.metric.penetration_margin_m + input.proxy.map_or(0.0, |p| p.deviation_m),
                 ..input.metric
             },
         };

@@ -450,11 +450,9 @@ pub fn read(path: &Path, map: Option<&BvhNameMap>, hand: &Hand) -> Result<Demons
         report.rows_kept += 1;
     }
     report.sequences = 1;
-    report.notes.push(format!(
-        "{} hand, joints {}",
-        if side == Side::Right { "right" } else { "left" },
-        map.joints.join(", ")
-    ));
+    report
+        .notes
+        .push(format!("{} hand, joints {}", side.name(), map.joints.join(", ")));
     out.reports.push(report);
     Ok(out)
 }
