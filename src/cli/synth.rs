@@ -1,7 +1,7 @@
 //! `graspforge synth`: the main job: the best distinct grasps for one object, with
 //! records, scenes, thumbnails and a summary.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
@@ -9,10 +9,12 @@ use glam::Vec3;
 
 use super::args::{MeshArgs, OutputArgs, SynthesisArgs};
 use graspforge::io::write_records_atomically;
-use graspforge::library::object::{ObjectJob, synthesize_object, write_scenes, write_thumbnails};
+use graspforge::library::object::{
+    ObjectJob, ObjectOutcome, Settings, synthesize_object, write_scenes, write_thumbnails,
+};
 use graspforge::mesh::AreaOfInterest;
 use graspforge::optimize::params::Fixed;
-use graspforge::optimize::synth::Require;
+use graspforge::optimize::synth::{Require, SynthResult};
 
 #[derive(Args)]
 pub struct SynthArgs {
@@ -105,17 +107,7 @@ struct Summary<'a> {
 }
 
 pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
-    if args.grasps == 0 {
-        anyhow::bail!("--grasps must be at least 1");
-    }
-    if let Some(s) = args.standoff
-        && !(s.is_finite() && (0.0..=0.5).contains(&s))
-    {
-        anyhow::bail!("--standoff is in metres, 0 to 0.5, not {s}");
-    }
-    if args.roll.is_some_and(|r| !r.is_finite()) {
-        anyhow::bail!("--roll must be a finite number of radians");
-    }
+    check(&args)?;
     let (models, model_name) = args.synthesis.models()?;
     let job = ObjectJob {
         source: graspforge::library::object::Source::file_or_demo(args.mesh.mesh.clone()),
@@ -143,7 +135,6 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     );
     let outcome = synthesize_object(&job, &settings, |done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
-    let (result, hand, label) = (&outcome.result, &outcome.hand, outcome.grasp_type.clone());
     let out = args.output.join("grasps.jsonl");
     write_records_atomically(&out, &outcome.records)?;
     if !args.outputs.no_scenes {
@@ -156,9 +147,69 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             graspforge::render::thumbnail::DEFAULT_SIZE,
         )?;
     }
+    let summary = summary(&args, &settings, &outcome, &out, model_name.clone());
+    let hand = &outcome.hand;
+    if outcome.model_mirrored {
+        eprintln!(
+            "note: the model's {}-hand postures are mirrored for {}, a {} hand",
+            hand.side.mirrored().name(),
+            hand.id,
+            hand.side.name()
+        );
+    }
+    warn_shortfall(&args, &settings, &outcome.result);
+    if args.outputs.json {
+        println!("{}", serde_json::to_string(&summary)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "{} grasps of {} ({} model \"{}\") in {:.2} s on {}: {} evaluations, {:.1} grasps/s; {} sound, {} in force closure",
+        summary.grasps,
+        args.mesh.name(),
+        model_name,
+        summary.grasp_type,
+        summary.seconds,
+        summary.evaluator,
+        summary.evaluations,
+        summary.grasps_per_s,
+        summary.sound,
+        summary.force_closure
+    );
+    if let Some(h) = summary.hold {
+        println!("{h} of them hold in the physics test (records' \"quality\")");
+    }
+    print_table(&outcome);
+    println!("wrote {}", summary.output);
+    Ok(ExitCode::SUCCESS)
+}
 
+/// The options that clap cannot check.
+fn check(args: &SynthArgs) -> anyhow::Result<()> {
+    if args.grasps == 0 {
+        anyhow::bail!("--grasps must be at least 1");
+    }
+    if let Some(s) = args.standoff
+        && !(s.is_finite() && (0.0..=0.5).contains(&s))
+    {
+        anyhow::bail!("--standoff is in metres, 0 to 0.5, not {s}");
+    }
+    if args.roll.is_some_and(|r| !r.is_finite()) {
+        anyhow::bail!("--roll must be a finite number of radians");
+    }
+    Ok(())
+}
+
+/// What the run did, as `--json` prints it.
+fn summary<'a>(
+    args: &SynthArgs,
+    settings: &Settings,
+    outcome: &'a ObjectOutcome,
+    out: &Path,
+    model: String,
+) -> Summary<'a> {
+    let (result, hand) = (&outcome.result, &outcome.hand);
     let tally = result.tally(&settings.metric);
-    let summary = Summary {
+    Summary {
         output: out.display().to_string(),
         grasps: result.grasps.len(),
         requested: args.grasps,
@@ -180,74 +231,55 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         search_seconds: result.search_s,
         seconds: result.total_s,
         grasps_per_s: result.grasps.len() as f64 / result.total_s,
-        model: model_name.clone(),
-        grasp_type: &label,
+        model,
+        grasp_type: &outcome.grasp_type,
         hand: &hand.id,
         side: hand.side,
         model_mirrored: outcome.model_mirrored,
         model_retargeted: outcome.model_retargeted,
         triangles: outcome.triangles,
         proxy_triangles: outcome.proxy_triangles,
-    };
-    if outcome.model_mirrored {
-        eprintln!(
-            "note: the model's {}-hand postures are mirrored for {}, a {} hand",
-            hand.side.mirrored().name(),
-            hand.id,
-            hand.side.name()
-        );
     }
+}
+
+/// A warning when fewer grasps than asked for meet the requirement.
+fn warn_shortfall(args: &SynthArgs, settings: &Settings, result: &SynthResult) {
     let met = result.meeting(settings.synth.require, &settings.metric);
-    if met < args.grasps {
-        eprintln!(
-            "warning: {} distinct {} grasps found of the {} asked for ({} of {} optima were sound once closed, {} of them in force closure{}){}",
-            met,
-            match settings.synth.require {
-                Require::Sound => "sound",
-                Require::ForceClosure => "sound, force-closure",
-                Require::Hold => "sound, force-closure, holding",
-            },
-            args.grasps,
-            result.sound_optima,
-            result.optima,
-            result.force_closure_optima,
-            if result.outside_aoi > 0 {
-                format!("; {} had a contact outside the area of interest", result.outside_aoi)
-            } else {
-                String::new()
-            },
-            if args.synthesis.keep_unsound {
-                format!("; {} that fall short kept", result.grasps.len() - met)
-            } else {
-                "; a larger --budget finds more, --keep-unsound keeps the others".to_string()
-            }
-        );
+    if met >= args.grasps {
+        return;
     }
-    if args.outputs.json {
-        println!("{}", serde_json::to_string(&summary)?);
-        return Ok(ExitCode::SUCCESS);
-    }
-    println!(
-        "{} grasps of {} ({} model \"{}\") in {:.2} s on {}: {} evaluations, {:.1} grasps/s; {} sound, {} in force closure",
-        summary.grasps,
-        args.mesh.name(),
-        model_name,
-        label,
-        summary.seconds,
-        summary.evaluator,
-        summary.evaluations,
-        summary.grasps_per_s,
-        summary.sound,
-        summary.force_closure
+    eprintln!(
+        "warning: {} distinct {} grasps found of the {} asked for ({} of {} optima were sound once closed, {} of them in force closure{}){}",
+        met,
+        match settings.synth.require {
+            Require::Sound => "sound",
+            Require::ForceClosure => "sound, force-closure",
+            Require::Hold => "sound, force-closure, holding",
+        },
+        args.grasps,
+        result.sound_optima,
+        result.optima,
+        result.force_closure_optima,
+        if result.outside_aoi > 0 {
+            format!("; {} had a contact outside the area of interest", result.outside_aoi)
+        } else {
+            String::new()
+        },
+        if args.synthesis.keep_unsound {
+            format!("; {} that fall short kept", result.grasps.len() - met)
+        } else {
+            "; a larger --budget finds more, --keep-unsound keeps the others".to_string()
+        }
     );
-    if let Some(h) = summary.hold {
-        println!("{h} of them hold in the physics test (records' \"quality\")");
-    }
+}
+
+/// The grasps' metric, one row each.
+fn print_table(outcome: &ObjectOutcome) {
     println!(
         "{:>4}  {:>9} {:>9} {:>8} {:>5} {:>8} {:>7} {:>6} {:>6} {:>8} {:>8}",
         "rank", "M", "distance", "angle", "pen.", "contacts", "groups", "cone", "stable", "log p", "epsilon"
     );
-    for (rank, g) in result.grasps.iter().enumerate() {
+    for (rank, g) in outcome.result.grasps.iter().enumerate() {
         let m = &g.metric;
         println!(
             "{:>4}  {:>9.3} {:>9.3} {:>8.3} {:>5} {:>8} {:>7} {:>3}/{:<2} {:>6} {:>8.3} {:>8.4}",
@@ -259,12 +291,10 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             m.contacts,
             m.contact_groups,
             m.pairs_in_cone,
-            hand.pairs.len(),
+            outcome.hand.pairs.len(),
             m.stable_pairs,
             m.log_density.unwrap_or(f32::NAN),
             g.epsilon
         );
     }
-    println!("wrote {}", summary.output);
-    Ok(ExitCode::SUCCESS)
 }

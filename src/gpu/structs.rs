@@ -253,126 +253,21 @@ macro_rules! layout {
 }
 
 /// Every twin with the WGSL struct it mirrors.
+// One line per twin: a table, kept as one.
+#[rustfmt::skip]
 pub fn layouts() -> Vec<Layout> {
     vec![
         layout!("geometry", "Triangle", GpuTriangle { a, b, c }),
-        layout!(
-            "point_triangle_distance",
-            "Params",
-            PointTriangleParams {
-                queries,
-                triangles,
-                row_stride,
-                _pad
-            }
-        ),
-        layout!(
-            "evaluator",
-            "Params",
-            EvalParams {
-                candidates,
-                sensors,
-                pairs,
-                dims,
-                components,
-                stride,
-                row_stride,
-                has_model,
-                penetration_penalty,
-                distance_unit_m,
-                contact_tolerance_m,
-                cone_angle,
-                infeasible_penalty,
-                joint_limit_weight,
-                log_tau,
-                penetration_margin_m,
-                penetration_allowance_m,
-                depth_weight,
-                primitives,
-                feasibility_slope
-            }
-        ),
-        layout!(
-            "evaluator",
-            "Hand",
-            GpuHand {
-                joint_rest,
-                tips,
-                axes,
-                ranges,
-                sensor_rest,
-                sensor_info,
-                pairs,
-                primitive_radius,
-                primitive_anchor,
-                palm
-            }
-        ),
-        layout!(
-            "evaluator",
-            "CollisionReading",
-            CollisionOut {
-                on_mesh,
-                signed_distance,
-                on_core,
-                flags
-            }
-        ),
+        layout!("point_triangle_distance", "Params", PointTriangleParams { queries, triangles, row_stride, _pad }),
+        layout!("evaluator", "Params", EvalParams { candidates, sensors, pairs, dims, components, stride, row_stride, has_model, penetration_penalty, distance_unit_m, contact_tolerance_m, cone_angle, infeasible_penalty, joint_limit_weight, log_tau, penetration_margin_m, penetration_allowance_m, depth_weight, primitives, feasibility_slope }),
+        layout!("evaluator", "Hand", GpuHand { joint_rest, tips, axes, ranges, sensor_rest, sensor_info, pairs, primitive_radius, primitive_anchor, palm }),
+        layout!("evaluator", "CollisionReading", CollisionOut { on_mesh, signed_distance, on_core, flags }),
         layout!("evaluator", "SensorReading", SensorOut { closest, normal, flags }),
-        layout!(
-            "evaluator",
-            "Record",
-            GpuRecord {
-                total,
-                distance,
-                angle,
-                penetration,
-                depth,
-                penetrating,
-                max_penetration_m,
-                colliding,
-                hand_penetration_m,
-                contacts,
-                contact_groups,
-                pairs_in_cone,
-                stable_pairs,
-                joint_limit,
-                joints_out_of_range,
-                feasibility,
-                log_density,
-                flags
-            }
-        ),
-        layout!(
-            "mesh",
-            "SlotFeatures",
-            SlotFeatures {
-                face,
-                open,
-                edges,
-                vertices
-            }
-        ),
-        layout!(
-            "mesh",
-            "WindingNode",
-            GpuWindingNode {
-                center_radius,
-                dipole,
-                quadrupole
-            }
-        ),
+        layout!("evaluator", "Record", GpuRecord { total, distance, angle, penetration, depth, penetrating, max_penetration_m, colliding, hand_penetration_m, contacts, contact_groups, pairs_in_cone, stable_pairs, joint_limit, joints_out_of_range, feasibility, log_density, flags }),
+        layout!("mesh", "SlotFeatures", SlotFeatures { face, open, edges, vertices }),
+        layout!("mesh", "WindingNode", GpuWindingNode { center_radius, dipole, quadrupole }),
         layout!("thumbnail", "Camera", ThumbnailCamera { view_proj, light, eye }),
         layout!("thumbnail", "Joints", ThumbnailJoints { matrices }),
-        layout!(
-            "bvh",
-            "BvhNode",
-            BvhNode {
-                min,
-                left_first,
-                max,
-                count
-            }
-        ),
+        layout!("bvh", "BvhNode", BvhNode { min, left_first, max, count }),
     ]
 }
