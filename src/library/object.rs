@@ -214,29 +214,7 @@ pub fn synthesize_object(
     let (model_mirrored, model_retargeted) = (model.mirrored, model.retargeted);
     let space = model.space.as_ref();
     let rig = crate::hand::gltf_hand::rig_of(hand_spec);
-    let options = LoadOptions {
-        units: job.units,
-        scale: job.scale,
-    };
-    let (mesh, report, bytes) = match &job.source {
-        Source::File(p) => {
-            let (mesh, report) = mesh::load(p, &options)?;
-            let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?;
-            (mesh, report.format, bytes)
-        }
-        Source::Demo => {
-            let (mesh, report) = mesh::load_demo(&options)?;
-            (mesh, report.format, mesh::DEMO_OBJECT.1.to_vec())
-        }
-        // Given arrays are cleaned and scaled already; they are hashed as the
-        // cleaned mesh's positions and triangles.
-        Source::Given { mesh: given, .. } => {
-            let mesh = given.as_ref().clone();
-            let mut bytes: Vec<u8> = bytemuck::cast_slice(&mesh.positions).to_vec();
-            bytes.extend_from_slice(bytemuck::cast_slice(&mesh.triangles));
-            (mesh, "arrays", bytes)
-        }
-    };
+    let (mesh, report, bytes) = load_source(job)?;
     let hash = format!("{:x}", Sha256::digest(&bytes));
     let triangles = mesh.triangles.len();
     let approach_mesh = match &job.aoi {
@@ -248,21 +226,7 @@ pub fn synthesize_object(
         anyhow::bail!("--proxy-triangles must be at least 1");
     }
     // The object's surface and the proxy's (simplified, then built) side by side.
-    let build_proxy = || -> anyhow::Result<Option<(Surface, f32)>> {
-        let Some(n) = asked.filter(|&n| n < triangles) else {
-            return Ok(None);
-        };
-        let (m, r) = proxy::simplify(&mesh, n);
-        if m.triangles.len() < 4 {
-            anyhow::bail!(
-                "--proxy-triangles {n} simplifies this mesh to {} triangles, too few to stand for it: ask for more",
-                m.triangles.len()
-            );
-        }
-        // meshoptimizer's deviation estimate, doubled: its error is an estimate.
-        Ok(Some((Surface::new(m), 2.0 * r.error_m)))
-    };
-    let (surface, proxy) = rayon::join(|| Surface::new(mesh.clone()), build_proxy);
+    let (surface, proxy) = rayon::join(|| Surface::new(mesh.clone()), || build_proxy(&mesh, asked));
     let proxy = proxy?;
     let approach = approach_mesh.map(Surface::new);
     // --require hold and --quality measure on one object (its convex decomposition
@@ -294,23 +258,115 @@ pub fn synthesize_object(
         skin: rig.as_ref().map(|r| &r.hand.skin),
     };
     let result = synthesize(&input, &settings.synth, progress)?;
-    let object = serde_json::json!({
-        "path": job.name(),
-        "sha256": hash,
-        "units": job.units,
-        "scale": job.scale,
-        "triangles": triangles,
-        "format": report,
-    });
+    let provenance = Provenance {
+        hand_spec,
+        hand: &hand,
+        model_mirrored,
+        model_retargeted,
+        grasp_type: &space.label,
+        object: serde_json::json!({
+            "path": job.name(),
+            "sha256": hash,
+            "units": job.units,
+            "scale": job.scale,
+            "triangles": triangles,
+            "format": report,
+        }),
+        aoi: job.aoi,
+    };
+    let mut records = records_of(&provenance, settings, &result)?;
+    let quality = match (settings.quality, &measured_object) {
+        (true, Some(object)) => {
+            let skin = rig.as_ref().map(|r| &r.hand.skin);
+            let measured = measure(object, &hand, skin, &result, &settings.metric);
+            for (r, q) in records.iter_mut().zip(&measured) {
+                r.extra.insert("quality".into(), serde_json::to_value(q)?);
+            }
+            Some(measured)
+        }
+        _ => None,
+    };
+    Ok(ObjectOutcome {
+        records,
+        rig,
+        mesh,
+        result,
+        hand,
+        model_mirrored,
+        model_retargeted,
+        grasp_type: space.label.clone(),
+        quality,
+        triangles,
+        proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),
+    })
+}
+
+/// The object's mesh (metres), its format, and the bytes its hash is of.
+fn load_source(job: &ObjectJob) -> anyhow::Result<(crate::mesh::Mesh, &'static str, Vec<u8>)> {
+    let options = LoadOptions {
+        units: job.units,
+        scale: job.scale,
+    };
+    Ok(match &job.source {
+        Source::File(p) => {
+            let (mesh, report) = mesh::load(p, &options)?;
+            let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?;
+            (mesh, report.format, bytes)
+        }
+        Source::Demo => {
+            let (mesh, report) = mesh::load_demo(&options)?;
+            (mesh, report.format, mesh::DEMO_OBJECT.1.to_vec())
+        }
+        // Given arrays are cleaned and scaled already; they are hashed as the
+        // cleaned mesh's positions and triangles.
+        Source::Given { mesh: given, .. } => {
+            let mesh = given.as_ref().clone();
+            let mut bytes: Vec<u8> = bytemuck::cast_slice(&mesh.positions).to_vec();
+            bytes.extend_from_slice(bytemuck::cast_slice(&mesh.triangles));
+            (mesh, "arrays", bytes)
+        }
+    })
+}
+
+/// The proxy to search on, when `asked` for fewer triangles than the mesh has: the
+/// simplified mesh and how far it deviates.
+fn build_proxy(mesh: &crate::mesh::Mesh, asked: Option<usize>) -> anyhow::Result<Option<(Surface, f32)>> {
+    let Some(n) = asked.filter(|&n| n < mesh.triangles.len()) else {
+        return Ok(None);
+    };
+    let (m, r) = proxy::simplify(mesh, n);
+    if m.triangles.len() < 4 {
+        anyhow::bail!(
+            "--proxy-triangles {n} simplifies this mesh to {} triangles, too few to stand for it: ask for more",
+            m.triangles.len()
+        );
+    }
+    // meshoptimizer's deviation estimate, doubled: its error is an estimate.
+    Ok(Some((Surface::new(m), 2.0 * r.error_m)))
+}
+
+/// What every record of one object's synthesis says of where it came from.
+struct Provenance<'a> {
+    /// The hand as given (an id or a file), so that eval, render and export find it.
+    hand_spec: &'a str,
+    hand: &'a Hand,
+    model_mirrored: bool,
+    model_retargeted: bool,
+    grasp_type: &'a str,
+    object: serde_json::Value,
+    aoi: Option<crate::mesh::AreaOfInterest>,
+}
+
+/// The grasp records of a synthesis (see docs/records.md).
+fn records_of(p: &Provenance, settings: &Settings, result: &SynthResult) -> anyhow::Result<Vec<GraspRecord>> {
     let mut records = Vec::with_capacity(result.grasps.len());
     for (rank, g) in result.grasps.iter().enumerate() {
-        // The hand as given (an id or a file), so that eval, render and export find it.
-        let mut r = GraspRecord::new(hand_spec, &g.posture, g.wrist);
+        let mut r = GraspRecord::new(p.hand_spec, &g.posture, g.wrist);
         let e = &mut r.extra;
-        e.insert("hand_id".into(), hand.id.clone().into());
-        e.insert("side".into(), serde_json::to_value(hand.side)?);
-        e.insert("model_mirrored".into(), model_mirrored.into());
-        e.insert("model_retargeted".into(), model_retargeted.into());
+        e.insert("hand_id".into(), p.hand.id.clone().into());
+        e.insert("side".into(), serde_json::to_value(p.hand.side)?);
+        e.insert("model_mirrored".into(), p.model_mirrored.into());
+        e.insert("model_retargeted".into(), p.model_retargeted.into());
         e.insert("schema_version".into(), SCHEMA_VERSION.into());
         e.insert("rank".into(), (rank + 1).into());
         e.insert("metric".into(), serde_json::to_value(g.metric)?);
@@ -332,15 +388,15 @@ pub fn synthesize_object(
         if let Some(h) = g.held {
             e.insert("hold".into(), h.into());
         }
-        e.insert("grasp_type".into(), space.label.clone().into());
+        e.insert("grasp_type".into(), p.grasp_type.into());
         e.insert("model".into(), settings.model_name.clone().into());
         e.insert("optimizer".into(), settings.synth.optimizer.name().into());
         e.insert("seed".into(), settings.synth.seed.into());
         e.insert("run".into(), g.run.into());
         e.insert("evaluations".into(), g.evaluations.into());
         e.insert("scored_by".into(), result.scored_by().into());
-        e.insert("object".into(), object.clone());
-        if let Some(a) = &job.aoi {
+        e.insert("object".into(), p.object.clone());
+        if let Some(a) = &p.aoi {
             e.insert(
                 "aoi".into(),
                 serde_json::json!({"center": a.center.to_array(), "radius": a.radius}),
@@ -349,40 +405,22 @@ pub fn synthesize_object(
         e.insert("program_version".into(), crate::PROGRAM_VERSION.into());
         records.push(r);
     }
-    let mut quality = None;
-    if let (true, Some(object)) = (settings.quality, &measured_object) {
-        let measured: Vec<crate::quality::Quality> = result
-            .grasps
-            .par_iter()
-            .map(|g| {
-                crate::quality::measure_drawn(
-                    object,
-                    &hand,
-                    rig.as_ref().map(|r| &r.hand.skin),
-                    &g.posture,
-                    &g.wrist,
-                    &settings.metric,
-                )
-            })
-            .collect();
-        for (r, q) in records.iter_mut().zip(&measured) {
-            r.extra.insert("quality".into(), serde_json::to_value(q)?);
-        }
-        quality = Some(measured);
-    }
-    Ok(ObjectOutcome {
-        records,
-        rig,
-        mesh,
-        result,
-        hand,
-        model_mirrored,
-        model_retargeted,
-        grasp_type: space.label.clone(),
-        quality,
-        triangles,
-        proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),
-    })
+    Ok(records)
+}
+
+/// Each grasp measured as the field does, on the hand that is drawn (a rig's skin).
+fn measure(
+    object: &crate::quality::Object,
+    hand: &Hand,
+    skin: Option<&crate::hand::gltf_hand::SkinnedMesh>,
+    result: &SynthResult,
+    config: &crate::metric::MetricConfig,
+) -> Vec<crate::quality::Quality> {
+    result
+        .grasps
+        .par_iter()
+        .map(|g| crate::quality::measure_drawn(object, hand, skin, &g.posture, &g.wrist, config))
+        .collect()
 }
 
 /// Writes a .glb scene per grasp (`grasp-<rank>.glb`): the object and the posed hand;
