@@ -347,31 +347,37 @@ fn first_simplex(p: &[Wrench], flat: f64) -> Result<Vec<u32>, NoHull> {
     Ok(simplex)
 }
 
-/// Quickhull from `simplex` on points in general position; `Failed` when the
-/// arithmetic breaks the hull's structure.
-fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>, NoHull> {
-    let mut interior = [0.0; 6];
-    for &v in simplex {
-        for k in 0..6 {
-            interior[k] += p[v as usize][k] / 7.0;
-        }
-    }
+/// A hull being built by quickhull: the points, its facets (dead ones kept, so
+/// that ids stay put) and which two facets each ridge joins.
+struct Quickhull<'p> {
+    p: &'p [Wrench],
+    /// Nearer a facet's plane than this is on it.
+    plane: f64,
+    /// A point inside the hull (the first simplex's centroid).
+    interior: Wrench,
+    facets: Vec<Facet>,
+    ridge_of: HashMap<Ridge, [u32; 2], Fast>,
+}
 
-    let make = |vertices: [u32; 6]| -> Option<Facet> {
+impl Quickhull<'_> {
+    /// The facet through `vertices` (sorted), facing away from the interior; `None`
+    /// when they are flat to rounding.
+    fn make(&self, vertices: [u32; 6]) -> Option<Facet> {
+        let p = self.p;
         let o = &p[vertices[0] as usize];
         let mut basis = [[0.0; 6]; 5];
         for (k, &v) in vertices[1..].iter().enumerate() {
             let e = reject(sub(&p[v as usize], o), &basis[..k]);
             let l = norm(&e);
-            if l <= plane {
+            if l <= self.plane {
                 return None;
             }
             basis[k] = e.map(|x| x / l);
         }
         // Out: away from the interior point.
-        let n = reject(sub(o, &interior), &basis);
+        let n = reject(sub(o, &self.interior), &basis);
         let l = norm(&n);
-        if l <= plane {
+        if l <= self.plane {
             return None;
         }
         let normal = n.map(|x| x / l);
@@ -383,21 +389,127 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
             alive: true,
             seen: 0,
         })
-    };
+    }
 
-    let mut facets: Vec<Facet> = Vec::new();
-    let mut ridge_of: HashMap<Ridge, [u32; 2], Fast> = HashMap::default();
-    // A ridge joins two facets; a third means rounding broke the hull's structure.
-    let link = |ridge_of: &mut HashMap<Ridge, [u32; 2], Fast>, r: Ridge, f: u32| -> Result<(), NoHull> {
-        let e = ridge_of.entry(r).or_insert([u32::MAX; 2]);
-        if e[0] == u32::MAX {
-            e[0] = f;
-        } else if e[1] == u32::MAX {
-            e[1] = f;
-        } else {
-            return Err(NoHull::Failed);
+    /// Adds the facet through `vertices`, linking its ridges.
+    fn add(&mut self, vertices: [u32; 6]) -> Result<u32, NoHull> {
+        let f = self.make(vertices).ok_or(NoHull::Failed)?;
+        let id = self.facets.len() as u32;
+        for r in ridges(&f.vertices) {
+            // A ridge joins two facets; a third means rounding broke the hull's
+            // structure.
+            let e = self.ridge_of.entry(r).or_insert([u32::MAX; 2]);
+            if e[0] == u32::MAX {
+                e[0] = id;
+            } else if e[1] == u32::MAX {
+                e[1] = id;
+            } else {
+                return Err(NoHull::Failed);
+            }
         }
-        Ok(())
+        self.facets.push(f);
+        Ok(id)
+    }
+
+    /// Puts each of `points` in the outside set of the first of `candidates` it is
+    /// beyond.
+    fn assign(&mut self, candidates: &[u32], points: &[u32]) {
+        for &i in points {
+            let x = &self.p[i as usize];
+            if let Some(&f) = candidates.iter().find(|&&f| {
+                let f = &self.facets[f as usize];
+                dot(&f.normal, x) - f.offset > self.plane
+            }) {
+                self.facets[f as usize].outside.push(i);
+            }
+        }
+    }
+
+    /// The facets `eye` (point `x`) sees, by a walk over neighbours from `start`
+    /// (marked seen at `step`), and the horizon: the ridges between them and the rest.
+    fn visible(&mut self, start: u32, x: &Wrench, step: usize) -> Result<(Vec<u32>, Vec<Ridge>), NoHull> {
+        let mut visible = vec![start];
+        self.facets[start as usize].seen = step;
+        let mut horizon: Vec<Ridge> = Vec::new();
+        let mut k = 0;
+        while k < visible.len() {
+            let f = visible[k];
+            k += 1;
+            for r in ridges(&self.facets[f as usize].vertices) {
+                let Some(&pair) = self.ridge_of.get(&r) else {
+                    return Err(NoHull::Failed);
+                };
+                let other = if pair[0] == f { pair[1] } else { pair[0] };
+                if other == u32::MAX || (pair[0] != f && pair[1] != f) {
+                    return Err(NoHull::Failed);
+                }
+                let g = &mut self.facets[other as usize];
+                if dot(&g.normal, x) - g.offset > self.plane {
+                    if g.seen != step {
+                        g.seen = step;
+                        visible.push(other);
+                    }
+                } else {
+                    horizon.push(r);
+                }
+            }
+        }
+        Ok((visible, horizon))
+    }
+
+    /// Removes the `visible` facets (seen at `step`) and their ridges but the
+    /// horizon's; their outside points but `eye` are returned, orphaned.
+    fn remove(&mut self, visible: &[u32], eye: u32, step: usize) -> Vec<u32> {
+        let mut orphans = Vec::new();
+        for &f in visible {
+            let facet = &mut self.facets[f as usize];
+            facet.alive = false;
+            orphans.extend(facet.outside.drain(..).filter(|&i| i != eye));
+            for r in ridges(&facet.vertices) {
+                if let Some(pair) = self.ridge_of.get_mut(&r) {
+                    if pair[0] == f {
+                        pair[0] = pair[1];
+                    }
+                    pair[1] = u32::MAX;
+                    if pair[0] == u32::MAX || self.facets[pair[0] as usize].seen == step {
+                        self.ridge_of.remove(&r);
+                    }
+                }
+            }
+        }
+        orphans
+    }
+
+    /// Whether the hull is closed: every live facet's six ridges lead back to it,
+    /// each ridge to two.
+    fn closed(&self) -> bool {
+        let alive = self.facets.iter().filter(|f| f.alive).count();
+        2 * self.ridge_of.len() == 6 * alive
+            && self.facets.iter().enumerate().filter(|(_, f)| f.alive).all(|(i, f)| {
+                ridges(&f.vertices).iter().all(|r| {
+                    self.ridge_of
+                        .get(r)
+                        .is_some_and(|p| p.contains(&(i as u32)) && !p.contains(&u32::MAX))
+                })
+            })
+    }
+}
+
+/// Quickhull from `simplex` on points in general position; `Failed` when the
+/// arithmetic breaks the hull's structure.
+fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>, NoHull> {
+    let mut interior = [0.0; 6];
+    for &v in simplex {
+        for k in 0..6 {
+            interior[k] += p[v as usize][k] / 7.0;
+        }
+    }
+    let mut hull = Quickhull {
+        p,
+        plane,
+        interior,
+        facets: Vec::new(),
+        ridge_of: HashMap::default(),
     };
     for skip in 0..7 {
         let mut v = [0u32; 6];
@@ -409,131 +521,56 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
             }
         }
         v.sort_unstable();
-        let f = make(v).ok_or(NoHull::Failed)?;
-        let id = facets.len() as u32;
-        for r in ridges(&f.vertices) {
-            link(&mut ridge_of, r, id)?;
-        }
-        facets.push(f);
+        hull.add(v)?;
     }
-    let in_simplex = |i: u32| simplex.contains(&i);
-    let assign = |facets: &mut [Facet], candidates: &[u32], points: &[u32]| {
-        for &i in points {
-            let x = &p[i as usize];
-            if let Some(&f) = candidates.iter().find(|&&f| {
-                let f = &facets[f as usize];
-                dot(&f.normal, x) - f.offset > plane
-            }) {
-                facets[f as usize].outside.push(i);
-            }
-        }
-    };
-    let all: Vec<u32> = (0..p.len() as u32).filter(|&i| !in_simplex(i)).collect();
-    let initial: Vec<u32> = (0..facets.len() as u32).collect();
-    assign(&mut facets, &initial, &all);
+    let all: Vec<u32> = (0..p.len() as u32).filter(|i| !simplex.contains(i)).collect();
+    let initial: Vec<u32> = (0..hull.facets.len() as u32).collect();
+    hull.assign(&initial, &all);
 
     let mut pending: Vec<u32> = initial;
     // Each point is added once at most, so this ends; the bound only guards the
     // arithmetic.
     let mut steps = 0usize;
     while let Some(start) = pending.pop() {
-        if !facets[start as usize].alive || facets[start as usize].outside.is_empty() {
+        let f = &hull.facets[start as usize];
+        if !f.alive || f.outside.is_empty() {
             continue;
         }
         steps += 1;
         if steps > 4 * p.len() {
             return Err(NoHull::Failed);
         }
-        let eye = {
-            let f = &facets[start as usize];
-            f.outside
-                .iter()
-                .map(|&i| (i, dot(&f.normal, &p[i as usize])))
-                .max_by(|a, b| a.1.total_cmp(&b.1))
-                .expect("not empty")
-                .0
-        };
-        let x = p[eye as usize];
-        // The facets the eye sees, by a walk over neighbours from `start`.
-        let mut visible = vec![start];
-        facets[start as usize].seen = steps;
-        let mut horizon: Vec<Ridge> = Vec::new();
-        let mut k = 0;
-        while k < visible.len() {
-            let f = visible[k];
-            k += 1;
-            for r in ridges(&facets[f as usize].vertices) {
-                let Some(&pair) = ridge_of.get(&r) else {
-                    return Err(NoHull::Failed);
-                };
-                let other = if pair[0] == f { pair[1] } else { pair[0] };
-                if other == u32::MAX || (pair[0] != f && pair[1] != f) {
-                    return Err(NoHull::Failed);
-                }
-                let g = &mut facets[other as usize];
-                if dot(&g.normal, &x) - g.offset > plane {
-                    if g.seen != steps {
-                        g.seen = steps;
-                        visible.push(other);
-                    }
-                } else {
-                    horizon.push(r);
-                }
-            }
-        }
-        let mut orphans = Vec::new();
-        for &f in &visible {
-            let facet = &mut facets[f as usize];
-            facet.alive = false;
-            orphans.extend(facet.outside.drain(..).filter(|&i| i != eye));
-            for r in ridges(&facet.vertices) {
-                if let Some(pair) = ridge_of.get_mut(&r) {
-                    if pair[0] == f {
-                        pair[0] = pair[1];
-                    }
-                    pair[1] = u32::MAX;
-                    if pair[0] == u32::MAX || facets[pair[0] as usize].seen == steps {
-                        ridge_of.remove(&r);
-                    }
-                }
-            }
-        }
+        // The outside point farthest beyond the facet.
+        let eye = f
+            .outside
+            .iter()
+            .map(|&i| (i, dot(&f.normal, &p[i as usize])))
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("not empty")
+            .0;
+        let (visible, horizon) = hull.visible(start, &p[eye as usize], steps)?;
+        let orphans = hull.remove(&visible, eye, steps);
         let mut created = Vec::with_capacity(horizon.len());
         for r in horizon {
             let mut v = [0u32; 6];
             v[..5].copy_from_slice(&ridge_vertices(r));
             v[5] = eye;
             v.sort_unstable();
-            let f = make(v).ok_or(NoHull::Failed)?;
-            let id = facets.len() as u32;
-            for rr in ridges(&f.vertices) {
-                link(&mut ridge_of, rr, id)?;
-            }
-            facets.push(f);
-            created.push(id);
+            created.push(hull.add(v)?);
         }
-        assign(&mut facets, &created, &orphans);
+        hull.assign(&created, &orphans);
         pending.extend(
             created
                 .iter()
                 .copied()
-                .filter(|&f| !facets[f as usize].outside.is_empty()),
+                .filter(|&f| !hull.facets[f as usize].outside.is_empty()),
         );
     }
-    // A closed hull: every live facet's six ridges lead back to it, each ridge to two.
-    let alive = facets.iter().filter(|f| f.alive).count();
-    let closed = 2 * ridge_of.len() == 6 * alive
-        && facets.iter().enumerate().filter(|(_, f)| f.alive).all(|(i, f)| {
-            ridges(&f.vertices).iter().all(|r| {
-                ridge_of
-                    .get(r)
-                    .is_some_and(|p| p.contains(&(i as u32)) && !p.contains(&u32::MAX))
-            })
-        });
-    if !closed {
+    if !hull.closed() {
         return Err(NoHull::Failed);
     }
-    Ok(facets
+    Ok(hull
+        .facets
         .into_iter()
         .filter(|f| f.alive)
         .map(|f| HullFacet {
