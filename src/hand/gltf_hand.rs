@@ -196,7 +196,77 @@ fn build(
     buffers: &[gltf::buffer::Data],
     side: Option<Side>,
 ) -> Result<GltfHand, HandError> {
-    // Global transforms of every node of the scene.
+    let global = scene_globals(path, doc)?;
+    let sk = find_skeleton(path, doc, &global)?;
+    let (wrist, joints_g, tips_g) = (sk.wrist, &sk.joints, &sk.tips);
+
+    // The hand frame: x to the middle MCP, radial from the pinky MCP to the index MCP.
+    let x = (joints_g[3] - wrist).normalize_or_zero();
+    let radial = joints_g[0] - joints_g[6];
+    let radial = (radial - radial.dot(x) * x).normalize_or_zero();
+    if x == Vec3::ZERO || radial == Vec3::ZERO || !x.is_finite() {
+        return Err(invalid(path, "the wrist and the MCP joints do not span a palm"));
+    }
+    // On a right hand x x radial is dorsal; resting fingers curl the other way.
+    let c = x.cross(radial);
+    let length = (tips_g[1] - wrist).length();
+    let curl: f32 = (0..4).map(|f| (tips_g[f] - joints_g[3 * f]).dot(c)).sum::<f32>() / 4.0;
+    let side = hand_side(path, side, curl, length)?;
+    let z = if side == Side::Right { c } else { -c };
+    let frame = Frame {
+        basis: Mat3::from_cols(x, radial, z).transpose(),
+        wrist,
+    };
+    let mut geometry = HandGeometry::anthropometric(length);
+    for j in 0..JOINT_COUNT {
+        geometry.joints[j] = frame.to_right(joints_g[j]);
+    }
+    for d in 0..5 {
+        geometry.tips[d] = frame.to_right(tips_g[d]);
+    }
+    // The skin, and each segment's thickness fitted to the skin around it.
+    let (mut mesh, skin_joints) = read_skin(path, doc, buffers, &global, &sk, frame, geometry.joints)?;
+    fit_capsules(&mut geometry, &mesh, &skin_joints, &sk.joint_nodes);
+    fit_palm(&mut geometry, &mesh);
+    let metacarpals: Vec<Vec3> = sk.metacarpals.iter().map(|&p| frame.to_right(p)).collect();
+    flatten(path, &mut geometry, &mut mesh, &metacarpals)?;
+    let mut rest_posture = rest_posture_of(&mesh);
+    // Back to the file's own side.
+    let mut to_hand_frame = Mat4::from_mat3(frame.basis) * Mat4::from_translation(-wrist);
+    if side == Side::Left {
+        to_hand_frame = Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0)) * to_hand_frame;
+    }
+    let stem = hand_stem(path);
+    let right = geometry.build(
+        &format!("{stem}-right"),
+        &format!("Imported from the glTF hand {}", path.display()),
+        &format!(
+            "rest joint positions of {}; ranges of motion and sensor layout as the default hand",
+            path.display()
+        ),
+    );
+    let hand = if side == Side::Right {
+        right
+    } else {
+        let mut left = right.mirrored();
+        left.id = format!("{stem}-left");
+        mirror_skin(&mut mesh);
+        rest_posture = crate::hand::posture::mirror(&rest_posture);
+        left
+    };
+    Ok(GltfHand {
+        hand,
+        skin: mesh,
+        rest_posture,
+        to_hand_frame,
+        wrist_node: sk.wrist_node,
+        joint_nodes: sk.joint_nodes.clone().try_into().expect("one node per posture joint"),
+        rest_globals: global.iter().map(|g| g.unwrap_or(Mat4::IDENTITY)).collect(),
+    })
+}
+
+/// The global transform of every node of the scene (`None`: not in it).
+fn scene_globals(path: &Path, doc: &gltf::Document) -> Result<Vec<Option<Mat4>>, HandError> {
     let mut global = vec![None; doc.nodes().len()];
     let scene = doc
         .default_scene()
@@ -222,6 +292,25 @@ fn build(
         global[node.index()] = Some(m);
         stack.extend(node.children().map(|c| (c, m, depth + 1)));
     }
+    Ok(global)
+}
+
+/// The WebXR joints of a glTF hand: their nodes and scene positions.
+struct Skeleton {
+    wrist_node: usize,
+    /// The 15 posture joints' nodes (posture order) and the 5 tips'.
+    joint_nodes: Vec<usize>,
+    tip_nodes: Vec<usize>,
+    /// Scene positions: the wrist, each finger's metacarpal bone's start (its
+    /// metacarpal joint, or the wrist), the posture joints and the tips.
+    wrist: Vec3,
+    metacarpals: Vec<Vec3>,
+    joints: Vec<Vec3>,
+    tips: Vec<Vec3>,
+}
+
+/// Finds the WebXR joints (every missing one named at once).
+fn find_skeleton(path: &Path, doc: &gltf::Document, global: &[Option<Mat4>]) -> Result<Skeleton, HandError> {
     let named = |name: &str| -> Vec<usize> {
         doc.nodes()
             .filter(|n| {
@@ -269,21 +358,24 @@ fn build(
     let tip_nodes: Vec<usize> = WEBXR_TIPS.iter().map(|n| find(n)).collect::<Result<_, _>>()?;
     let wrist = at(wrist_node);
     // A finger's metacarpal bone starts at its metacarpal joint, or the wrist.
-    let metacarpals_g: Vec<Vec3> = WEBXR_METACARPALS.iter().map(|n| find(n).map_or(wrist, at)).collect();
-    let joints_g: Vec<Vec3> = joint_nodes.iter().map(|&i| at(i)).collect();
-    let tips_g: Vec<Vec3> = tip_nodes.iter().map(|&i| at(i)).collect();
+    let metacarpals: Vec<Vec3> = WEBXR_METACARPALS.iter().map(|n| find(n).map_or(wrist, at)).collect();
+    let joints: Vec<Vec3> = joint_nodes.iter().map(|&i| at(i)).collect();
+    let tips: Vec<Vec3> = tip_nodes.iter().map(|&i| at(i)).collect();
+    Ok(Skeleton {
+        wrist_node,
+        joint_nodes,
+        tip_nodes,
+        wrist,
+        metacarpals,
+        joints,
+        tips,
+    })
+}
 
-    // The hand frame: x to the middle MCP, radial from the pinky MCP to the index MCP.
-    let x = (joints_g[3] - wrist).normalize_or_zero();
-    let radial = joints_g[0] - joints_g[6];
-    let radial = (radial - radial.dot(x) * x).normalize_or_zero();
-    if x == Vec3::ZERO || radial == Vec3::ZERO || !x.is_finite() {
-        return Err(invalid(path, "the wrist and the MCP joints do not span a palm"));
-    }
-    // On a right hand x x radial is dorsal; resting fingers curl the other way.
-    let c = x.cross(radial);
-    let length = (tips_g[1] - wrist).length();
-    let curl: f32 = (0..4).map(|f| (tips_g[f] - joints_g[3 * f]).dot(c)).sum::<f32>() / 4.0;
+/// The hand's side: how the fingers curl at rest (`curl`, against the hand's
+/// `length`), which must agree with the side asked for; for a flat hand, the one
+/// asked for or the file name's.
+fn hand_side(path: &Path, asked: Option<Side>, curl: f32, length: f32) -> Result<Side, HandError> {
     let name_hint = path
         .file_name()
         .and_then(|n| n.to_str())
@@ -304,7 +396,7 @@ fn build(
     } else {
         None
     };
-    let side = match (side, found) {
+    Ok(match (asked, found) {
         (Some(s), Some(f)) if s != f => {
             return Err(invalid(
                 path,
@@ -318,23 +410,35 @@ fn build(
                 "the hand is flat, so its side cannot be told: say which (right or left)",
             )
         })?,
-    };
-    // Coordinates of a right hand: for a left hand, its mirror image, so that the
-    // builder sees a right hand; the result is mirrored back at the end.
-    let y = radial;
-    let z = if side == Side::Right { c } else { -c };
-    let basis = Mat3::from_cols(x, y, z).transpose();
-    // A proper rotation on a right hand, a reflection (the mirror image) on a left one.
-    let to_right = |p: Vec3| basis * (p - wrist);
-    let mut geometry = HandGeometry::anthropometric(length);
-    for j in 0..JOINT_COUNT {
-        geometry.joints[j] = to_right(joints_g[j]);
-    }
-    for d in 0..5 {
-        geometry.tips[d] = to_right(tips_g[d]);
-    }
+    })
+}
 
-    // The skin, and each segment's thickness fitted to the skin around it.
+/// The hand frame of a right hand: for a left hand, its mirror image, so that the
+/// builder sees a right hand (the result is mirrored back at the end).
+#[derive(Clone, Copy)]
+struct Frame {
+    /// A proper rotation on a right hand, a reflection (the mirror image) on a left one.
+    basis: Mat3,
+    wrist: Vec3,
+}
+
+impl Frame {
+    fn to_right(&self, p: Vec3) -> Vec3 {
+        self.basis * (p - self.wrist)
+    }
+}
+
+/// The skin of the file's skinned meshes in the hand frame (bind pose), and its
+/// joints' nodes; `bind_joints` are the posture joints' positions there.
+fn read_skin(
+    path: &Path,
+    doc: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    global: &[Option<Mat4>],
+    sk: &Skeleton,
+    frame: Frame,
+    bind_joints: [Vec3; JOINT_COUNT],
+) -> Result<(SkinnedMesh, Vec<usize>), HandError> {
     let skin = doc
         .skins()
         .next()
@@ -346,17 +450,26 @@ fn build(
         triangles: Vec::new(),
         joints: Vec::new(),
         weights: Vec::new(),
-        bind_joints: geometry.joints,
+        bind_joints,
         bind_to_flat: [Mat3::IDENTITY; JOINT_COUNT],
         joint_names: skin.joints().map(|j| j.name().unwrap_or("").to_string()).collect(),
-        joint_rest: skin_joints.iter().map(|&i| to_right(at(i))).collect(),
+        joint_rest: skin_joints
+            .iter()
+            .map(|&i| {
+                frame.to_right(
+                    global[i]
+                        .expect("skin joints are in the scene")
+                        .transform_point3(Vec3::ZERO),
+                )
+            })
+            .collect(),
         follows: skin_joints
             .iter()
             .map(|i| {
-                joint_nodes
+                sk.joint_nodes
                     .iter()
                     .position(|j| j == i)
-                    .or_else(|| tip_nodes.iter().position(|t| t == i).map(|d| 3 * d + 2))
+                    .or_else(|| sk.tip_nodes.iter().position(|t| t == i).map(|d| 3 * d + 2))
             })
             .collect(),
     };
@@ -384,11 +497,11 @@ fn build(
             }
             let base = mesh.positions.len() as u32;
             mesh.positions
-                .extend(pos.map(|p| to_right(m.transform_point3(Vec3::from(p)))));
+                .extend(pos.map(|p| frame.to_right(m.transform_point3(Vec3::from(p)))));
             let n = mesh.positions.len() as u32 - base;
             if let Some(normals) = reader.read_normals() {
                 mesh.normals
-                    .extend(normals.map(|v| (basis * m.transform_vector3(Vec3::from(v))).normalize_or_zero()));
+                    .extend(normals.map(|v| (frame.basis * m.transform_vector3(Vec3::from(v))).normalize_or_zero()));
             }
             mesh.joints.extend(joints.into_u16());
             mesh.weights.extend(weights.into_f32());
@@ -409,6 +522,12 @@ fn build(
     if mesh.normals.len() != mesh.positions.len() {
         mesh.normals.clear();
     }
+    Ok((mesh, skin_joints))
+}
+
+/// Each segment fitted to the skin its joint carries (see below); a distal segment's
+/// tip moved to where its skin ends.
+fn fit_capsules(geometry: &mut HandGeometry, mesh: &SkinnedMesh, skin_joints: &[usize], joint_nodes: &[usize]) {
     // Each segment fitted to the skin its joint carries (vertices whose largest weight,
     // over a half, is that joint's): its capsule (and its sensor) reaches three
     // quarters of that skin, and a distal segment's bone runs on past the rig's tip node
@@ -457,9 +576,17 @@ fn build(
         geometry.thickness[j] = 2.0 * capsule_radius[j];
     }
     geometry.capsule_radius = Some(capsule_radius);
-    fit_palm(&mut geometry, &mesh);
-    // The flat hand (see the module notes), and each segment's rest-to-flat turn.
-    let metacarpals: Vec<Vec3> = metacarpals_g.iter().map(|&p| to_right(p)).collect();
+}
+
+/// The flat hand (see the module notes): each digit's segments turned to run on along
+/// its metacarpal (the thumb's as the default hand's do at zero); each segment's
+/// rest-to-flat turn into `mesh.bind_to_flat`. `metacarpals` are in the hand frame.
+fn flatten(
+    path: &Path,
+    geometry: &mut HandGeometry,
+    mesh: &mut SkinnedMesh,
+    metacarpals: &[Vec3],
+) -> Result<(), HandError> {
     let rest = geometry.clone();
     let reference = Hand::default_right();
     let frame = |a: &super::JointAxes| Mat3::from_cols(a.flexion, a.abduction, a.twist);
@@ -507,8 +634,12 @@ fn build(
             }
         }
     }
-    // The rest pose from the flat hand: segment j turns by bind_to_flat[j]^T, so its
-    // joint turns by its parent segment's turn times that, in the parent's frame.
+    Ok(())
+}
+
+/// The rest pose as a posture of the flat hand: segment j turns by bind_to_flat[j]^T,
+/// so its joint turns by its parent segment's turn times that, in the parent's frame.
+fn rest_posture_of(mesh: &SkinnedMesh) -> crate::hand::Posture {
     let mut rest_posture = [0.0f32; crate::hand::POSTURE_LEN];
     for j in 0..JOINT_COUNT {
         let parent = if j % 3 == 0 {
@@ -519,12 +650,11 @@ fn build(
         let local = crate::hand::posture::log_map(parent * mesh.bind_to_flat[j].transpose());
         rest_posture[3 * j..3 * j + 3].copy_from_slice(&local.to_array());
     }
-    // Back to the file's own side.
-    let mut to_hand_frame = Mat4::from_mat3(basis) * Mat4::from_translation(-wrist);
-    if side == Side::Left {
-        to_hand_frame = Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0)) * to_hand_frame;
-    }
-    // "right.glb" in "webxr-generic-hand/" is "webxr-generic-hand-right".
+    rest_posture
+}
+
+/// The hand's id stem: "right.glb" in "webxr-generic-hand/" is "webxr-generic-hand".
+fn hand_stem(path: &Path) -> String {
     let mut stem = path
         .file_stem()
         .and_then(|s| s.to_str())
@@ -536,54 +666,32 @@ fn build(
         }
     }
     let stem = stem.trim_end_matches(['-', '_', '.']);
-    let stem = if stem.is_empty() {
+    if stem.is_empty() {
         path.parent()
             .and_then(|p| p.file_name())
             .and_then(|s| s.to_str())
             .unwrap_or("gltf-hand")
+            .to_string()
     } else {
-        stem
-    };
-    let right = geometry.build(
-        &format!("{stem}-right"),
-        &format!("Imported from the glTF hand {}", path.display()),
-        &format!(
-            "rest joint positions of {}; ranges of motion and sensor layout as the default hand",
-            path.display()
-        ),
-    );
-    let mut rest_posture = rest_posture;
-    let hand = if side == Side::Right {
-        right
-    } else {
-        let mut left = right.mirrored();
-        left.id = format!("{stem}-left");
-        // The skin was read as its right-hand mirror image: flip it back.
-        for p in mesh.positions.iter_mut().chain(mesh.joint_rest.iter_mut()) {
-            p.y = -p.y;
-        }
-        for n in &mut mesh.normals {
-            n.y = -n.y;
-        }
-        for p in &mut mesh.bind_joints {
-            p.y = -p.y;
-        }
-        let flip = Mat3::from_diagonal(Vec3::new(1.0, -1.0, 1.0));
-        for r in &mut mesh.bind_to_flat {
-            *r = flip * *r * flip;
-        }
-        rest_posture = crate::hand::posture::mirror(&rest_posture);
-        left
-    };
-    Ok(GltfHand {
-        hand,
-        skin: mesh,
-        rest_posture,
-        to_hand_frame,
-        wrist_node,
-        joint_nodes: joint_nodes.clone().try_into().expect("one node per posture joint"),
-        rest_globals: global.iter().map(|g| g.unwrap_or(Mat4::IDENTITY)).collect(),
-    })
+        stem.to_string()
+    }
+}
+
+/// The skin read as its right-hand mirror image, flipped back to a left hand.
+fn mirror_skin(mesh: &mut SkinnedMesh) {
+    for p in mesh.positions.iter_mut().chain(mesh.joint_rest.iter_mut()) {
+        p.y = -p.y;
+    }
+    for n in &mut mesh.normals {
+        n.y = -n.y;
+    }
+    for p in &mut mesh.bind_joints {
+        p.y = -p.y;
+    }
+    let flip = Mat3::from_diagonal(Vec3::new(1.0, -1.0, 1.0));
+    for r in &mut mesh.bind_to_flat {
+        *r = flip * *r * flip;
+    }
 }
 
 impl GltfHand {
