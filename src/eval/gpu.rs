@@ -148,6 +148,111 @@ fn gpu_hand(hand: &Hand) -> Result<GpuHand, EvalError> {
     Ok(g)
 }
 
+/// The mesh as the kernels read it, in BVH leaf order: each slot's corners, its
+/// features' normals, and the winding-number tree; `Unsupported` when one of them
+/// is larger than a storage binding may be (`binding` bytes).
+fn mesh_buffers(surface: &crate::mesh::Surface, binding: u64) -> Result<MeshBuffers, EvalError> {
+    let corners: Vec<GpuTriangle> = surface.slot_corners.iter().map(|&c| GpuTriangle::new(c)).collect();
+    let features: Vec<SlotFeatures> = surface
+        .bvh
+        .triangles
+        .iter()
+        .map(|&t| {
+            let t = t as usize;
+            let tri = surface.mesh.triangles[t];
+            SlotFeatures {
+                face: surface.face_normals[t].to_array(),
+                open: surface.open_features[t] as u32,
+                edges: surface.edge_normals[t].map(|n| v4(n, 0.0)),
+                vertices: tri.map(|v| v4(surface.vertex_normals[v as usize], 0.0)),
+            }
+        })
+        .collect();
+    let winding: Vec<GpuWindingNode> = surface
+        .winding
+        .iter()
+        .map(|w| GpuWindingNode {
+            center_radius: v4(w.center.as_vec3(), w.radius as f32),
+            dipole: v4(w.dipole.as_vec3(), 0.0),
+            quadrupole: [w.quadrupole.x_axis, w.quadrupole.y_axis, w.quadrupole.z_axis].map(|c| v4(c.as_vec3(), 0.0)),
+        })
+        .collect();
+    let largest = [
+        std::mem::size_of_val(&corners[..]),
+        std::mem::size_of_val(&features[..]),
+        std::mem::size_of_val(&winding[..]),
+    ]
+    .into_iter()
+    .max()
+    .unwrap_or(0) as u64;
+    if largest > binding {
+        return Err(EvalError::Unsupported(format!(
+            "the mesh needs a {largest}-byte storage binding, the adapter allows {binding}: simplify the mesh or use --backend cpu"
+        )));
+    }
+    Ok(MeshBuffers {
+        corners,
+        features,
+        winding,
+    })
+}
+
+/// See [`mesh_buffers`].
+struct MeshBuffers {
+    corners: Vec<GpuTriangle>,
+    features: Vec<SlotFeatures>,
+    winding: Vec<GpuWindingNode>,
+}
+
+/// The grasp space as the kernels read it: PCA mean, components, then the packed
+/// mixture (empty without one).
+fn model_data(space: Option<&crate::space::GraspSpace>) -> Result<Vec<f32>, EvalError> {
+    let mut model: Vec<f32> = Vec::new();
+    if let Some(space) = space {
+        if space.gmm.k() > MAX_COMPONENTS {
+            return Err(EvalError::Unsupported(format!(
+                "the GPU evaluator takes mixtures of up to {MAX_COMPONENTS} components; model \"{}\" has {} (use --backend cpu)",
+                space.label,
+                space.gmm.k()
+            )));
+        }
+        model.extend(space.pca.mean.iter().map(|&v| v as f32));
+        for c in &space.pca.components {
+            model.extend(c.iter().map(|&v| v as f32));
+        }
+        model.extend(space.gmm.packed());
+    }
+    Ok(model)
+}
+
+/// A kernel: its pipeline and its bind group of `buffers` (by binding name);
+/// `Unsupported` when it binds more storage buffers than the adapter allows.
+fn kernel(ctx: &GpuContext, layout: &bindings::Layout, buffers: &[(&str, &wgpu::Buffer)]) -> Result<Kernel, EvalError> {
+    let device = &ctx.device;
+    let name = layout.shader;
+    let (wanted, allowed) = (
+        layout.storage_buffers(),
+        ctx.limits.max_storage_buffers_per_shader_stage,
+    );
+    if wanted > allowed {
+        return Err(EvalError::Unsupported(format!(
+            "the {name} kernel binds {wanted} storage buffers, the adapter allows {allowed} (use --backend cpu)"
+        )));
+    }
+    let entries = layout.entries(buffers).map_err(GpuError::Validation)?;
+    let module = crate::gpu::shaders::trusted_module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
+    ctx.checked(|| {
+        let pipeline = ctx.compute_pipeline(name, &module);
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(name),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        Kernel { pipeline, bind }
+    })
+    .map_err(EvalError::from)
+}
+
 impl<'a> GpuEvaluator<'a> {
     /// Uploads the scene to the process's GPU ([`GpuContext::shared`]).
     pub fn new(scene: Scene<'a>) -> Result<GpuEvaluator<'a>, EvalError> {
@@ -160,65 +265,9 @@ impl<'a> GpuEvaluator<'a> {
         let hand = gpu_hand(scene.hand)?;
         let surface = scene.surface;
         let s = scene.hand.sensors.len();
-
-        // The mesh in BVH leaf order.
-        let corners: Vec<GpuTriangle> = surface.slot_corners.iter().map(|&c| GpuTriangle::new(c)).collect();
-        let features: Vec<SlotFeatures> = surface
-            .bvh
-            .triangles
-            .iter()
-            .map(|&t| {
-                let t = t as usize;
-                let tri = surface.mesh.triangles[t];
-                SlotFeatures {
-                    face: surface.face_normals[t].to_array(),
-                    open: surface.open_features[t] as u32,
-                    edges: surface.edge_normals[t].map(|n| v4(n, 0.0)),
-                    vertices: tri.map(|v| v4(surface.vertex_normals[v as usize], 0.0)),
-                }
-            })
-            .collect();
-        let winding: Vec<GpuWindingNode> = surface
-            .winding
-            .iter()
-            .map(|w| GpuWindingNode {
-                center_radius: v4(w.center.as_vec3(), w.radius as f32),
-                dipole: v4(w.dipole.as_vec3(), 0.0),
-                quadrupole: [w.quadrupole.x_axis, w.quadrupole.y_axis, w.quadrupole.z_axis]
-                    .map(|c| v4(c.as_vec3(), 0.0)),
-            })
-            .collect();
-        let largest = [
-            std::mem::size_of_val(&corners[..]),
-            std::mem::size_of_val(&features[..]),
-            std::mem::size_of_val(&winding[..]),
-        ]
-        .into_iter()
-        .max()
-        .unwrap_or(0) as u64;
         let binding = ctx.limits.max_storage_buffer_binding_size;
-        if largest > binding {
-            return Err(EvalError::Unsupported(format!(
-                "the mesh needs a {largest}-byte storage binding, the adapter allows {binding}: simplify the mesh or use --backend cpu"
-            )));
-        }
-        // The grasp space: PCA mean, components, then the packed mixture.
-        let mut model: Vec<f32> = Vec::new();
-        if let Some(space) = scene.space {
-            if space.gmm.k() > MAX_COMPONENTS {
-                return Err(EvalError::Unsupported(format!(
-                    "the GPU evaluator takes mixtures of up to {MAX_COMPONENTS} components; model \"{}\" has {} (use --backend cpu)",
-                    space.label,
-                    space.gmm.k()
-                )));
-            }
-            model.extend(space.pca.mean.iter().map(|&v| v as f32));
-            for c in &space.pca.components {
-                model.extend(c.iter().map(|&v| v as f32));
-            }
-            model.extend(space.gmm.packed());
-        }
-
+        let mesh = mesh_buffers(surface, binding)?;
+        let model = model_data(scene.space)?;
         // Batch buffers, sized once: readings are the largest binding per candidate,
         // and the staging buffer takes everything that comes back.
         let per_candidate = (s * std::mem::size_of::<SensorOut>()) as u64;
@@ -263,35 +312,10 @@ impl<'a> GpuEvaluator<'a> {
         let hand_buf = storage(device, "hand", bytemuck::bytes_of(&hand));
         let model_buf = storage(device, "model", bytemuck::cast_slice(&model));
         let nodes_buf = storage(device, "bvh nodes", bytemuck::cast_slice(&surface.bvh.nodes));
-        let corners_buf = storage(device, "corners", bytemuck::cast_slice(&corners));
-        let features_buf = storage(device, "features", bytemuck::cast_slice(&features));
-        let winding_buf = storage(device, "winding", bytemuck::cast_slice(&winding));
-
-        let kernel = |layout: &bindings::Layout, buffers: &[(&str, &wgpu::Buffer)]| -> Result<Kernel, EvalError> {
-            let name = layout.shader;
-            let (wanted, allowed) = (
-                layout.storage_buffers(),
-                ctx.limits.max_storage_buffers_per_shader_stage,
-            );
-            if wanted > allowed {
-                return Err(EvalError::Unsupported(format!(
-                    "the {name} kernel binds {wanted} storage buffers, the adapter allows {allowed} (use --backend cpu)"
-                )));
-            }
-            let entries = layout.entries(buffers).map_err(GpuError::Validation)?;
-            let module =
-                crate::gpu::shaders::trusted_module(device, name).map_err(|e| GpuError::Validation(e.to_string()))?;
-            ctx.checked(|| {
-                let pipeline = ctx.compute_pipeline(name, &module);
-                let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(name),
-                    layout: &pipeline.get_bind_group_layout(0),
-                    entries: &entries,
-                });
-                Kernel { pipeline, bind }
-            })
-            .map_err(EvalError::from)
-        };
+        let corners_buf = storage(device, "corners", bytemuck::cast_slice(&mesh.corners));
+        let features_buf = storage(device, "features", bytemuck::cast_slice(&mesh.features));
+        let winding_buf = storage(device, "winding", bytemuck::cast_slice(&mesh.winding));
+        let kernel = |layout: &bindings::Layout, buffers: &[(&str, &wgpu::Buffer)]| kernel(&ctx, layout, buffers);
         // The sensor and collision queries share their first bindings (shaders/shared/mesh.wgsl).
         let mesh_queries = [
             ("params", &params),
