@@ -253,6 +253,79 @@ fn kernel(ctx: &GpuContext, layout: &bindings::Layout, buffers: &[(&str, &wgpu::
     .map_err(EvalError::from)
 }
 
+/// The buffers of a batch, sized once for the most candidates one submission
+/// carries on this device (readings are the largest binding per candidate, and the
+/// staging buffer takes everything that comes back).
+struct BatchBuffers {
+    capacity: usize,
+    params: wgpu::Buffer,
+    candidates: wgpu::Buffer,
+    centres: wgpu::Buffer,
+    posture_terms: wgpu::Buffer,
+    readings: wgpu::Buffer,
+    cores: wgpu::Buffer,
+    collisions: wgpu::Buffer,
+    records: wgpu::Buffer,
+    staging: wgpu::Buffer,
+}
+
+/// See [`BatchBuffers`]: for candidates of `s` sensors.
+fn batch_buffers(ctx: &GpuContext, s: usize) -> BatchBuffers {
+    let device = &ctx.device;
+    let binding = ctx.limits.max_storage_buffer_binding_size;
+    let per_candidate = (s * std::mem::size_of::<SensorOut>()) as u64;
+    let staged_per_candidate = (std::mem::size_of::<GpuRecord>()
+        + s * (std::mem::size_of::<SensorOut>() + 16)
+        + PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64;
+    let capacity = (binding / per_candidate.max(1))
+        .min(ctx.limits.max_buffer_size / staged_per_candidate)
+        .min(MAX_BATCH as u64)
+        .max(1) as usize;
+    let stride = (POSTURE_LEN + 7) as u64;
+    let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: size.max(16),
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+    let params = buf(
+        "params",
+        std::mem::size_of::<EvalParams>() as u64,
+        wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    );
+    let candidates = buf("candidates", capacity as u64 * stride * 4, rw);
+    let centres = buf("centres", (capacity * s * 16) as u64, rw);
+    let posture_terms = buf("posture terms", capacity as u64 * 16, rw);
+    let readings = buf("readings", capacity as u64 * per_candidate, rw);
+    let cores = buf("cores", (capacity * PRIMITIVES * 64) as u64, rw);
+    let collisions = buf(
+        "collisions",
+        (capacity * PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64,
+        rw,
+    );
+    let records = buf("records", (capacity * std::mem::size_of::<GpuRecord>()) as u64, rw);
+    let staging = buf(
+        "staging",
+        capacity as u64 * staged_per_candidate,
+        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+    );
+    BatchBuffers {
+        capacity,
+        params,
+        candidates,
+        centres,
+        posture_terms,
+        readings,
+        cores,
+        collisions,
+        records,
+        staging,
+    }
+}
+
 impl<'a> GpuEvaluator<'a> {
     /// Uploads the scene to the process's GPU ([`GpuContext::shared`]).
     pub fn new(scene: Scene<'a>) -> Result<GpuEvaluator<'a>, EvalError> {
@@ -268,47 +341,18 @@ impl<'a> GpuEvaluator<'a> {
         let binding = ctx.limits.max_storage_buffer_binding_size;
         let mesh = mesh_buffers(surface, binding)?;
         let model = model_data(scene.space)?;
-        // Batch buffers, sized once: readings are the largest binding per candidate,
-        // and the staging buffer takes everything that comes back.
-        let per_candidate = (s * std::mem::size_of::<SensorOut>()) as u64;
-        let staged_per_candidate = (std::mem::size_of::<GpuRecord>()
-            + s * (std::mem::size_of::<SensorOut>() + 16)
-            + PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64;
-        let capacity = (binding / per_candidate.max(1))
-            .min(ctx.limits.max_buffer_size / staged_per_candidate)
-            .min(MAX_BATCH as u64)
-            .max(1) as usize;
-        let stride = (POSTURE_LEN + 7) as u64;
-        let buf = |label: &str, size: u64, usage: wgpu::BufferUsages| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: size.max(16),
-                usage,
-                mapped_at_creation: false,
-            })
-        };
-        let rw = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-        let params = buf(
-            "params",
-            std::mem::size_of::<EvalParams>() as u64,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        );
-        let candidates = buf("candidates", capacity as u64 * stride * 4, rw);
-        let centres = buf("centres", (capacity * s * 16) as u64, rw);
-        let posture_terms = buf("posture terms", capacity as u64 * 16, rw);
-        let readings = buf("readings", capacity as u64 * per_candidate, rw);
-        let cores = buf("cores", (capacity * PRIMITIVES * 64) as u64, rw);
-        let collisions = buf(
-            "collisions",
-            (capacity * PRIMITIVES * std::mem::size_of::<CollisionOut>()) as u64,
-            rw,
-        );
-        let records = buf("records", (capacity * std::mem::size_of::<GpuRecord>()) as u64, rw);
-        let staging = buf(
-            "staging",
-            capacity as u64 * staged_per_candidate,
-            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        );
+        let BatchBuffers {
+            capacity,
+            params,
+            candidates,
+            centres,
+            posture_terms,
+            readings,
+            cores,
+            collisions,
+            records,
+            staging,
+        } = batch_buffers(&ctx, s);
         let hand_buf = storage(device, "hand", bytemuck::bytes_of(&hand));
         let model_buf = storage(device, "model", bytemuck::cast_slice(&model));
         let nodes_buf = storage(device, "bvh nodes", bytemuck::cast_slice(&surface.bvh.nodes));
