@@ -257,167 +257,17 @@ impl HandFile {
         if self.joints.len() != JOINT_COUNT {
             return Err(format!("{} joints, expected {JOINT_COUNT}", self.joints.len()));
         }
-        let mut joints = Vec::with_capacity(JOINT_COUNT);
-        for (j, e) in self.joints.into_iter().enumerate() {
-            if e.name != JOINT_NAMES[j] {
-                return Err(format!(
-                    "joint {j} is \"{}\", expected \"{}\" (joints are in MANO order: {})",
-                    e.name,
-                    JOINT_NAMES[j],
-                    JOINT_NAMES.join(", ")
-                ));
-            }
-            let parent = super::parent(j).map(|p| JOINT_NAMES[p].to_string());
-            if e.parent != parent {
-                return Err(format!(
-                    "joint {} has parent {:?}, expected {:?}",
-                    e.name, e.parent, parent
-                ));
-            }
-            let a = &e.axes;
-            finite(
-                &e.name,
-                &[
-                    a.flexion.to_array(),
-                    a.abduction.to_array(),
-                    a.twist.to_array(),
-                    e.rest.to_array(),
-                ]
-                .concat(),
-            )?;
-            for (axis, v) in [("flexion", a.flexion), ("abduction", a.abduction), ("twist", a.twist)] {
-                if (v.length() - 1.0).abs() > 1e-3 {
-                    return Err(format!("joint {}: {axis} axis is not a unit vector", e.name));
-                }
-            }
-            if a.flexion.dot(a.abduction).abs() > 1e-3
-                || a.flexion.dot(a.twist).abs() > 1e-3
-                || a.abduction.dot(a.twist).abs() > 1e-3
-            {
-                return Err(format!("joint {}: axes are not orthogonal", e.name));
-            }
-            let g = &e.range_deg;
-            for (axis, [lo, hi]) in [("flexion", g.flexion), ("abduction", g.abduction), ("twist", g.twist)] {
-                if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                    return Err(format!("joint {}: {axis} range [{lo}, {hi}] is not a range", e.name));
-                }
-            }
-            joints.push(Joint {
-                name: JOINT_NAMES[j],
-                rest: e.rest,
-                axes: e.axes,
-                range: e.range_deg,
-            });
-        }
-        if self.tips.len() != 5 {
-            return Err(format!("{} tips, expected 5", self.tips.len()));
-        }
-        let mut tips = [Vec3::ZERO; 5];
-        for (d, t) in self.tips.iter().enumerate() {
-            if t.digit != super::Digit::ALL[d] {
-                return Err(format!(
-                    "tip {d} is for {:?}, expected {:?}",
-                    t.digit,
-                    super::Digit::ALL[d]
-                ));
-            }
-            finite("a tip", &t.rest.to_array())?;
-            tips[d] = t.rest;
-        }
-        if self.sensors.is_empty() {
-            return Err("no sensors".into());
-        }
-        let mut names = HashSet::new();
-        let mut sensors = Vec::with_capacity(self.sensors.len());
-        for s in self.sensors {
-            if !names.insert(s.name.clone()) {
-                return Err(format!("two sensors are named \"{}\"", s.name));
-            }
-            let joint = match &s.joint {
-                None => None,
-                Some(n) => Some(
-                    JOINT_NAMES
-                        .iter()
-                        .position(|j| j == n)
-                        .ok_or_else(|| format!("sensor {} is on unknown joint \"{n}\"", s.name))?,
-                ),
-            };
-            finite(
-                &format!("sensor {}", s.name),
-                &[s.rest.x, s.rest.y, s.rest.z, s.radius_m],
-            )?;
-            if s.radius_m <= 0.0 {
-                return Err(format!(
-                    "sensor {} has radius {} m; radii are positive",
-                    s.name, s.radius_m
-                ));
-            }
-            sensors.push(Sensor {
-                name: s.name,
-                group: s.group,
-                joint,
-                rest: s.rest,
-                radius: s.radius_m,
-            });
-        }
-        let mut pairs = Vec::with_capacity(self.pairs.len());
-        for p in self.pairs {
-            let ids: Vec<usize> = p
-                .sensors
-                .iter()
-                .map(|n| {
-                    sensors.iter().position(|s| &s.name == n).ok_or_else(|| {
-                        format!("pair ({}, {}) names unknown sensor \"{n}\"", p.sensors[0], p.sensors[1])
-                    })
-                })
-                .collect::<Result<_, _>>()?;
-            if sensors[ids[0]].group == sensors[ids[1]].group {
-                return Err(format!(
-                    "pair ({}, {}): both sensors are in group {:?}; antagonistic pairs join different groups",
-                    p.sensors[0], p.sensors[1], sensors[ids[0]].group
-                ));
-            }
-            pairs.push(SensorPair {
-                sensors: [ids[0], ids[1]],
-                role: p.role,
-            });
-        }
-        if pairs.is_empty() {
-            return Err("no antagonistic pairs".into());
-        }
+        let joints: Vec<Joint> = self
+            .joints
+            .into_iter()
+            .enumerate()
+            .map(|(j, e)| e.into_joint(j))
+            .collect::<Result<_, _>>()?;
+        let tips = tips_of(&self.tips)?;
+        let sensors = sensors_of(self.sensors)?;
+        let pairs = pairs_of(self.pairs, &sensors)?;
         let collision = match self.collision {
-            Some(c) => {
-                let sensor = |n: &str| {
-                    sensors
-                        .iter()
-                        .position(|s| s.name == n)
-                        .ok_or_else(|| format!("collision geometry names unknown sensor \"{n}\""))
-                };
-                let joint = |n: &str| {
-                    JOINT_NAMES
-                        .iter()
-                        .position(|j| *j == n)
-                        .ok_or_else(|| format!("collision capsule on unknown joint \"{n}\""))
-                };
-                Collision {
-                    capsules: c
-                        .capsules
-                        .iter()
-                        .map(|e| {
-                            Ok(Capsule {
-                                joint: joint(&e.joint)?,
-                                radius: e.radius_m,
-                                anchor: sensor(&e.anchor)?,
-                            })
-                        })
-                        .collect::<Result<_, String>>()?,
-                    palm: Palm {
-                        corners: c.palm.corners,
-                        radius: c.palm.radius_m,
-                        anchor: sensor(&c.palm.anchor)?,
-                    },
-                }
-            }
+            Some(c) => collision_of(c, &sensors)?,
             None => derived_collision(&joints, &tips, &sensors)?,
         };
         let rest_pose = |j: usize| {
@@ -450,6 +300,190 @@ impl HandFile {
             collision,
         })
     }
+}
+
+impl JointEntry {
+    /// Joint `j`, checked: its name and parent in MANO order, finite unit orthogonal
+    /// axes, ranges that are ranges.
+    fn into_joint(self, j: usize) -> Result<Joint, String> {
+        let e = self;
+        if e.name != JOINT_NAMES[j] {
+            return Err(format!(
+                "joint {j} is \"{}\", expected \"{}\" (joints are in MANO order: {})",
+                e.name,
+                JOINT_NAMES[j],
+                JOINT_NAMES.join(", ")
+            ));
+        }
+        let parent = super::parent(j).map(|p| JOINT_NAMES[p].to_string());
+        if e.parent != parent {
+            return Err(format!(
+                "joint {} has parent {:?}, expected {:?}",
+                e.name, e.parent, parent
+            ));
+        }
+        let a = &e.axes;
+        finite(
+            &e.name,
+            &[
+                a.flexion.to_array(),
+                a.abduction.to_array(),
+                a.twist.to_array(),
+                e.rest.to_array(),
+            ]
+            .concat(),
+        )?;
+        for (axis, v) in [("flexion", a.flexion), ("abduction", a.abduction), ("twist", a.twist)] {
+            if (v.length() - 1.0).abs() > 1e-3 {
+                return Err(format!("joint {}: {axis} axis is not a unit vector", e.name));
+            }
+        }
+        if a.flexion.dot(a.abduction).abs() > 1e-3
+            || a.flexion.dot(a.twist).abs() > 1e-3
+            || a.abduction.dot(a.twist).abs() > 1e-3
+        {
+            return Err(format!("joint {}: axes are not orthogonal", e.name));
+        }
+        let g = &e.range_deg;
+        for (axis, [lo, hi]) in [("flexion", g.flexion), ("abduction", g.abduction), ("twist", g.twist)] {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(format!("joint {}: {axis} range [{lo}, {hi}] is not a range", e.name));
+            }
+        }
+        Ok(Joint {
+            name: JOINT_NAMES[j],
+            rest: e.rest,
+            axes: e.axes,
+            range: e.range_deg,
+        })
+    }
+}
+
+/// The five tips, checked: in digit order, finite.
+fn tips_of(entries: &[TipEntry]) -> Result<[Vec3; 5], String> {
+    if entries.len() != 5 {
+        return Err(format!("{} tips, expected 5", entries.len()));
+    }
+    let mut tips = [Vec3::ZERO; 5];
+    for (d, t) in entries.iter().enumerate() {
+        if t.digit != super::Digit::ALL[d] {
+            return Err(format!(
+                "tip {d} is for {:?}, expected {:?}",
+                t.digit,
+                super::Digit::ALL[d]
+            ));
+        }
+        finite("a tip", &t.rest.to_array())?;
+        tips[d] = t.rest;
+    }
+    Ok(tips)
+}
+
+/// The sensors, checked: at least one, named once each, on known joints, finite,
+/// with positive radii.
+fn sensors_of(entries: Vec<SensorEntry>) -> Result<Vec<Sensor>, String> {
+    if entries.is_empty() {
+        return Err("no sensors".into());
+    }
+    let mut names = HashSet::new();
+    let mut sensors = Vec::with_capacity(entries.len());
+    for s in entries {
+        if !names.insert(s.name.clone()) {
+            return Err(format!("two sensors are named \"{}\"", s.name));
+        }
+        let joint = match &s.joint {
+            None => None,
+            Some(n) => Some(
+                JOINT_NAMES
+                    .iter()
+                    .position(|j| j == n)
+                    .ok_or_else(|| format!("sensor {} is on unknown joint \"{n}\"", s.name))?,
+            ),
+        };
+        finite(
+            &format!("sensor {}", s.name),
+            &[s.rest.x, s.rest.y, s.rest.z, s.radius_m],
+        )?;
+        if s.radius_m <= 0.0 {
+            return Err(format!(
+                "sensor {} has radius {} m; radii are positive",
+                s.name, s.radius_m
+            ));
+        }
+        sensors.push(Sensor {
+            name: s.name,
+            group: s.group,
+            joint,
+            rest: s.rest,
+            radius: s.radius_m,
+        });
+    }
+    Ok(sensors)
+}
+
+/// The antagonistic pairs, checked: at least one, of known sensors in different
+/// groups.
+fn pairs_of(entries: Vec<PairEntry>, sensors: &[Sensor]) -> Result<Vec<SensorPair>, String> {
+    let mut pairs = Vec::with_capacity(entries.len());
+    for p in entries {
+        let ids: Vec<usize> =
+            p.sensors
+                .iter()
+                .map(|n| {
+                    sensors.iter().position(|s| &s.name == n).ok_or_else(|| {
+                        format!("pair ({}, {}) names unknown sensor \"{n}\"", p.sensors[0], p.sensors[1])
+                    })
+                })
+                .collect::<Result<_, _>>()?;
+        if sensors[ids[0]].group == sensors[ids[1]].group {
+            return Err(format!(
+                "pair ({}, {}): both sensors are in group {:?}; antagonistic pairs join different groups",
+                p.sensors[0], p.sensors[1], sensors[ids[0]].group
+            ));
+        }
+        pairs.push(SensorPair {
+            sensors: [ids[0], ids[1]],
+            role: p.role,
+        });
+    }
+    if pairs.is_empty() {
+        return Err("no antagonistic pairs".into());
+    }
+    Ok(pairs)
+}
+
+/// A version 2 file's collision geometry, its sensors and joints named.
+fn collision_of(c: CollisionEntry, sensors: &[Sensor]) -> Result<Collision, String> {
+    let sensor = |n: &str| {
+        sensors
+            .iter()
+            .position(|s| s.name == n)
+            .ok_or_else(|| format!("collision geometry names unknown sensor \"{n}\""))
+    };
+    let joint = |n: &str| {
+        JOINT_NAMES
+            .iter()
+            .position(|j| *j == n)
+            .ok_or_else(|| format!("collision capsule on unknown joint \"{n}\""))
+    };
+    Ok(Collision {
+        capsules: c
+            .capsules
+            .iter()
+            .map(|e| {
+                Ok(Capsule {
+                    joint: joint(&e.joint)?,
+                    radius: e.radius_m,
+                    anchor: sensor(&e.anchor)?,
+                })
+            })
+            .collect::<Result<_, String>>()?,
+        palm: Palm {
+            corners: c.palm.corners,
+            radius: c.palm.radius_m,
+            anchor: sensor(&c.palm.anchor)?,
+        },
+    })
 }
 
 /// The collision geometry of a version 1 hand file, which has none: capsules as thick
