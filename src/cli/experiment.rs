@@ -245,6 +245,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     let set = ModelSet::embedded_default();
     let space = set.get(None, Path::new("default"))?;
     let hand = Hand::resolve(&space.hand, None)?;
+    let setup = Setup { hand: &hand, space };
     match args.which {
         Which::Optimizers {
             mesh,
@@ -253,53 +254,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             seed,
             backend,
             output,
-        } => {
-            if trials == 0 || budget == 0 {
-                anyhow::bail!("--trials and --budget must be at least 1");
-            }
-            let (name, surface) = load(mesh.as_deref())?;
-            let r: OptimizersReport =
-                experiment::optimizers(&name, &surface, &hand, space, trials, budget, seed, backend)?;
-            let mut md = String::new();
-            writeln!(
-                md,
-                "# Optimizers: mean grasp metric M after {budget} evaluations, {trials} trials each"
-            )?;
-            writeln!(md)?;
-            writeln!(
-                md,
-                "Object: {} ({} triangles). {} parameters: {} grasp-space coordinates, two tilts and the roll of the hand; the hand position is given (approach target {:?}, stand-off {:.4} m). Evaluated on {}. Lower is better. The chart's bars are, left to right, DHC (blue), SA (orange), GA (green), with one standard deviation.",
-                r.mesh,
-                r.triangles,
-                r.parameters,
-                space.dims(),
-                r.approach,
-                r.standoff_m,
-                r.evaluator
-            )?;
-            writeln!(md)?;
-            writeln!(md, "| optimizer | mean M | std | min | max | sound grasps |")?;
-            writeln!(md, "|---|---|---|---|---|---|")?;
-            for row in &r.rows {
-                writeln!(
-                    md,
-                    "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {} of {} |",
-                    row.optimizer, row.mean_m, row.std_m, row.min_m, row.max_m, row.sound, row.trials
-                )?;
-            }
-            print!("{md}");
-            let bars: Vec<(f64, f64)> = r.rows.iter().map(|row| (row.mean_m, row.std_m)).collect();
-            let labels: Vec<String> = r.rows.iter().map(|row| row.optimizer.to_uppercase()).collect();
-            let title = format!("Grasp metric after {budget} evaluations ({trials} trials each)");
-            let spec = Spec::Bars {
-                title: &title,
-                x_title: "optimizer",
-                y_title: "mean grasp metric M, ± 1 std (lower is better)",
-                labels: &labels,
-                bars: &bars,
-            };
-            write(&output, "optimizers", &md, &r, chart(&spec))?;
-        }
+        } => optimizers(&setup, mesh.as_deref(), trials, budget, seed, backend, &output)?,
         Which::Scaling {
             meshes,
             shared,
@@ -307,75 +262,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             budget,
             backend,
             output,
-        } => {
-            if grasps == 0 || budget == 0 {
-                anyhow::bail!("--grasps and --budget must be at least 1");
-            }
-            let meshes: Vec<PathBuf> = if meshes.is_empty() {
-                BUNNIES.iter().map(|b| shared.join("meshes/stanford").join(b)).collect()
-            } else {
-                meshes
-            };
-            let mut rows: Vec<ScalingRow> = Vec::new();
-            for m in &meshes {
-                let (name, surface) = load(Some(m))?;
-                let row = experiment::scaling_row(&name, &surface, &hand, space, grasps, budget, backend)?;
-                eprintln!(
-                    "{}: {} triangles, one grasp {:.3} s, {:.1} grasps/s",
-                    name, row.triangles, row.one_grasp_s, row.grasps_per_s
-                );
-                rows.push(row);
-            }
-            let mut md = String::new();
-            writeln!(
-                md,
-                "# Scaling: time per grasp (DHC, {budget} evaluations per grasp) as the object grows"
-            )?;
-            writeln!(md)?;
-            writeln!(
-                md,
-                "The paper's Table 1 beside graspforge's: one grasp alone (set-up included), and the time per grasp of {grasps} grasps in one run (the runs share every evaluator batch). The chart is log-log: triangles against seconds per grasp; blue the paper, orange one grasp, green per grasp of {grasps}."
-            )?;
-            writeln!(md)?;
-            writeln!(
-                md,
-                "| mesh | triangles | paper (s) | one grasp (s) | per grasp of {grasps} (s) | grasps/s | sound |"
-            )?;
-            writeln!(md, "|---|---|---|---|---|---|---|")?;
-            for r in &rows {
-                let paper = r.paper_s.map_or("—".to_string(), |s| format!("{s}"));
-                writeln!(
-                    md,
-                    "| {} | {} | {} | {:.3} | {:.4} | {:.1} | {} of {} |",
-                    r.mesh, r.triangles, paper, r.one_grasp_s, r.per_grasp_s, r.grasps_per_s, r.sound, r.grasps
-                )?;
-            }
-            print!("{md}");
-            let series = vec![
-                (
-                    "the paper (Table 1)".to_string(),
-                    rows.iter()
-                        .filter_map(|r| r.paper_s.map(|s| (r.triangles as f64, s)))
-                        .collect(),
-                ),
-                (
-                    "graspforge, one grasp".to_string(),
-                    rows.iter().map(|r| (r.triangles as f64, r.one_grasp_s)).collect(),
-                ),
-                (
-                    format!("graspforge, per grasp of {grasps}"),
-                    rows.iter().map(|r| (r.triangles as f64, r.per_grasp_s)).collect(),
-                ),
-            ];
-            let title = format!("Time per grasp as the object grows (DHC, {budget} evaluations)");
-            let spec = Spec::LogLog {
-                title: &title,
-                x_title: "object triangles",
-                y_title: "seconds per grasp",
-                series: &series,
-            };
-            write(&output, "scaling", &md, &rows, chart(&spec))?;
-        }
+        } => scaling(&setup, meshes, &shared, grasps, budget, backend, &output)?,
         Which::Quality {
             meshes,
             shared,
@@ -383,42 +270,199 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             backend,
             reference,
             output,
-        } => {
-            if grasps == 0 {
-                anyhow::bail!("--grasps must be at least 1");
-            }
-            let reference = match reference {
-                Some(p) => Some(graspforge::quality::natural::Reference::load(&p)?),
-                None => {
-                    let p = shared.join("data/ycb_affordance_mano/mano_pose_367.csv");
-                    p.is_file()
-                        .then(|| graspforge::quality::natural::Reference::load(&p))
-                        .transpose()?
-                }
-            };
-            let meshes: Vec<PathBuf> = if meshes.is_empty() {
-                let ycb = shared.join("meshes/ycb");
-                let mut m: Vec<PathBuf> = std::fs::read_dir(&ycb)
-                    .with_context(|| format!("cannot read {}", ycb.display()))?
-                    .filter_map(|e| e.ok().map(|e| e.path()))
-                    .filter(|p| {
-                        p.extension()
-                            .is_some_and(|x| ["obj", "glb", "stl", "ply"].contains(&x.to_string_lossy().as_ref()))
-                    })
-                    .collect();
-                m.sort();
-                m.push(shared.join("meshes/stanford/bunny_16301.ply"));
-                m
-            } else {
-                meshes
-            };
-            let (md, rows) = quality_table(&meshes, grasps, backend, reference.as_ref())?;
-            print!("{md}");
-            std::fs::create_dir_all(&output).with_context(|| format!("cannot create {}", output.display()))?;
-            std::fs::write(output.join("quality.md"), &md)?;
-            std::fs::write(output.join("quality.json"), serde_json::to_string_pretty(&rows)? + "\n")?;
-            println!("wrote {0}/quality.md and {0}/quality.json", output.display());
-        }
+        } => quality(meshes, &shared, grasps, backend, reference, &output)?,
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The default model and its hand, which the paper's experiments use.
+struct Setup<'a> {
+    hand: &'a Hand,
+    space: &'a graspforge::space::GraspSpace,
+}
+
+/// The paper's optimizer comparison: mean M of DHC, SA and GA after `budget`
+/// evaluations, `trials` each.
+fn optimizers(
+    setup: &Setup,
+    mesh: Option<&Path>,
+    trials: usize,
+    budget: usize,
+    seed: u64,
+    backend: Backend,
+    output: &Path,
+) -> anyhow::Result<()> {
+    if trials == 0 || budget == 0 {
+        anyhow::bail!("--trials and --budget must be at least 1");
+    }
+    let (name, surface) = load(mesh)?;
+    let r: OptimizersReport =
+        experiment::optimizers(&name, &surface, setup.hand, setup.space, trials, budget, seed, backend)?;
+    let mut md = String::new();
+    writeln!(
+        md,
+        "# Optimizers: mean grasp metric M after {budget} evaluations, {trials} trials each"
+    )?;
+    writeln!(md)?;
+    writeln!(
+        md,
+        "Object: {} ({} triangles). {} parameters: {} grasp-space coordinates, two tilts and the roll of the hand; the hand position is given (approach target {:?}, stand-off {:.4} m). Evaluated on {}. Lower is better. The chart's bars are, left to right, DHC (blue), SA (orange), GA (green), with one standard deviation.",
+        r.mesh,
+        r.triangles,
+        r.parameters,
+        setup.space.dims(),
+        r.approach,
+        r.standoff_m,
+        r.evaluator
+    )?;
+    writeln!(md)?;
+    writeln!(md, "| optimizer | mean M | std | min | max | sound grasps |")?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
+    for row in &r.rows {
+        writeln!(
+            md,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {} of {} |",
+            row.optimizer, row.mean_m, row.std_m, row.min_m, row.max_m, row.sound, row.trials
+        )?;
+    }
+    print!("{md}");
+    let bars: Vec<(f64, f64)> = r.rows.iter().map(|row| (row.mean_m, row.std_m)).collect();
+    let labels: Vec<String> = r.rows.iter().map(|row| row.optimizer.to_uppercase()).collect();
+    let title = format!("Grasp metric after {budget} evaluations ({trials} trials each)");
+    let spec = Spec::Bars {
+        title: &title,
+        x_title: "optimizer",
+        y_title: "mean grasp metric M, ± 1 std (lower is better)",
+        labels: &labels,
+        bars: &bars,
+    };
+    write(&output, "optimizers", &md, &r, chart(&spec))?;
+    Ok(())
+}
+
+/// The paper's Table 1: time per grasp as the object grows.
+fn scaling(
+    setup: &Setup,
+    meshes: Vec<PathBuf>,
+    shared: &Path,
+    grasps: usize,
+    budget: usize,
+    backend: Backend,
+    output: &Path,
+) -> anyhow::Result<()> {
+    if grasps == 0 || budget == 0 {
+        anyhow::bail!("--grasps and --budget must be at least 1");
+    }
+    let meshes: Vec<PathBuf> = if meshes.is_empty() {
+        BUNNIES.iter().map(|b| shared.join("meshes/stanford").join(b)).collect()
+    } else {
+        meshes
+    };
+    let mut rows: Vec<ScalingRow> = Vec::new();
+    for m in &meshes {
+        let (name, surface) = load(Some(m))?;
+        let row = experiment::scaling_row(&name, &surface, setup.hand, setup.space, grasps, budget, backend)?;
+        eprintln!(
+            "{}: {} triangles, one grasp {:.3} s, {:.1} grasps/s",
+            name, row.triangles, row.one_grasp_s, row.grasps_per_s
+        );
+        rows.push(row);
+    }
+    let mut md = String::new();
+    writeln!(
+        md,
+        "# Scaling: time per grasp (DHC, {budget} evaluations per grasp) as the object grows"
+    )?;
+    writeln!(md)?;
+    writeln!(
+        md,
+        "The paper's Table 1 beside graspforge's: one grasp alone (set-up included), and the time per grasp of {grasps} grasps in one run (the runs share every evaluator batch). The chart is log-log: triangles against seconds per grasp; blue the paper, orange one grasp, green per grasp of {grasps}."
+    )?;
+    writeln!(md)?;
+    writeln!(
+        md,
+        "| mesh | triangles | paper (s) | one grasp (s) | per grasp of {grasps} (s) | grasps/s | sound |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|")?;
+    for r in &rows {
+        let paper = r.paper_s.map_or("—".to_string(), |s| format!("{s}"));
+        writeln!(
+            md,
+            "| {} | {} | {} | {:.3} | {:.4} | {:.1} | {} of {} |",
+            r.mesh, r.triangles, paper, r.one_grasp_s, r.per_grasp_s, r.grasps_per_s, r.sound, r.grasps
+        )?;
+    }
+    print!("{md}");
+    let series = vec![
+        (
+            "the paper (Table 1)".to_string(),
+            rows.iter()
+                .filter_map(|r| r.paper_s.map(|s| (r.triangles as f64, s)))
+                .collect(),
+        ),
+        (
+            "graspforge, one grasp".to_string(),
+            rows.iter().map(|r| (r.triangles as f64, r.one_grasp_s)).collect(),
+        ),
+        (
+            format!("graspforge, per grasp of {grasps}"),
+            rows.iter().map(|r| (r.triangles as f64, r.per_grasp_s)).collect(),
+        ),
+    ];
+    let title = format!("Time per grasp as the object grows (DHC, {budget} evaluations)");
+    let spec = Spec::LogLog {
+        title: &title,
+        x_title: "object triangles",
+        y_title: "seconds per grasp",
+        series: &series,
+    };
+    write(&output, "scaling", &md, &rows, chart(&spec))?;
+    Ok(())
+}
+
+/// The field's quality measures on the YCB objects (and bunny_16301), with the human
+/// reference when there is one.
+fn quality(
+    meshes: Vec<PathBuf>,
+    shared: &Path,
+    grasps: usize,
+    backend: Backend,
+    reference: Option<PathBuf>,
+    output: &Path,
+) -> anyhow::Result<()> {
+    if grasps == 0 {
+        anyhow::bail!("--grasps must be at least 1");
+    }
+    let reference = match reference {
+        Some(p) => Some(graspforge::quality::natural::Reference::load(&p)?),
+        None => {
+            let p = shared.join("data/ycb_affordance_mano/mano_pose_367.csv");
+            p.is_file()
+                .then(|| graspforge::quality::natural::Reference::load(&p))
+                .transpose()?
+        }
+    };
+    let meshes: Vec<PathBuf> = if meshes.is_empty() {
+        let ycb = shared.join("meshes/ycb");
+        let mut m: Vec<PathBuf> = std::fs::read_dir(&ycb)
+            .with_context(|| format!("cannot read {}", ycb.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.extension()
+                    .is_some_and(|x| ["obj", "glb", "stl", "ply"].contains(&x.to_string_lossy().as_ref()))
+            })
+            .collect();
+        m.sort();
+        m.push(shared.join("meshes/stanford/bunny_16301.ply"));
+        m
+    } else {
+        meshes
+    };
+    let (md, rows) = quality_table(&meshes, grasps, backend, reference.as_ref())?;
+    print!("{md}");
+    std::fs::create_dir_all(&output).with_context(|| format!("cannot create {}", output.display()))?;
+    std::fs::write(output.join("quality.md"), &md)?;
+    std::fs::write(output.join("quality.json"), serde_json::to_string_pretty(&rows)? + "\n")?;
+    println!("wrote {0}/quality.md and {0}/quality.json", output.display());
+    Ok(())
 }
