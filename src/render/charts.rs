@@ -221,194 +221,230 @@ fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec) -> Result<(), String> {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
-    root.fill(&WHITE).map_err(e)?;
-    let text = |size: f64| (FONT, size).into_font();
+    root.fill(&WHITE).map_err(|x| x.to_string())?;
     match spec {
-        Spec::Bars {
-            title,
-            x_title,
-            y_title,
-            labels,
-            bars,
-        } => {
-            let n = bars.len().max(1) as i32;
-            let top = bars.iter().map(|(m, s)| m + s).fold(1e-9, f64::max) * 1.4;
-            let mut c = ChartBuilder::on(root)
-                .caption(*title, text(22.0))
-                .margin(16)
-                .x_label_area_size(40)
-                .y_label_area_size(64)
-                .build_cartesian_2d((0..n - 1).into_segmented(), 0.0..top)
-                .map_err(e)?;
-            c.configure_mesh()
-                .disable_x_mesh()
-                .x_desc(*x_title)
-                .y_desc(*y_title)
-                .axis_desc_style(text(16.0))
-                .label_style(text(14.0))
-                .x_label_formatter(&|v| match v {
-                    SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => {
-                        labels.get(*i as usize).cloned().unwrap_or_default()
-                    }
-                    SegmentValue::Last => String::new(),
-                })
-                .y_label_formatter(&|v| tick(*v))
-                .draw()
-                .map_err(e)?;
-            for (i, &(mean, sd)) in bars.iter().enumerate() {
-                let colour = COLOURS[i % COLOURS.len()];
-                let i = i as i32;
-                let name = labels.get(i as usize).cloned().unwrap_or_default();
-                let mut bar = Rectangle::new(
-                    [(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), mean)],
-                    colour.filled(),
-                );
-                bar.set_margin(0, 0, 30, 30);
-                c.draw_series(std::iter::once(bar))
-                    .map_err(e)?
-                    .label(format!("{name}: {mean:.1} ± {sd:.1}"))
-                    .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 12, y + 6)], colour.filled()));
-                let centre = SegmentValue::CenterOf(i);
-                c.draw_series(std::iter::once(PathElement::new(
-                    vec![(centre.clone(), (mean - sd).max(0.0)), (centre, mean + sd)],
-                    BLACK.stroke_width(2),
-                )))
-                .map_err(e)?;
-            }
-            legend(&mut c, SeriesLabelPosition::UpperRight).map_err(e)?;
-        }
-        Spec::LogLog {
-            title,
-            x_title,
-            y_title,
-            series,
-        } => {
-            let points = || series.iter().flat_map(|(_, s)| s.iter().copied());
-            let (x0, x1) = decades(points().map(|p| p.0));
-            let (y0, y1) = decades(points().map(|p| p.1));
-            let mut c = ChartBuilder::on(root)
-                .caption(*title, text(22.0))
-                .margin(16)
-                .margin_right(44)
-                .x_label_area_size(48)
-                .y_label_area_size(72)
-                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-                .map_err(e)?;
-            numeric_axes(&mut c, x_title, y_title, true).map_err(e)?;
-            for (k, (name, s)) in series.iter().enumerate() {
-                let colour = COLOURS[k % COLOURS.len()];
-                let s: Vec<(f64, f64)> = s.iter().copied().filter(|p| p.0 > 0.0 && p.1 > 0.0).collect();
-                c.draw_series(LineSeries::new(s.clone(), colour.stroke_width(3)))
-                    .map_err(e)?
-                    .label(name.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(3)));
-                c.draw_series(s.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
-                    .map_err(e)?;
-            }
-            legend(&mut c, SeriesLabelPosition::UpperLeft).map_err(e)?;
-        }
-        Spec::Histogram {
-            title,
-            x_title,
-            values,
-            bins,
-        } => {
-            let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-            let bins = (*bins).max(1);
-            let (mut lo, mut hi) = v
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-            if !lo.is_finite() {
-                (lo, hi) = (0.0, 1.0);
-            }
-            // A span too wide to draw (values near the largest floats): none.
-            if !(hi - lo).is_finite() {
-                (lo, hi) = (0.0, 1.0);
-                v.clear();
-            }
-            if hi - lo < 1e-12 * lo.abs().max(1.0) {
-                let pad = 0.5 * lo.abs().max(1e-9);
-                (lo, hi) = (lo - pad, hi + pad);
-            }
-            let width = (hi - lo) / bins as f64;
-            let mut counts = vec![0usize; bins];
-            for x in &v {
-                counts[(((x - lo) / width) as usize).min(bins - 1)] += 1;
-            }
-            let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.15;
-            let mut c = ChartBuilder::on(root)
-                .caption(*title, text(20.0))
-                .margin(16)
-                .margin_right(30)
-                .x_label_area_size(48)
-                .y_label_area_size(56)
-                .build_cartesian_2d(lo..hi, 0.0..top)
-                .map_err(e)?;
-            numeric_axes(&mut c, x_title, "grasps", true).map_err(e)?;
-            c.draw_series(counts.iter().enumerate().map(|(k, &n)| {
-                let mut bar = Rectangle::new(
-                    [(lo + k as f64 * width, 0.0), (lo + (k + 1) as f64 * width, n as f64)],
-                    COLOURS[0].filled(),
-                );
-                bar.set_margin(0, 0, 1, 1);
-                bar
-            }))
+        Spec::Bars { .. } => bars(root, spec),
+        Spec::LogLog { .. } => log_log(root, spec),
+        Spec::Histogram { .. } => histogram(root, spec),
+        Spec::Density { .. } => density(root, spec),
+    }?;
+    root.present().map_err(|x| x.to_string())
+}
+
+/// A bar chart with error bars ([`Spec::Bars`]).
+fn bars<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let text = |size: f64| (FONT, size).into_font();
+    let Spec::Bars {
+        title,
+        x_title,
+        y_title,
+        labels,
+        bars,
+    } = spec
+    else {
+        return Err("not a Bars chart".into());
+    };
+    let n = bars.len().max(1) as i32;
+    let top = bars.iter().map(|(m, s)| m + s).fold(1e-9, f64::max) * 1.4;
+    let mut c = ChartBuilder::on(root)
+        .caption(*title, text(22.0))
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(64)
+        .build_cartesian_2d((0..n - 1).into_segmented(), 0.0..top)
+        .map_err(e)?;
+    c.configure_mesh()
+        .disable_x_mesh()
+        .x_desc(*x_title)
+        .y_desc(*y_title)
+        .axis_desc_style(text(16.0))
+        .label_style(text(14.0))
+        .x_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => labels.get(*i as usize).cloned().unwrap_or_default(),
+            SegmentValue::Last => String::new(),
+        })
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(e)?;
+    for (i, &(mean, sd)) in bars.iter().enumerate() {
+        let colour = COLOURS[i % COLOURS.len()];
+        let i = i as i32;
+        let name = labels.get(i as usize).cloned().unwrap_or_default();
+        let mut bar = Rectangle::new(
+            [(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), mean)],
+            colour.filled(),
+        );
+        bar.set_margin(0, 0, 30, 30);
+        c.draw_series(std::iter::once(bar))
             .map_err(e)?
-            .label(format!("{} grasps in {bins} bins", v.len()))
-            .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 12, y + 6)], COLOURS[0].filled()));
-            legend(&mut c, SeriesLabelPosition::UpperRight).map_err(e)?;
-        }
-        Spec::Density {
-            title,
-            x_title,
-            y_title,
-            lo,
-            hi,
-            cells,
-            values,
-            log_tau,
-            points,
-        } => {
-            let n = *cells;
-            let mut c = ChartBuilder::on(root)
-                .caption(*title, text(20.0))
-                .margin(16)
-                .x_label_area_size(48)
-                .y_label_area_size(64)
-                .build_cartesian_2d(lo.0..hi.0, lo.1..hi.1)
-                .map_err(e)?;
-            let (dx, dy) = ((hi.0 - lo.0) / n as f64, (hi.1 - lo.1) / n as f64);
-            let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let bottom = log_tau - 4.0;
-            c.draw_series((0..n * n).map(|i| {
-                let (x, y) = ((i % n) as f64, (i / n) as f64);
-                Rectangle::new(
-                    [
-                        (lo.0 + x * dx, lo.1 + y * dy),
-                        (lo.0 + (x + 1.0) * dx, lo.1 + (y + 1.0) * dy),
-                    ],
-                    viridis((values[i] - bottom) / (top - bottom)).filled(),
-                )
-            }))
-            .map_err(e)?;
-            numeric_axes(&mut c, x_title, y_title, false).map_err(e)?;
-            // Grid units (cell centres) to the plane.
-            let at = |(x, y): (f64, f64)| (lo.0 + (x + 0.5) * dx, lo.1 + (y + 0.5) * dy);
-            c.draw_series(
-                contour(values, n, *log_tau)
-                    .into_iter()
-                    .map(|[a, b]| PathElement::new(vec![at(a), at(b)], WHITE.stroke_width(2))),
-            )
-            .map_err(e)?
-            .label("log-density = log tau (natural inside)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], RGBColor(150, 150, 150).stroke_width(3)));
-            c.draw_series(points.iter().map(|&p| Circle::new(p, 2, RGBColor(20, 20, 20).filled())))
-                .map_err(e)?
-                .label("training postures")
-                .legend(|(x, y)| Circle::new((x + 8, y), 3, RGBColor(20, 20, 20).filled()));
-            legend(&mut c, SeriesLabelPosition::LowerRight).map_err(e)?;
-        }
+            .label(format!("{name}: {mean:.1} ± {sd:.1}"))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 12, y + 6)], colour.filled()));
+        let centre = SegmentValue::CenterOf(i);
+        c.draw_series(std::iter::once(PathElement::new(
+            vec![(centre.clone(), (mean - sd).max(0.0)), (centre, mean + sd)],
+            BLACK.stroke_width(2),
+        )))
+        .map_err(e)?;
     }
-    root.present().map_err(e)
+    legend(&mut c, SeriesLabelPosition::UpperRight).map_err(e)?;
+    Ok(())
+}
+
+/// Series on log-log axes ([`Spec::LogLog`]).
+fn log_log<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let text = |size: f64| (FONT, size).into_font();
+    let Spec::LogLog {
+        title,
+        x_title,
+        y_title,
+        series,
+    } = spec
+    else {
+        return Err("not a LogLog chart".into());
+    };
+    let points = || series.iter().flat_map(|(_, s)| s.iter().copied());
+    let (x0, x1) = decades(points().map(|p| p.0));
+    let (y0, y1) = decades(points().map(|p| p.1));
+    let mut c = ChartBuilder::on(root)
+        .caption(*title, text(22.0))
+        .margin(16)
+        .margin_right(44)
+        .x_label_area_size(48)
+        .y_label_area_size(72)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(e)?;
+    numeric_axes(&mut c, x_title, y_title, true).map_err(e)?;
+    for (k, (name, s)) in series.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let s: Vec<(f64, f64)> = s.iter().copied().filter(|p| p.0 > 0.0 && p.1 > 0.0).collect();
+        c.draw_series(LineSeries::new(s.clone(), colour.stroke_width(3)))
+            .map_err(e)?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(3)));
+        c.draw_series(s.into_iter().map(|p| Circle::new(p, 5, colour.filled())))
+            .map_err(e)?;
+    }
+    legend(&mut c, SeriesLabelPosition::UpperLeft).map_err(e)?;
+    Ok(())
+}
+
+/// A histogram ([`Spec::Histogram`]).
+fn histogram<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let text = |size: f64| (FONT, size).into_font();
+    let Spec::Histogram {
+        title,
+        x_title,
+        values,
+        bins,
+    } = spec
+    else {
+        return Err("not a Histogram chart".into());
+    };
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    let bins = (*bins).max(1);
+    let (mut lo, mut hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 1.0);
+    }
+    // A span too wide to draw (values near the largest floats): none.
+    if !(hi - lo).is_finite() {
+        (lo, hi) = (0.0, 1.0);
+        v.clear();
+    }
+    if hi - lo < 1e-12 * lo.abs().max(1.0) {
+        let pad = 0.5 * lo.abs().max(1e-9);
+        (lo, hi) = (lo - pad, hi + pad);
+    }
+    let width = (hi - lo) / bins as f64;
+    let mut counts = vec![0usize; bins];
+    for x in &v {
+        counts[(((x - lo) / width) as usize).min(bins - 1)] += 1;
+    }
+    let top = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.15;
+    let mut c = ChartBuilder::on(root)
+        .caption(*title, text(20.0))
+        .margin(16)
+        .margin_right(30)
+        .x_label_area_size(48)
+        .y_label_area_size(56)
+        .build_cartesian_2d(lo..hi, 0.0..top)
+        .map_err(e)?;
+    numeric_axes(&mut c, x_title, "grasps", true).map_err(e)?;
+    c.draw_series(counts.iter().enumerate().map(|(k, &n)| {
+        let mut bar = Rectangle::new(
+            [(lo + k as f64 * width, 0.0), (lo + (k + 1) as f64 * width, n as f64)],
+            COLOURS[0].filled(),
+        );
+        bar.set_margin(0, 0, 1, 1);
+        bar
+    }))
+    .map_err(e)?
+    .label(format!("{} grasps in {bins} bins", v.len()))
+    .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 12, y + 6)], COLOURS[0].filled()));
+    legend(&mut c, SeriesLabelPosition::UpperRight).map_err(e)?;
+    Ok(())
+}
+
+/// A heat map with its contour and points ([`Spec::Density`]).
+fn density<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec) -> Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let text = |size: f64| (FONT, size).into_font();
+    let Spec::Density {
+        title,
+        x_title,
+        y_title,
+        lo,
+        hi,
+        cells,
+        values,
+        log_tau,
+        points,
+    } = spec
+    else {
+        return Err("not a Density chart".into());
+    };
+    let n = *cells;
+    let mut c = ChartBuilder::on(root)
+        .caption(*title, text(20.0))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(lo.0..hi.0, lo.1..hi.1)
+        .map_err(e)?;
+    let (dx, dy) = ((hi.0 - lo.0) / n as f64, (hi.1 - lo.1) / n as f64);
+    let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let bottom = log_tau - 4.0;
+    c.draw_series((0..n * n).map(|i| {
+        let (x, y) = ((i % n) as f64, (i / n) as f64);
+        Rectangle::new(
+            [
+                (lo.0 + x * dx, lo.1 + y * dy),
+                (lo.0 + (x + 1.0) * dx, lo.1 + (y + 1.0) * dy),
+            ],
+            viridis((values[i] - bottom) / (top - bottom)).filled(),
+        )
+    }))
+    .map_err(e)?;
+    numeric_axes(&mut c, x_title, y_title, false).map_err(e)?;
+    // Grid units (cell centres) to the plane.
+    let at = |(x, y): (f64, f64)| (lo.0 + (x + 0.5) * dx, lo.1 + (y + 0.5) * dy);
+    c.draw_series(
+        contour(values, n, *log_tau)
+            .into_iter()
+            .map(|[a, b]| PathElement::new(vec![at(a), at(b)], WHITE.stroke_width(2))),
+    )
+    .map_err(e)?
+    .label("log-density = log tau (natural inside)")
+    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], RGBColor(150, 150, 150).stroke_width(3)));
+    c.draw_series(points.iter().map(|&p| Circle::new(p, 2, RGBColor(20, 20, 20).filled())))
+        .map_err(e)?
+        .label("training postures")
+        .legend(|(x, y)| Circle::new((x + 8, y), 3, RGBColor(20, 20, 20).filled()));
+    legend(&mut c, SeriesLabelPosition::LowerRight).map_err(e)?;
+    Ok(())
 }
