@@ -479,8 +479,10 @@ impl<'a> GpuEvaluator<'a> {
     }
 
     /// One submission of at most `capacity` candidates.
-    fn run(&mut self, batch: &Batch, start: usize, n: usize, want_sensors: bool) -> Result<Evaluated, EvalError> {
-        let t = Instant::now();
+    /// Candidates `start..start + n` of `batch` as the kinematics kernel reads them
+    /// (per candidate: the intrinsics, the wrist's rotation and translation, the
+    /// bound), with the intrinsics' dimensions (0: postures) and the stride.
+    fn candidate_data(&self, batch: &Batch, start: usize, n: usize, want_sensors: bool) -> (usize, usize, Vec<f32>) {
         let (dims, intr): (usize, Box<dyn Fn(usize, &mut Vec<f32>)>) = match batch.intrinsics {
             Intrinsics::Postures(p) => (0, Box::new(move |i, out: &mut Vec<f32>| out.extend_from_slice(&p[i]))),
             Intrinsics::Coords(c) => {
@@ -491,7 +493,6 @@ impl<'a> GpuEvaluator<'a> {
                 )
             }
         };
-        // Per candidate: the intrinsics, the wrist (rotation, translation), the bound.
         let stride = if dims == 0 { POSTURE_LEN } else { dims } + 7;
         debug_assert!(dims <= MAX_DIMS);
         // As the CPU's: a bound only where the values alone are asked for.
@@ -509,6 +510,12 @@ impl<'a> GpuEvaluator<'a> {
             data.extend_from_slice(&w.translation.to_array());
             data.push(bound(i));
         }
+        (dims, stride, data)
+    }
+
+    fn run(&mut self, batch: &Batch, start: usize, n: usize, want_sensors: bool) -> Result<Evaluated, EvalError> {
+        let t = Instant::now();
+        let (dims, stride, data) = self.candidate_data(batch, start, n, want_sensors);
         let q = &self.ctx.queue;
         q.write_buffer(&self.params, 0, bytemuck::bytes_of(&self.params(n, dims, stride)));
         q.write_buffer(&self.candidates, 0, bytemuck::cast_slice(&data));
