@@ -212,37 +212,8 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
     for element in &elements {
         let is_vertex = element.name == "vertex";
         let is_face = element.name == "face";
-        let axis = |name: &str| {
-            element
-                .properties
-                .iter()
-                .position(|p| matches!(p, Property::Scalar { name: n, .. } if n == name))
-        };
-        let xyz = if is_vertex {
-            saw_vertex = true;
-            match (axis("x"), axis("y"), axis("z")) {
-                (Some(x), Some(y), Some(z)) => Some([x, y, z]),
-                _ => return Err(bad("the vertex element lacks an x, y or z property")),
-            }
-        } else {
-            None
-        };
-        let face_list = if is_face {
-            element
-                .properties
-                .iter()
-                .position(
-                    |p| matches!(p, Property::List { name, .. } if name == "vertex_indices" || name == "vertex_index"),
-                )
-                .or_else(|| {
-                    element
-                        .properties
-                        .iter()
-                        .position(|p| matches!(p, Property::List { .. }))
-                })
-        } else {
-            None
-        };
+        saw_vertex |= is_vertex;
+        let (xyz, face_list) = roles(element)?;
         if is_face && face_list.is_none() {
             return Err(bad("the face element has no vertex index list"));
         }
@@ -333,6 +304,43 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
         return Err(bad("the header declares no vertex element"));
     }
     Ok(raw)
+}
+
+/// Which of an element's properties are the vertex position's x, y and z (a vertex
+/// element), and which is the face's vertex index list (a face element).
+fn roles(element: &Element) -> Result<(Option<[usize; 3]>, Option<usize>), MeshErrorKind> {
+    let (is_vertex, is_face) = (element.name == "vertex", element.name == "face");
+    let axis = |name: &str| {
+        element
+            .properties
+            .iter()
+            .position(|p| matches!(p, Property::Scalar { name: n, .. } if n == name))
+    };
+    let xyz = if is_vertex {
+        match (axis("x"), axis("y"), axis("z")) {
+            (Some(x), Some(y), Some(z)) => Some([x, y, z]),
+            _ => return Err(bad("the vertex element lacks an x, y or z property")),
+        }
+    } else {
+        None
+    };
+    let face_list = if is_face {
+        element
+            .properties
+            .iter()
+            .position(
+                |p| matches!(p, Property::List { name, .. } if name == "vertex_indices" || name == "vertex_index"),
+            )
+            .or_else(|| {
+                element
+                    .properties
+                    .iter()
+                    .position(|p| matches!(p, Property::List { .. }))
+            })
+    } else {
+        None
+    };
+    Ok((xyz, face_list))
 }
 
 fn read(body: &mut Body, ty: Scalar, element: &Element, instance: usize) -> Result<f64, MeshErrorKind> {
