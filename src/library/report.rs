@@ -117,6 +117,37 @@ fn yes(v: Option<bool>) -> &'static str {
 pub fn write(out: &Path, objects: &[(String, String)], summary: &Summary) -> anyhow::Result<()> {
     let dir = out.join("report");
     std::fs::create_dir_all(&dir)?;
+    let parts = read_parts(out, objects);
+    let all: Vec<&GraspRecord> = parts.iter().flat_map(|p| p.records.iter().map(|(_, _, r)| r)).collect();
+    let shown = charts(&dir, &all)?;
+    let quality = all.iter().any(|r| r.extra.contains_key("quality"));
+    let exists = |rel: &str| out.join(rel).is_file();
+    let page: Markup = html! {
+        (DOCTYPE)
+        html lang="en" {
+            head {
+                meta charset="utf-8";
+                title { "graspforge library report" }
+                style { (PreEscaped(CSS)) }
+            }
+            body {
+                h1 { "graspforge library report" }
+                nav {
+                    a href="#summary" { "Summary" }
+                    @for p in &parts { a href={ "#" (p.slug) } { (p.id) } }
+                }
+                (summary_section(summary, &shown))
+                @for p in &parts {
+                    (object_section(p, quality, &exists))
+                }
+            }
+        }
+    };
+    write_atomically(&dir.join("index.html"), page.into_string().as_bytes())
+}
+
+/// Each done object's records, numbered as its file's lines are.
+fn read_parts(out: &Path, objects: &[(String, String)]) -> Vec<ObjectPart> {
     let mut parts = Vec::new();
     for (id, s) in objects {
         let s = s.clone();
@@ -137,7 +168,12 @@ pub fn write(out: &Path, objects: &[(String, String)], summary: &Summary) -> any
             records,
         });
     }
-    let all: Vec<&GraspRecord> = parts.iter().flat_map(|p| p.records.iter().map(|(_, _, r)| r)).collect();
+    parts
+}
+
+/// The measures the records have, with their quartiles; each one's histogram written
+/// beside the page.
+fn charts(dir: &Path, all: &[&GraspRecord]) -> anyhow::Result<Vec<(&'static Measure, [f64; 5])>> {
     // The measures there are, their quartiles and charts.
     let mut shown = Vec::new();
     for m in &MEASURES {
@@ -163,104 +199,95 @@ pub fn write(out: &Path, objects: &[(String, String)], summary: &Summary) -> any
         write_atomically(&dir.join(format!("{}.png", m.stem)), &png)?;
         shown.push((m, q));
     }
-    let quality = all.iter().any(|r| r.extra.contains_key("quality"));
-    let exists = |rel: &str| out.join(rel).is_file();
-    let page: Markup = html! {
-        (DOCTYPE)
-        html lang="en" {
-            head {
-                meta charset="utf-8";
-                title { "graspforge library report" }
-                style { (PreEscaped(CSS)) }
+    Ok(shown)
+}
+
+/// The summary: counts, failures, quartiles and the measures' charts.
+fn summary_section(summary: &Summary, shown: &[(&Measure, [f64; 5])]) -> Markup {
+    html! {
+        h2 id="summary" { "Summary" }
+        table {
+            tr { th.l { "objects" } td { (summary.objects) } }
+            tr { th.l { "made in this run" } td { (summary.synthesized) } }
+            tr { th.l { "already done" } td { (summary.already_done) } }
+            tr { th.l { "failed" } td { (summary.failed) } }
+            tr { th.l { "grasps" } td { (summary.grasps) } }
+            tr { th.l { "sound" } td { (summary.sound_grasps) } }
+            tr { th.l { "in force closure" } td { (summary.force_closure_grasps) } }
+            @if let Some(h) = summary.hold_grasps { tr { th.l { "hold in the physics test" } td { (h) } } }
+        }
+        @if !summary.failures.is_empty() {
+            h3 { "Failures" }
+            table {
+                tr { th.l { "object" } th.l { "why" } }
+                @for (id, why) in &summary.failures { tr { td.l { (id) } td.l { (why) } } }
             }
-            body {
-                h1 { "graspforge library report" }
-                nav {
-                    a href="#summary" { "Summary" }
-                    @for p in &parts { a href={ "#" (p.slug) } { (p.id) } }
+        }
+        h3 { "Quartiles" }
+        table {
+            tr { th.l { "measure" } th { "min" } th { "25%" } th { "median" } th { "75%" } th { "max" } }
+            @for (m, q) in shown {
+                tr {
+                    td.l { (m.name) @if !m.unit.is_empty() { " (" (m.unit) ")" } }
+                    @for v in q { td { (number(Some(*v), 3)) } }
                 }
-                h2 id="summary" { "Summary" }
-                table {
-                    tr { th.l { "objects" } td { (summary.objects) } }
-                    tr { th.l { "made in this run" } td { (summary.synthesized) } }
-                    tr { th.l { "already done" } td { (summary.already_done) } }
-                    tr { th.l { "failed" } td { (summary.failed) } }
-                    tr { th.l { "grasps" } td { (summary.grasps) } }
-                    tr { th.l { "sound" } td { (summary.sound_grasps) } }
-                    tr { th.l { "in force closure" } td { (summary.force_closure_grasps) } }
-                    @if let Some(h) = summary.hold_grasps { tr { th.l { "hold in the physics test" } td { (h) } } }
-                }
-                @if !summary.failures.is_empty() {
-                    h3 { "Failures" }
-                    table {
-                        tr { th.l { "object" } th.l { "why" } }
-                        @for (id, why) in &summary.failures { tr { td.l { (id) } td.l { (why) } } }
+            }
+        }
+        @for (m, _) in shown {
+            figure {
+                img src={ (m.stem) ".png" } alt={ "distribution of " (m.name) } width="480";
+            }
+        }
+    }
+}
+
+/// One object's section: its contact sheet and a row per grasp.
+fn object_section(p: &ObjectPart, quality: bool, exists: &dyn Fn(&str) -> bool) -> Markup {
+    html! {
+        h2 id=(p.slug) { (p.id) }
+        p { (p.records.len()) " grasps; records in "
+            a href={ "../objects/" (p.slug) "/grasps.jsonl" } { "grasps.jsonl" } }
+        @let sheet = format!("objects/{}/thumbnails/contact-sheet.png", p.slug);
+        @if exists(&sheet) {
+            img.sheet src={ "../" (sheet) } alt={ "contact sheet of " (p.id) };
+        }
+        table {
+            tr {
+                th { "rank" } th { "grasp" } th { "M" } th { "distance (cm)" } th { "angle (rad)" }
+                th { "penetration" } th { "contacts" } th { "groups" } th { "epsilon" } th { "force closure" }
+                @if quality { th { "depth (mm)" } th { "volume (cm³)" } th { "sim (cm)" } th { "holds" } }
+                th { "scene" } th.l { "record" }
+            }
+            @for (line_no, line, r) in &p.records {
+                @let rank = field(r, &["rank"]).map_or(*line_no, |x| x as usize);
+                @let thumb = format!("objects/{}/thumbnails/grasp-{rank:02}.png", p.slug);
+                @let scene = format!("objects/{}/scenes/grasp-{rank:02}.glb", p.slug);
+                tr id={ (p.slug) "-" (rank) } {
+                    td { (rank) }
+                    td { @if exists(&thumb) { img.thumb src={ "../" (thumb) } alt={ "grasp " (rank) " of " (p.id) }; } }
+                    td { (number(field(r, &["metric", "total"]), 2)) }
+                    td { (number(field(r, &["metric", "distance"]), 2)) }
+                    td { (number(field(r, &["metric", "angle"]), 2)) }
+                    td { (number(field(r, &["metric", "penetration"]), 1)) }
+                    td { (number(field(r, &["metric", "contacts"]), 0)) }
+                    td { (number(field(r, &["metric", "contact_groups"]), 0)) }
+                    td { (number(field(r, &["epsilon"]), 4)) }
+                    td { (yes(flag(r, &["force_closure"]))) }
+                    @if quality {
+                        td { (number(field(r, &["quality", "penetration_depth_m"]).map(|m| 1000.0 * m), 2)) }
+                        td { (number(field(r, &["quality", "penetration_volume_cm3"]), 3)) }
+                        td { (number(mean_displacement(r).map(|m| 100.0 * m), 2)) }
+                        td { (yes(flag(r, &["quality", "hold"]))) }
                     }
-                }
-                h3 { "Quartiles" }
-                table {
-                    tr { th.l { "measure" } th { "min" } th { "25%" } th { "median" } th { "75%" } th { "max" } }
-                    @for (m, q) in &shown {
-                        tr {
-                            td.l { (m.name) @if !m.unit.is_empty() { " (" (m.unit) ")" } }
-                            @for v in q { td { (number(Some(*v), 3)) } }
-                        }
-                    }
-                }
-                @for (m, _) in &shown {
-                    figure {
-                        img src={ (m.stem) ".png" } alt={ "distribution of " (m.name) } width="480";
-                    }
-                }
-                @for p in &parts {
-                    h2 id=(p.slug) { (p.id) }
-                    p { (p.records.len()) " grasps; records in "
-                        a href={ "../objects/" (p.slug) "/grasps.jsonl" } { "grasps.jsonl" } }
-                    @let sheet = format!("objects/{}/thumbnails/contact-sheet.png", p.slug);
-                    @if exists(&sheet) {
-                        img.sheet src={ "../" (sheet) } alt={ "contact sheet of " (p.id) };
-                    }
-                    table {
-                        tr {
-                            th { "rank" } th { "grasp" } th { "M" } th { "distance (cm)" } th { "angle (rad)" }
-                            th { "penetration" } th { "contacts" } th { "groups" } th { "epsilon" } th { "force closure" }
-                            @if quality { th { "depth (mm)" } th { "volume (cm³)" } th { "sim (cm)" } th { "holds" } }
-                            th { "scene" } th.l { "record" }
-                        }
-                        @for (line_no, line, r) in &p.records {
-                            @let rank = field(r, &["rank"]).map_or(*line_no, |x| x as usize);
-                            @let thumb = format!("objects/{}/thumbnails/grasp-{rank:02}.png", p.slug);
-                            @let scene = format!("objects/{}/scenes/grasp-{rank:02}.glb", p.slug);
-                            tr id={ (p.slug) "-" (rank) } {
-                                td { (rank) }
-                                td { @if exists(&thumb) { img.thumb src={ "../" (thumb) } alt={ "grasp " (rank) " of " (p.id) }; } }
-                                td { (number(field(r, &["metric", "total"]), 2)) }
-                                td { (number(field(r, &["metric", "distance"]), 2)) }
-                                td { (number(field(r, &["metric", "angle"]), 2)) }
-                                td { (number(field(r, &["metric", "penetration"]), 1)) }
-                                td { (number(field(r, &["metric", "contacts"]), 0)) }
-                                td { (number(field(r, &["metric", "contact_groups"]), 0)) }
-                                td { (number(field(r, &["epsilon"]), 4)) }
-                                td { (yes(flag(r, &["force_closure"]))) }
-                                @if quality {
-                                    td { (number(field(r, &["quality", "penetration_depth_m"]).map(|m| 1000.0 * m), 2)) }
-                                    td { (number(field(r, &["quality", "penetration_volume_cm3"]), 3)) }
-                                    td { (number(mean_displacement(r).map(|m| 100.0 * m), 2)) }
-                                    td { (yes(flag(r, &["quality", "hold"]))) }
-                                }
-                                td { @if exists(&scene) { a href={ "../" (scene) } { "grasp-" (format!("{rank:02}")) ".glb" } } @else { "—" } }
-                                td.l {
-                                    details {
-                                        summary { "line " (line_no) }
-                                        pre { (line) }
-                                    }
-                                }
-                            }
+                    td { @if exists(&scene) { a href={ "../" (scene) } { "grasp-" (format!("{rank:02}")) ".glb" } } @else { "—" } }
+                    td.l {
+                        details {
+                            summary { "line " (line_no) }
+                            pre { (line) }
                         }
                     }
                 }
             }
         }
-    };
-    write_atomically(&dir.join("index.html"), page.into_string().as_bytes())
+    }
 }
