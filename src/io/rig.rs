@@ -434,6 +434,55 @@ impl<'a> RigScene<'a> {
 
     /// The glTF (`.glb`) of the hand posed on the object by the grasp `name`: see the
     /// module notes.
+    /// Adds the object, in the object's frame (the scene's), grey, as a root of scene
+    /// `scene`; for a Z-up file, one root turning the rest.
+    fn add_object(&self, doc: &mut Value, bin: &mut Vec<u8>, scene: usize) {
+        let skinned = &self.skinned;
+        let p = accessor(doc, bin, &self.positions, "VEC3", Some(34962), true);
+        let nrm = accessor(doc, bin, &self.normals, "VEC3", Some(34962), false);
+        let indices = &self.indices;
+        let iv = view(doc, bin, bytemuck::cast_slice(indices), Some(34963));
+        let ia = push(
+            doc,
+            "accessors",
+            json!({"bufferView": iv, "componentType": 5125, "count": indices.len(), "type": "SCALAR"}),
+        );
+        let material = push(
+            doc,
+            "materials",
+            json!({"name": "object", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.7, 0.72, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}}),
+        );
+        let mesh = push(
+            doc,
+            "meshes",
+            json!({"name": "object", "primitives": [{"attributes": {"POSITION": p, "NORMAL": nrm}, "indices": ia, "material": material}]}),
+        );
+        let node = push(doc, "nodes", json!({"name": "object", "mesh": mesh}));
+        if !doc["scenes"][scene]["nodes"].is_array() {
+            doc["scenes"][scene]["nodes"] = json!([]);
+        }
+        let roots = doc["scenes"][scene]["nodes"].as_array_mut().expect("an array");
+        roots.push(json!(node));
+        if self.up_z {
+            // One root turns the rest, -90 degrees about x (the file's +Z becomes glTF's
+            // +Y); skinned meshes stay roots without transforms, placed by their joints.
+            let (kept, turned): (Vec<Value>, Vec<Value>) = roots
+                .drain(..)
+                .partition(|r| r.as_u64().is_some_and(|i| skinned.contains(&(i as usize))));
+            *roots = kept;
+            let h = std::f32::consts::FRAC_1_SQRT_2;
+            let up = push(
+                doc,
+                "nodes",
+                json!({"name": "Z-up to Y-up", "rotation": [-h, 0.0, 0.0, h], "children": turned}),
+            );
+            doc["scenes"][scene]["nodes"]
+                .as_array_mut()
+                .expect("an array")
+                .insert(0, json!(up));
+        }
+    }
+
     pub fn posed(&self, grasp: &Posture, wrist: &WristPose, name: &str) -> Result<Vec<u8>, RigError> {
         let (hand, rest, skinned) = (self.hand, &self.rest, &self.skinned);
         let (mut doc, mut bin) = (self.doc.clone(), self.bin.clone());
@@ -526,50 +575,7 @@ impl<'a> RigScene<'a> {
             "animations",
             json!({"name": format!("{name} close"), "samplers": samplers, "channels": channels}),
         );
-        // The object, in the object's frame (the scene's), grey.
-        let p = accessor(&mut doc, &mut bin, &self.positions, "VEC3", Some(34962), true);
-        let nrm = accessor(&mut doc, &mut bin, &self.normals, "VEC3", Some(34962), false);
-        let indices = &self.indices;
-        let iv = view(&mut doc, &mut bin, bytemuck::cast_slice(indices), Some(34963));
-        let ia = push(
-            &mut doc,
-            "accessors",
-            json!({"bufferView": iv, "componentType": 5125, "count": indices.len(), "type": "SCALAR"}),
-        );
-        let material = push(
-            &mut doc,
-            "materials",
-            json!({"name": "object", "pbrMetallicRoughness": {"baseColorFactor": [0.7, 0.7, 0.72, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}}),
-        );
-        let mesh = push(
-            &mut doc,
-            "meshes",
-            json!({"name": "object", "primitives": [{"attributes": {"POSITION": p, "NORMAL": nrm}, "indices": ia, "material": material}]}),
-        );
-        let node = push(&mut doc, "nodes", json!({"name": "object", "mesh": mesh}));
-        if !doc["scenes"][scene]["nodes"].is_array() {
-            doc["scenes"][scene]["nodes"] = json!([]);
-        }
-        let roots = doc["scenes"][scene]["nodes"].as_array_mut().expect("an array");
-        roots.push(json!(node));
-        if self.up_z {
-            // One root turns the rest, -90 degrees about x (the file's +Z becomes glTF's
-            // +Y); skinned meshes stay roots without transforms, placed by their joints.
-            let (kept, turned): (Vec<Value>, Vec<Value>) = roots
-                .drain(..)
-                .partition(|r| r.as_u64().is_some_and(|i| skinned.contains(&(i as usize))));
-            *roots = kept;
-            let h = std::f32::consts::FRAC_1_SQRT_2;
-            let up = push(
-                &mut doc,
-                "nodes",
-                json!({"name": "Z-up to Y-up", "rotation": [-h, 0.0, 0.0, h], "children": turned}),
-            );
-            doc["scenes"][scene]["nodes"]
-                .as_array_mut()
-                .expect("an array")
-                .insert(0, json!(up));
-        }
+        self.add_object(&mut doc, &mut bin, scene);
         if doc["buffers"].get(0).is_none() {
             doc["buffers"] = json!([{}]);
         }
