@@ -230,19 +230,8 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
             }
             continue;
         }
-        // Never trust a count in the header beyond what the body could hold: each
-        // entry takes at least its scalars and list lengths (binary), or a character
-        // and a separator per property (ASCII).
-        let min_size: usize = element
-            .properties
-            .iter()
-            .map(|p| match (encoding, p) {
-                (Encoding::Ascii, _) => 2,
-                (_, Property::Scalar { ty, .. }) => ty.size(),
-                (_, Property::List { count, .. }) => count.size(),
-            })
-            .sum();
-        if element.count.saturating_mul(min_size) > body.remaining().saturating_add(1) {
+        // Never trust a count in the header beyond what the body could hold.
+        if element.count.saturating_mul(min_entry_size(element, encoding)) > body.remaining().saturating_add(1) {
             return Err(truncated(element, 0));
         }
         // Reserve what the body could hold: a vertex takes at least 6 bytes, a face
@@ -304,6 +293,20 @@ pub(super) fn parse(bytes: &[u8]) -> Result<RawMesh, MeshErrorKind> {
         return Err(bad("the header declares no vertex element"));
     }
     Ok(raw)
+}
+
+/// The fewest bytes an entry of `element` takes: its scalars and list lengths
+/// (binary), or a character and a separator per property (ASCII).
+fn min_entry_size(element: &Element, encoding: Encoding) -> usize {
+    element
+        .properties
+        .iter()
+        .map(|p| match (encoding, p) {
+            (Encoding::Ascii, _) => 2,
+            (_, Property::Scalar { ty, .. }) => ty.size(),
+            (_, Property::List { count, .. }) => count.size(),
+        })
+        .sum()
 }
 
 /// Which of an element's properties are the vertex position's x, y and z (a vertex

@@ -94,6 +94,17 @@ fn tokens(text: &str) -> Vec<(usize, &str)> {
         .collect()
 }
 
+/// A CHANNELS name's channel (any case).
+fn channel_of(name: &str) -> Option<Channel> {
+    Some(match name.to_ascii_lowercase().as_str() {
+        "xposition" | "yposition" | "zposition" => Channel::Position,
+        "xrotation" => Channel::RotX,
+        "yrotation" => Channel::RotY,
+        "zrotation" => Channel::RotZ,
+        _ => return None,
+    })
+}
+
 impl Bvh {
     pub fn parse(text: &str, path: &Path) -> Result<Bvh, ImportError> {
         let toks = tokens(text);
@@ -163,13 +174,7 @@ impl Bvh {
                     };
                     for _ in 0..n {
                         let (l2, c) = next(&mut i)?;
-                        let kind = match c.to_ascii_lowercase().as_str() {
-                            "xposition" | "yposition" | "zposition" => Channel::Position,
-                            "xrotation" => Channel::RotX,
-                            "yrotation" => Channel::RotY,
-                            "zrotation" => Channel::RotZ,
-                            _ => return Err(err(l2, format!("unknown channel \"{c}\""))),
-                        };
+                        let kind = channel_of(c).ok_or_else(|| err(l2, format!("unknown channel \"{c}\"")))?;
                         joints[j].channels.push((kind, channel_count));
                         channel_count += 1;
                     }
@@ -331,6 +336,36 @@ fn aligning_rotation(own: &[DVec3], file: &[DVec3]) -> Option<DMat3> {
     (residual <= 1e-10 * spread_file).then_some(r)
 }
 
+/// Each posture joint's chain: BVH joints from just below its posture parent (or the
+/// wrist) down to itself (`ids`: the posture joints' BVH joints).
+fn chains_of(bvh: &Bvh, ids: &[usize], wrist: usize, path: &Path) -> Result<Vec<Vec<usize>>, ImportError> {
+    let mut chains: Vec<Vec<usize>> = Vec::with_capacity(JOINT_COUNT);
+    for j in 0..JOINT_COUNT {
+        let stop = crate::hand::parent(j).map_or(wrist, |p| ids[p]);
+        let mut chain = Vec::new();
+        let mut k = Some(ids[j]);
+        while let Some(i) = k {
+            if i == stop {
+                break;
+            }
+            chain.push(i);
+            k = bvh.joints[i].parent;
+        }
+        if k.is_none() {
+            return Err(file_error(
+                path,
+                format!(
+                    "{} ({}) does not hang below {}",
+                    bvh.joints[ids[j]].name, JOINT_NAMES[j], bvh.joints[stop].name
+                ),
+            ));
+        }
+        chain.reverse();
+        chains.push(chain);
+    }
+    Ok(chains)
+}
+
 /// Reads a BVH file's hand as postures of `hand`.
 pub fn read(path: &Path, map: Option<&BvhNameMap>, hand: &Hand) -> Result<Demonstrations, ImportError> {
     let bvh = Bvh::parse(&read_text(path)?, path)?;
@@ -372,32 +407,7 @@ pub fn read(path: &Path, map: Option<&BvhNameMap>, hand: &Hand) -> Result<Demons
     let ids: Vec<usize> = (0..JOINT_COUNT)
         .map(|j| lookup(&map.joints[j], JOINT_NAMES[j]))
         .collect::<Result<_, _>>()?;
-    // Each posture joint's chain: BVH joints from just below its posture parent (or
-    // the wrist) down to itself.
-    let mut chains: Vec<Vec<usize>> = Vec::with_capacity(JOINT_COUNT);
-    for j in 0..JOINT_COUNT {
-        let stop = crate::hand::parent(j).map_or(wrist, |p| ids[p]);
-        let mut chain = Vec::new();
-        let mut k = Some(ids[j]);
-        while let Some(i) = k {
-            if i == stop {
-                break;
-            }
-            chain.push(i);
-            k = bvh.joints[i].parent;
-        }
-        if k.is_none() {
-            return Err(file_error(
-                path,
-                format!(
-                    "{} ({}) does not hang below {}",
-                    bvh.joints[ids[j]].name, JOINT_NAMES[j], bvh.joints[stop].name
-                ),
-            ));
-        }
-        chain.reverse();
-        chains.push(chain);
-    }
+    let chains = chains_of(&bvh, &ids, wrist, path)?;
     // The hand frame of the rest skeleton.
     let w = bvh.rest_position(wrist);
     let x = (bvh.rest_position(ids[3]) - w).normalize_or_zero();
