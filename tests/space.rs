@@ -410,10 +410,12 @@ fn the_default_models_are_reproduced_from_the_generator_and_seed() {
     for t in GraspType::ALL {
         assert!(set.get(Some(t.name()), Path::new("x")).is_ok(), "{}", t.name());
     }
-    // tau: about 1% of the training postures fall below it.
+    // tau: about 1% of the general model's training postures (every type's but the
+    // hook's) fall below it.
     let all = set.get(None, Path::new("x")).unwrap();
-    let mut below = demos.postures.clone();
-    graspforge::space::pca::make_continuous(&mut below, &demos.sequence);
+    let general = demos.general();
+    let mut below = general.postures.clone();
+    graspforge::space::pca::make_continuous(&mut below, &general.sequence);
     let share = below
         .iter()
         .filter(|p| all.posture_log_density(p) < all.log_tau)
@@ -449,7 +451,10 @@ fn a_type_model_holds_postures_of_its_type() {
             t.name(),
             feasible(t.name(), &ps)
         );
-        assert!(feasible("all", &ps) > 0.8, "all on {}", t.name());
+        // The general model is not trained on hooks (see synthetic::CALIBRATION).
+        if t != GraspType::Hook {
+            assert!(feasible("all", &ps) > 0.8, "all on {}", t.name());
+        }
     }
     // Postures decoded from a type's own space are of that type: among its training
     // samples (re-projected) that are much nearer a closed grasp than the open hand, the
@@ -484,9 +489,10 @@ fn a_type_model_holds_postures_of_its_type() {
         // Cylindrical, spherical, tip and lateral grasps all curl the fingers and
         // differ mostly in how much and in the thumb, and each finger conforms to its
         // object on its own, so they share part of their closed postures; chance is 1
-        // in 6.
+        // in 6 (the default models' calibration moves every type's flexion towards the
+        // knuckles, so they share more than the textbook table's did: spherical 47%).
         assert!(
-            total > 100 && right as f64 > 0.5 * total as f64,
+            total > 100 && right as f64 > 0.4 * total as f64,
             "{}: {right} of {total}",
             t.name()
         );
@@ -557,12 +563,14 @@ fn the_full_density_sees_what_the_projection_misses() {
     let hand = Hand::embedded_default();
     let mean = m.pca.reproject(&vec![0.0; m.dims()]);
     assert!(m.is_natural(&mean) && m.posture_log_density(&mean) >= m.log_tau);
-    // The index alone curled 60 degrees more at the PIP and DIP, the rest extended by
-    // as much, so that the projection barely moves.
-    let mut odd = mean;
-    for (j, d) in [(1, 1.05), (2, 1.05), (4, -0.35), (5, -0.35), (7, -0.35), (10, -0.35)] {
-        hand.flex(&mut odd, j, d);
+    // The index alone curled 60 degrees more at the PIP and DIP, less whatever of that
+    // lies in the grasp space, so that the projection does not move at all.
+    let mut curled = mean;
+    for j in [1, 2] {
+        hand.flex(&mut curled, j, 1.05);
     }
+    let back = m.pca.reproject(&m.pca.project(&curled));
+    let odd: [f32; 45] = std::array::from_fn(|k| curled[k] - (back[k] - mean[k]));
     assert!(
         m.posture_log_density(&odd) >= m.log_tau,
         "the projection alone calls it natural"
@@ -575,8 +583,9 @@ fn the_full_density_sees_what_the_projection_misses() {
     );
     // The trained full tau: about 1% of the training postures fall below it.
     let demos = synthetic::generate(&hand, &Default::default(), synthetic::DEFAULT_SEED);
-    let mut ps = demos.postures.clone();
-    graspforge::space::pca::make_continuous(&mut ps, &demos.sequence);
+    let general = demos.general();
+    let mut ps = general.postures.clone();
+    graspforge::space::pca::make_continuous(&mut ps, &general.sequence);
     let below = ps.iter().filter(|p| !m.is_natural(p)).count() as f64 / ps.len() as f64;
     assert!((below - 0.01).abs() < 0.002, "{below}");
 }

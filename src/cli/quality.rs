@@ -217,6 +217,8 @@ fn write_hold_scenes(
             "gravity_m_s2": PROTOCOL.gravity_m_s2,
             "directions": directions,
             "pass_m": PROTOCOL.pass_m,
+            "contact_time_constant_s": PROTOCOL.contact_time_constant_s,
+            "contact_damping_ratio": PROTOCOL.contact_damping_ratio,
         },
         "object": {
             "path": std::fs::canonicalize(&mesh_path)?.display().to_string(),

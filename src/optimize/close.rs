@@ -11,14 +11,15 @@
 //!    [`Start::OpenFingers`], the open hand, the palm leads: the power grasp's palm
 //!    on the object).
 //! 3. **Close.** Every digit flexes at once along its [`Synergy`] (the finger MCP
-//!    leading, the PIP at half its rate and the DIP at two thirds of the PIP's, the
+//!    leading, the PIP at about a third of its rate and the DIP at 2/3 of the PIP's, the
 //!    fingers converging as they flex; the thumb opposing), by *conservative
 //!    advancement*: every step is as long as the nearest digit's gap to the object
 //!    over a bound on how fast any of its points moves, so no step passes through the
 //!    object. When a segment touches (gap within [`TOUCH_M`]) its joint and those
 //!    before it stop and the joints beyond go on, until the tip's segment touches,
 //!    every joint reaches its limit, or the steps run out; a DIP never flexes more
-//!    than its PIP allows ([`DIP_SLACK_RAD`]: the two are coupled in a human finger).
+//!    than its PIP allows ([`DIP_PER_PIP`] and [`DIP_SLACK_RAD`]: the two are coupled
+//!    in a human finger).
 //!    A step that would take the posture out of the model's full density
 //!    ([`GraspSpace::is_natural`]) is not taken: closing stays natural.
 //!
@@ -26,6 +27,7 @@
 
 use glam::{Affine3A, Vec3};
 
+use crate::hand::anthropometry::DIP_PER_PIP;
 use crate::hand::collision::{Core, segment_of};
 use crate::hand::posture::joint as joint_rotation;
 use crate::hand::{Hand, Posture, WristPose};
@@ -45,9 +47,10 @@ pub const LOOK_AHEAD_M: f32 = 0.01;
 pub const MAX_STEPS: usize = 120;
 /// Flexion given up per step when a digit extends to clear the object (radians).
 pub const OPEN_STEP_RAD: f32 = 0.05;
-/// A finger's DIP flexes at most 2/3 of its PIP's flexion plus this (radians): the
-/// distal joint follows the middle one (Rijpkema & Girard 1991), with some play.
-pub const DIP_SLACK_RAD: f32 = 0.2;
+/// A finger's DIP flexes at most [`DIP_PER_PIP`] of its PIP's flexion plus this
+/// (radians): the distal joint follows the middle one (Rijpkema & Girard 1991), with
+/// a little play.
+pub const DIP_SLACK_RAD: f32 = 0.03;
 /// Wrist retreats at most.
 pub const MAX_RETREATS: usize = 12;
 /// How far the hand may approach the object along the palm's normal (metres).
@@ -64,13 +67,17 @@ pub struct Synergy {
 /// Per radian of finger MCP flexion, the PIP's and the DIP's: the MCP leads, so that a
 /// finger closing on an object swings about its knuckle until the proximal phalanx
 /// meets it and then curls, each phalanx coming to rest on the object in turn, as in
-/// a power grasp's wrap; the DIP at 2/3 of the PIP (Rijpkema & Girard 1991).
-pub const FINGER_RATES: [f32; 3] = [1.0, 0.5, 1.0 / 3.0];
+/// a power grasp's wrap; the PIP at about a third of the MCP's rate (annotated human
+/// grasps of household objects, YCB-Affordance's, the reference graspforge is checked
+/// against, flex the MCPs 55-70 degrees and the PIPs 20-35), the DIP at about 2/3 of
+/// the PIP (Rijpkema & Girard 1991).
+pub const FINGER_RATES: [f32; 3] = [1.0, 0.35, 0.23];
 /// The thumb's opposition, per radian of CMC flexion: CMC abduction (anteposition) and
 /// twist (a negative twist pronates the thumb, turning its pad to the fingers), then
 /// MCP and IP flexion (Kapandji: opposition is flexion, anteposition and pronation of
-/// the first metacarpal).
-pub const THUMB_RATES: [f32; 5] = [1.0, 0.8, -0.4, 0.4, 0.3];
+/// the first metacarpal), the MCP more than the IP (Hume et al. 1990: functional
+/// flexion of the thumb's MCP 21, its IP 18 degrees, reached after the CMC's).
+pub const THUMB_RATES: [f32; 5] = [1.0, 0.8, -0.4, 0.6, 0.2];
 
 impl Synergy {
     /// The human coupling of `hand`'s own joints (see [`FINGER_RATES`] and
@@ -141,7 +148,7 @@ impl Synergy {
             }
             let (c, _, hi) = hand.flexion(posture, 3 * d + k);
             let hi = if d < 4 && k == 2 {
-                hi.min(hand.flexion(posture, 3 * d + 1).0 * 2.0 / 3.0 + DIP_SLACK_RAD)
+                hi.min(hand.flexion(posture, 3 * d + 1).0 * DIP_PER_PIP + DIP_SLACK_RAD)
             } else {
                 hi
             };
@@ -382,7 +389,7 @@ impl Closer<'_> {
                         let rate = self.synergy.flexion_rate(self.hand, d, k);
                         let (c, _, hi) = self.hand.flexion(&next, 3 * d + k);
                         let hi = if d < 4 && k == 2 {
-                            hi.min(self.hand.flexion(&next, 3 * d + 1).0 * 2.0 / 3.0 + DIP_SLACK_RAD)
+                            hi.min(self.hand.flexion(&next, 3 * d + 1).0 * DIP_PER_PIP + DIP_SLACK_RAD)
                         } else {
                             hi
                         };
@@ -450,10 +457,19 @@ pub enum Start {
     OpenFingers,
 }
 
+/// The open hand of a reach to grasp, as the default model's demonstrations start
+/// their closing ([`crate::space::synthetic`]): each finger's MCP, PIP and DIP flexed
+/// by these (degrees), the thumb's CMC flexed, abducted beside the palm and twisted by
+/// these, its MCP and IP flexed by these.
+pub const OPEN_FINGER_DEG: [f32; 3] = [7.0, 6.0, 4.0];
+pub const OPEN_THUMB_DEG: [f32; 5] = [5.0, 30.0, -5.0, 5.0, 5.0];
+
 /// `posture` with the hand opened for a power grasp's reach: every finger opened
-/// along its synergy until no joint of it is flexed (its spread kept), the thumb laid
-/// flat beside the palm (no rotation at any of its joints), so that nothing but the
-/// palm leads the approach.
+/// along its synergy until no joint of it is flexed (its spread kept) and then flexed
+/// a little, as a reaching hand is ([`OPEN_FINGER_DEG`]), the thumb abducted beside the
+/// palm ([`OPEN_THUMB_DEG`]), so that the palm leads the approach from a posture the
+/// model knows (a flat hand with the thumb laid in the palm's plane is none it was
+/// shown, and closing from it would be held back at once).
 fn open_hand(hand: &Hand, synergy: &Synergy, posture: &Posture) -> Posture {
     let mut p = *posture;
     for d in 0..4 {
@@ -466,7 +482,22 @@ fn open_hand(hand: &Hand, synergy: &Synergy, posture: &Posture) -> Posture {
             }
         }
     }
-    p[36..45].fill(0.0);
+    for d in 0..4 {
+        for (k, deg) in OPEN_FINGER_DEG.iter().enumerate() {
+            add_joint(
+                &mut p,
+                3 * d + k,
+                hand.joints[3 * d + k].axes.flexion * deg.to_radians(),
+            );
+        }
+    }
+    let [flex, abduct, twist, mcp, ip] = OPEN_THUMB_DEG.map(f32::to_radians);
+    let cmc = &hand.joints[12].axes;
+    let r = cmc.flexion * flex + cmc.abduction * abduct + cmc.twist * twist;
+    p[36..39].copy_from_slice(&r.to_array());
+    p[39..45].fill(0.0);
+    add_joint(&mut p, 13, hand.joints[13].axes.flexion * mcp);
+    add_joint(&mut p, 14, hand.joints[14].axes.flexion * ip);
     p
 }
 

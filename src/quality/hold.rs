@@ -19,7 +19,11 @@
 //!   then held for the whole test, against a viscous joint damping of
 //!   [`Protocol::joint_damping_nms`]; the digits that do not touch keep their posture;
 //! - **friction** [`Protocol::friction`] (Coulomb) between hand and object, no
-//!   restitution;
+//!   restitution; contacts as stiff as a damped spring of time constant
+//!   [`Protocol::contact_time_constant_s`] and damping ratio
+//!   [`Protocol::contact_damping_ratio`] (MuJoCo's `solref`; rapier's own default, a
+//!   30 Hz spring damped ten times over, is a game's: under it a 100 g object creeps
+//!   centimetres through a grasp that MuJoCo holds to a tenth of a millimetre);
 //! - **the disturbance**: [`Protocol::squeeze_s`] of squeeze with no gravity, then
 //!   gravity ([`Protocol::gravity_m_s2`]) along one of +x, -x, +y, -y, +z, -z (object
 //!   frame) for [`Protocol::hold_s`], each direction in a fresh world, steps of
@@ -65,6 +69,11 @@ pub struct Protocol {
     pub gravity_m_s2: f32,
     pub pass_m: f32,
     pub dt_s: f32,
+    /// How soft a contact is: it pushes back as a damped spring of this time constant
+    /// (s; natural frequency 1 / (2 pi this)) ...
+    pub contact_time_constant_s: f32,
+    /// ... and this damping ratio (1: critically damped).
+    pub contact_damping_ratio: f32,
 }
 
 /// The protocol of [`hold`].
@@ -82,6 +91,8 @@ pub const PROTOCOL: Protocol = Protocol {
     gravity_m_s2: 9.81,
     pass_m: 0.02,
     dt_s: 1.0 / 240.0,
+    contact_time_constant_s: 0.002,
+    contact_damping_ratio: 1.0,
 };
 
 pub const MAX_TRIANGLES: usize = 10_000;
@@ -318,6 +329,12 @@ pub fn simulate(
     let mut world = PhysicsWorld::default();
     world.gravity = Vector::ZERO;
     world.integration_parameters.dt = p.dt_s;
+    let contact = SpringCoefficients {
+        natural_frequency: 1.0 / (std::f32::consts::TAU * p.contact_time_constant_s),
+        damping_ratio: p.contact_damping_ratio,
+    };
+    world.integration_parameters.contact_softness = contact;
+    world.integration_parameters.static_contact_softness = contact;
     let (body, _) = world.insert(
         RigidBodyBuilder::dynamic().ccd_enabled(true).can_sleep(false),
         ColliderBuilder::new(object.shape.clone())

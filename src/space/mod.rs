@@ -151,8 +151,9 @@ pub fn minimum_samples(dims: usize) -> usize {
     (gmm::Gmm::parameters(1, dims) + 1).max(dims + 2)
 }
 
-/// Trains the general model ("all") and, when the demonstrations carry labels, one
-/// model per label. Labels with too few postures for a model are skipped and named in
+/// Trains the general model ("all": on every posture but those of the classes the
+/// demonstrations keep out of it, [`Demonstrations::not_general`]) and, when the
+/// demonstrations carry labels, one model per label. Labels with too few postures for a model are skipped and named in
 /// the second value, with the reason.
 pub fn train_set(
     demos: &Demonstrations,
@@ -160,7 +161,7 @@ pub fn train_set(
     config: &TrainConfig,
     description: &str,
 ) -> Result<(ModelSet, Vec<String>), String> {
-    let mut models = vec![train(demos, hand, GENERAL_LABEL, config)?];
+    let mut models = vec![train(&demos.general(), hand, GENERAL_LABEL, config)?];
     let mut skipped = Vec::new();
     for class in demos.classes() {
         if class == GENERAL_LABEL {

@@ -63,7 +63,8 @@ MuJoCo settings, chosen for grasping fidelity (not to agree with graspforge):
   protocol's rigid bodies (no torsional or rolling friction); multiccd on, so a face on
   a face or on a capsule touches at several points, not one;
 - contacts and joint limits: solref 0.002 1 (a 2 ms time constant, 4 steps, critically
-  damped: no bounce) and solimp 0.95 0.99 0.001, stiffer than MuJoCo's defaults (20 ms,
+  damped: no bounce; for contacts, the protocol's contact_time_constant_s and
+  contact_damping_ratio when the scenes carry them, which graspforge's rapier test uses too) and solimp 0.95 0.99 0.001, stiffer than MuJoCo's defaults (20 ms,
   0.9 to 0.95: with those the pinch below sinks 7 mm into the box); here the
   self-test's contacts sink under 0.3 mm at their worst (the fingers' impact) and 0.01
   to 0.06 mm at rest under 3.5 to 7 N a contact; margin 0; no restitution;
@@ -95,6 +96,16 @@ COACD = dict(threshold=0.01, preprocess_mode="auto", resolution=2000, mcts_nodes
 TIMESTEP = 0.0005
 SOLREF = "0.002 1"
 SOLIMP = "0.95 0.99 0.001"
+
+
+def contact_solref(protocol):
+    """The contacts' solref: the protocol's contact time constant and damping ratio
+    (graspforge's rapier test uses the same spring), else SOLREF."""
+    if "contact_time_constant_s" not in protocol:
+        return SOLREF
+    return f'{float(protocol["contact_time_constant_s"]):.9g} {float(protocol["contact_damping_ratio"]):.9g}'
+
+
 PENETRATION_EVERY = 10  # steps
 
 
@@ -245,6 +256,7 @@ def link_geom(link, density):
 
 def build_xml(protocol, hulls, com, inertia, grasp, timestep=None):
     mu = float(protocol["friction"])
+    solref = contact_solref(protocol)
     density = float(protocol["link_density_kg_m3"])
     damping = float(protocol["joint_damping_nms_per_rad"])
     assets, world = [], []
@@ -284,7 +296,7 @@ def build_xml(protocol, hulls, com, inertia, grasp, timestep=None):
   <flag multiccd="enable"/>
 </option>
 <default>
-  <geom condim="3" friction="{mu:.9g} 0 0" solref="{SOLREF}" solimp="{SOLIMP}" margin="0"/>
+  <geom condim="3" friction="{mu:.9g} 0 0" solref="{solref}" solimp="{SOLIMP}" margin="0"/>
   <joint solreflimit="{SOLREF}" solimplimit="{SOLIMP}" armature="0"/>
   <default class="hand"><geom contype="1" conaffinity="0"/></default>
   <default class="object"><geom contype="0" conaffinity="1"/></default>

@@ -55,6 +55,9 @@ pub struct Demonstrations {
     /// The class label of each posture ("" when none).
     pub labels: Vec<String>,
     pub reports: Vec<ImportReport>,
+    /// Classes the general model is not trained on (they still get their own model):
+    /// for the synthetic demonstrations, the hook (see [`crate::space::synthetic`]).
+    pub not_general: Vec<String>,
 }
 
 impl Demonstrations {
@@ -91,7 +94,26 @@ impl Demonstrations {
             sequence: keep.iter().map(|&i| self.sequence[i]).collect(),
             labels: keep.iter().map(|&i| self.labels[i].clone()).collect(),
             reports: self.reports.clone(),
+            not_general: Vec::new(),
         }
+    }
+
+    /// The postures the general model is trained on: all but those of the classes in
+    /// `not_general` (all of them when it is empty).
+    pub fn general(&self) -> std::borrow::Cow<'_, Demonstrations> {
+        if self.not_general.is_empty() {
+            return std::borrow::Cow::Borrowed(self);
+        }
+        let keep: Vec<usize> = (0..self.len())
+            .filter(|&i| !self.not_general.contains(&self.labels[i]))
+            .collect();
+        std::borrow::Cow::Owned(Demonstrations {
+            postures: keep.iter().map(|&i| self.postures[i]).collect(),
+            sequence: keep.iter().map(|&i| self.sequence[i]).collect(),
+            labels: keep.iter().map(|&i| self.labels[i].clone()).collect(),
+            reports: self.reports.clone(),
+            not_general: Vec::new(),
+        })
     }
 }
 
