@@ -489,8 +489,9 @@ fn a_type_model_holds_postures_of_its_type() {
         // Cylindrical, spherical, tip and lateral grasps all curl the fingers and
         // differ mostly in how much and in the thumb, and each finger conforms to its
         // object on its own, so they share part of their closed postures; chance is 1
-        // in 6 (the default models' calibration moves every type's flexion towards the
-        // knuckles, so they share more than the textbook table's did: spherical 47%).
+        // in 6 (the default models' calibration moves the flexion of every type but the
+        // hook towards the knuckles, so they share more than the textbook table's did:
+        // spherical 47%).
         assert!(
             total > 100 && right as f64 > 0.4 * total as f64,
             "{}: {right} of {total}",

@@ -256,9 +256,7 @@ fn a_type_model_yields_postures_of_that_type() {
         );
         v.dot(hand.joints[j].axes.flexion).to_degrees()
     };
-    // Hook grasps bend the PIP more against the MCP than spherical ones do (the
-    // default models' calibration moves every type's flexion towards the knuckles,
-    // the hook's too: about 10 degrees apart, where the textbook table had over 20).
+    // Hook grasps bend the PIP far more than the MCP; spherical ones bend both alike.
     let hooked = |t: &str| {
         let records = synth(
             &[
@@ -285,7 +283,7 @@ fn a_type_model_yields_postures_of_that_type() {
     };
     let (hook, spherical) = (hooked("hook"), hooked("spherical"));
     assert!(
-        hook > spherical + 7.0,
+        hook > spherical + 20.0,
         "PIP minus MCP flexion: hook {hook}, spherical {spherical}"
     );
 }
