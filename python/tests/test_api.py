@@ -61,7 +61,7 @@ def test_load_mesh_round_trips_a_file_and_synthesize_matches_the_command_line(tm
     assert v.ndim == 2 and v.shape[1] == 3 and v.dtype == np.float64
     assert f.ndim == 2 and f.shape[1] == 3 and f.dtype == np.int64
     assert f.max() < len(v)
-    args = ["--grasps", "3", "--seed", "7", "--budget", "200", "--backend", "cpu"]
+    args = ["--grasps", "3", "--seed", "7", "--budget", "600", "--backend", "cpu"]
     out = subprocess.run(
         [binary(), "synth", mesh, *args, "--no-scenes", "--no-thumbnails", "-o", tmp_path],
         capture_output=True,
@@ -69,7 +69,7 @@ def test_load_mesh_round_trips_a_file_and_synthesize_matches_the_command_line(tm
     )
     assert out.returncode == 0, out.stderr
     cli = [json.loads(line) for line in (tmp_path / "grasps.jsonl").read_text().splitlines()]
-    py = graspforge.synthesize(v, f, grasps=3, seed=7, budget=200, backend="cpu")["records"]
+    py = graspforge.synthesize(v, f, grasps=3, seed=7, budget=600, backend="cpu")["records"]
     assert len(py) == len(cli) == 3
     for a, b in zip(py, cli):
         # The same grasps, number for number; only where the mesh came from differs.
@@ -91,7 +91,7 @@ def test_hand_describes_the_default_hands_and_files():
 
 def test_a_left_hand_synthesizes_mirrored_grasps():
     v, f = box_mesh([0.03, 0.02, 0.05])
-    g = graspforge.synthesize(v, f, grasps=2, budget=200, hand="default-left", backend="cpu")
+    g = graspforge.synthesize(v, f, grasps=2, budget=600, hand="default-left", backend="cpu")
     assert len(g["records"]) == 2
     assert all(r["side"] == "left" and r["hand"] == "default-left" for r in g["records"])
 
@@ -208,7 +208,7 @@ def test_train_and_export_match_the_command_line(tmp_path):
         graspforge.train(np.zeros((5, 44)))
     # export: the same files as the command writes.
     v, f = box_mesh()
-    g = graspforge.synthesize(v, f, grasps=2, budget=150, hand="default-left", backend="cpu")
+    g = graspforge.synthesize(v, f, grasps=2, budget=600, hand="default-left", backend="cpu")
     records = tmp_path / "grasps.jsonl"
     records.write_text("".join(json.dumps(r) + "\n" for r in g["records"]))
     mesh = tmp_path / "box.obj"
