@@ -147,11 +147,7 @@ impl Synergy {
                 continue;
             }
             let (c, _, hi) = hand.flexion(posture, 3 * d + k);
-            let hi = if d < 4 && k == 2 {
-                hi.min(hand.flexion(posture, 3 * d + 1).0 * DIP_PER_PIP + DIP_SLACK_RAD)
-            } else {
-                hi
-            };
+            let hi = coupled_limit(hand, posture, d, k, hi);
             let t = step.min((hi - c) / rate).max(0.0);
             if t > 1e-7 {
                 add_joint(posture, 3 * d + k, self.digits[d][k] * t);
@@ -159,6 +155,16 @@ impl Synergy {
             }
         }
         moved
+    }
+}
+
+/// Joint `k` of digit `d`'s flexion limit `hi`, a finger's DIP held within its PIP's
+/// coupling ([`DIP_PER_PIP`] plus [`DIP_SLACK_RAD`]).
+fn coupled_limit(hand: &Hand, posture: &Posture, d: usize, k: usize, hi: f32) -> f32 {
+    if d < 4 && k == 2 {
+        hi.min(hand.flexion(posture, 3 * d + 1).0 * DIP_PER_PIP + DIP_SLACK_RAD)
+    } else {
+        hi
     }
 }
 
@@ -388,11 +394,7 @@ impl Closer<'_> {
                         }
                         let rate = self.synergy.flexion_rate(self.hand, d, k);
                         let (c, _, hi) = self.hand.flexion(&next, 3 * d + k);
-                        let hi = if d < 4 && k == 2 {
-                            hi.min(self.hand.flexion(&next, 3 * d + 1).0 * DIP_PER_PIP + DIP_SLACK_RAD)
-                        } else {
-                            hi
-                        };
+                        let hi = coupled_limit(self.hand, &next, d, k, hi);
                         let t = dt.min((hi - c) / rate).max(0.0);
                         if t > 1e-7 {
                             add_joint(&mut next, 3 * d + k, self.synergy.digits[d][k] * t);

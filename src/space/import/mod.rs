@@ -88,14 +88,7 @@ impl Demonstrations {
 
     /// The demonstrations of one label.
     pub fn of_class(&self, label: &str) -> Demonstrations {
-        let keep: Vec<usize> = (0..self.len()).filter(|&i| self.labels[i] == label).collect();
-        Demonstrations {
-            postures: keep.iter().map(|&i| self.postures[i]).collect(),
-            sequence: keep.iter().map(|&i| self.sequence[i]).collect(),
-            labels: keep.iter().map(|&i| self.labels[i].clone()).collect(),
-            reports: self.reports.clone(),
-            not_general: Vec::new(),
-        }
+        self.select(|l| l == label)
     }
 
     /// The postures the general model is trained on: all but those of the classes in
@@ -104,16 +97,19 @@ impl Demonstrations {
         if self.not_general.is_empty() {
             return std::borrow::Cow::Borrowed(self);
         }
-        let keep: Vec<usize> = (0..self.len())
-            .filter(|&i| !self.not_general.contains(&self.labels[i]))
-            .collect();
-        std::borrow::Cow::Owned(Demonstrations {
-            postures: keep.iter().map(|&i| self.postures[i]).collect(),
-            sequence: keep.iter().map(|&i| self.sequence[i]).collect(),
-            labels: keep.iter().map(|&i| self.labels[i].clone()).collect(),
+        std::borrow::Cow::Owned(self.select(|l| !self.not_general.iter().any(|c| c == l)))
+    }
+
+    /// The postures whose label `keep` accepts, in order.
+    fn select(&self, keep: impl Fn(&str) -> bool) -> Demonstrations {
+        let rows: Vec<usize> = (0..self.len()).filter(|&i| keep(&self.labels[i])).collect();
+        Demonstrations {
+            postures: rows.iter().map(|&i| self.postures[i]).collect(),
+            sequence: rows.iter().map(|&i| self.sequence[i]).collect(),
+            labels: rows.iter().map(|&i| self.labels[i].clone()).collect(),
             reports: self.reports.clone(),
             not_general: Vec::new(),
-        })
+        }
     }
 }
 
