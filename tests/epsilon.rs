@@ -245,3 +245,60 @@ fn the_separation_shortcut_never_changes_q1() {
         "{shortcut} separated, {closed} in force closure of 300"
     );
 }
+
+/// The hand's contacts: a flat hand lowered palm first onto a box's top face touches
+/// it with its palm and phalanges (beyond its sensors), every contact on the face and
+/// pushing down into it, none the same as another; 30 cm above it, none.
+#[test]
+fn the_hands_contacts_are_its_touching_parts_and_none_far_away() {
+    use graspforge::hand::{Hand, WristPose};
+    use graspforge::mesh::Surface;
+    use graspforge::metric::MetricConfig;
+    use graspforge::metric::epsilon::{SAME_CONTACT_COS, SAME_CONTACT_M, grasp_contacts, sensor_contacts};
+
+    let surface = Surface::new(crate::common::cuboid(Vec3::new(0.15, 0.15, 0.05)));
+    let hand = Hand::default_right();
+    let config = MetricConfig::default();
+    let posture = [0.0; 45];
+    let (palm, facing) = hand.palm();
+    let at = |height: f32| WristPose::facing(palm, facing, Vec3::new(0.0, 0.0, 0.05 + height), Vec3::NEG_Z, 0.0);
+    let contacts = |wrist: &WristPose| {
+        let e = graspforge::eval::cpu::evaluate(&surface, &hand, &posture, wrist, &config, None);
+        let sensors = sensor_contacts(&e.sensors, config.contact_tolerance_m);
+        (
+            sensors.len(),
+            grasp_contacts(&e.sensors, &surface, &hand, &posture, wrist, config.contact_tolerance_m),
+        )
+    };
+    assert!(contacts(&at(0.3)).1.is_empty(), "a hand 30 cm away touches nothing");
+    // Lower the hand until its lowest part is within the tolerance.
+    let mut height = 0.05;
+    while contacts(&at(height)).1.is_empty() {
+        height -= 0.0002;
+        assert!(height > -0.01, "the hand never touched the face");
+    }
+    let (sensors, all) = contacts(&at(height - 0.0015));
+    assert!(
+        all.len() > sensors,
+        "{} contacts, {sensors} of them sensors'",
+        all.len()
+    );
+    for (i, c) in all.iter().enumerate() {
+        assert!(
+            (c.point.z - 0.05).abs() < 1e-4,
+            "contact {i} at {} is not on the top face",
+            c.point
+        );
+        assert!(
+            c.normal.dot(Vec3::NEG_Z) > 0.98,
+            "contact {i} pushes along {}",
+            c.normal
+        );
+        for d in &all[..i] {
+            assert!(
+                d.point.distance(c.point) >= SAME_CONTACT_M || d.normal.dot(c.normal) <= SAME_CONTACT_COS,
+                "contact {i} repeats an earlier one"
+            );
+        }
+    }
+}

@@ -230,7 +230,7 @@ pub struct SynthesisArgs {
     pub proxy_triangles: graspforge::library::object::Proxy,
     /// What a grasp must be to be kept: sound (no penetration, 3 contacts from 2
     /// groups, a natural posture), or sound and in force closure (Ferrari-Canny
-    /// epsilon > 0 at the sensors' contacts; more rounds of search find them), or
+    /// epsilon > 0 at the hand's contacts: its sensors' and its touching capsules' and palm's; more rounds of search find them), or
     /// that and holding in the physics test (hold; about 80 ms a grasp tested).
     #[arg(long, value_parser = one_of(&Require::ALL, Require::name), default_value_t = Require::ForceClosure)]
     pub require: Require,

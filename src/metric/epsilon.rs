@@ -38,6 +38,8 @@
 //! assert!(epsilon(&tetra, Vec3::ZERO, 1.0, 0.5, 8) > 0.05);
 //! ```
 
+use crate::hand::{Hand, Posture, WristPose};
+use crate::mesh::Surface;
 use std::collections::HashMap;
 
 /// The hull's maps hash small integer keys: a fast fixed hasher (the standard one is
@@ -110,6 +112,60 @@ pub fn sensor_contacts(sensors: &[super::SensorReading], tolerance: f32) -> Vec<
             Contact::new(r.closest_point, inward)
         })
         .collect()
+}
+
+/// The contacts of the hand's collision primitives (its capsules and the palm's slab)
+/// on `surface`: each whose surface's true gap is at most `tolerance` (metres) and
+/// whose core is outside touches at the mesh's closest point, pushing along the line
+/// from its core to that point. One contact per primitive: a phalanx lying along the
+/// object touches along a line or a patch, which only adds to what one point resists.
+pub fn primitive_contacts(
+    surface: &Surface,
+    hand: &Hand,
+    posture: &Posture,
+    wrist: &WristPose,
+    tolerance: f32,
+) -> Vec<Contact> {
+    hand.collision
+        .place(&hand.forward(posture), &wrist.matrix())
+        .iter()
+        .filter_map(|p| surface.proximity(p.core, p.radius + tolerance))
+        .filter_map(|x| {
+            let v = x.on_mesh - x.on_core;
+            let l = v.length();
+            (x.distance > 0.0 && l > 1e-9).then(|| Contact::new(x.on_mesh, v / l))
+        })
+        .collect()
+}
+
+/// Two contacts closer than this (metres), pushing the same way, are one.
+pub const SAME_CONTACT_M: f32 = 0.002;
+/// ... where the same way is within this angle's cosine (about 11 degrees).
+pub const SAME_CONTACT_COS: f32 = 0.98;
+
+/// Every contact of a grasp: its sensors' ([`sensor_contacts`]) and its capsule
+/// hand's ([`primitive_contacts`]), a primitive's contact left out where a sensor's
+/// (or an earlier one's) is the same ([`SAME_CONTACT_M`], [`SAME_CONTACT_COS`]): a
+/// pad's sensor and its phalanx's capsule touch at one place. Force closure is the
+/// whole hand's: a power grasp holds with its phalanges and palm as well as its pads.
+pub fn grasp_contacts(
+    sensors: &[super::SensorReading],
+    surface: &Surface,
+    hand: &Hand,
+    posture: &Posture,
+    wrist: &WristPose,
+    tolerance: f32,
+) -> Vec<Contact> {
+    let mut out = sensor_contacts(sensors, tolerance);
+    for c in primitive_contacts(surface, hand, posture, wrist, tolerance) {
+        let same = out
+            .iter()
+            .any(|o| o.point.distance(c.point) < SAME_CONTACT_M && o.normal.dot(c.normal) > SAME_CONTACT_COS);
+        if !same {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// The Ferrari–Canny Q1 of `contacts` (see the module's conventions): 0 when they are

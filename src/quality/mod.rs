@@ -40,7 +40,7 @@ use crate::eval::cpu::evaluate;
 use crate::hand::{Hand, JOINT_COUNT, Posture, WristPose};
 use crate::mesh::Surface;
 use crate::mesh::centre::Extent;
-use crate::metric::epsilon::{CONE_EDGES, epsilon, sensor_contacts};
+use crate::metric::epsilon::{CONE_EDGES, epsilon, grasp_contacts};
 use crate::metric::{CollisionReading, MetricConfig};
 
 /// How near (metres) the hand must come to the surface to be in contact.
@@ -197,7 +197,14 @@ fn measure_primitives(
         .chain(gaps.iter().copied())
         .flatten()
         .fold(f32::INFINITY, f32::min);
-    let contacts = sensor_contacts(&e.sensors, config.contact_tolerance_m);
+    let contacts = grasp_contacts(
+        &e.sensors,
+        object.surface,
+        hand,
+        posture,
+        wrist,
+        config.contact_tolerance_m,
+    );
     let eps = epsilon(
         &contacts,
         object.extent.centre,

@@ -47,13 +47,17 @@ Per grasp:
 - overlap volume: 1 mm voxels (their centres) inside both the hand and the object,
   by libigl's fast winding numbers (exact ones near the threshold), in cm^3;
 - force closure: the Ferrari-Canny epsilon (Q1, L1 norm: unit normal forces) of the
-  contact sensors' closest points, friction 0.5, 8-edge cones, torques about the
+  contact sensors' closest points and of the hand's surface's contacts (its welded
+  vertices within 2 mm of the object's surface, one per 2 mm cell, pushing along the
+  object's inward face normal: the phalanges and the palm hold as well as the pads),
+  friction 0.5, 8-edge cones, torques about the
   object's centre of mass (of the solid when the mesh, its coincident vertices
   merged, is watertight; else the area centroid of its surface) divided by its radius
   (the largest distance from that centre to a vertex), from the
   convex hull of the primitive wrenches (scipy's qhull); force closure when epsilon > 0.
   Set beside the `epsilon` graspforge wrote in SYNTH_DIR/grasps.jsonl (its own
-  quickhull): the table's last column is the largest difference.
+  quickhull, at one contact per sensor and per capsule, so the values differ): the
+  table's last column counts the grasps whose verdict is graspforge's.
 
 Rig scenes also report skin_depth_mm (the same depth: the posed skin's deepest point
 inside the object), the skin's overlap and its contacts; graspforge's epsilon is not
@@ -500,6 +504,23 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
         if len(inside_pts):
             d2, _, _ = igl.point_mesh_squared_distance(inside_pts, obj.V, obj.F)
             depth = float(np.sqrt(d2.max()))
+        # The hand's surface contacts: welded vertices within TOL of the surface, each
+        # pushing along the object's inward face normal there (one per 2 mm cell).
+        near = np.nonzero(np.all((HV >= obj.lo - TOL) & (HV <= obj.hi + TOL), axis=1))[0]
+        vsd = np.full(len(HV), np.inf)
+        vclosest = np.zeros((len(HV), 3))
+        face_normal = np.zeros((len(HV), 3))
+        if len(near):
+            vsd[near], vclosest[near] = obj.signed(HV[near], want_points=True)
+            d2, face, _ = igl.point_mesh_squared_distance(HV[near], obj.V, obj.F)
+            assert np.allclose(np.abs(vsd[near]), np.sqrt(d2), atol=1e-6), f"{scene}: numpy and libigl disagree"
+            n = np.cross(obj.b - obj.a, obj.c - obj.a)[face]
+            face_normal[near] = n / np.linalg.norm(n, axis=1, keepdims=True)
+        vtouch = np.nonzero(np.abs(vsd) <= TOL)[0]
+        _, first = np.unique(np.floor(vclosest[vtouch] / TOL).astype(np.int64), axis=0, return_index=True)
+        cells = vtouch[np.sort(first)]
+        surface_points = [vclosest[i] for i in cells]
+        surface_normals = [-face_normal[i] for i in cells]  # inward: the object's faces point out
         if sensors:
             centres = np.array([s[3] for s in sensors])
             sd, closest = obj.signed(centres, want_points=True)
@@ -511,16 +532,7 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
         else:
             # Contacts from the posed skin: welded vertices within TOL of the surface.
             assert rig, f"{scene}: no sensors"
-            near = np.nonzero(np.all((HV >= obj.lo - TOL) & (HV <= obj.hi + TOL), axis=1))[0]
-            sd = np.full(len(HV), np.inf)
-            closest = np.zeros((len(HV), 3))
-            face_normal = np.zeros((len(HV), 3))
-            if len(near):
-                sd[near], closest[near] = obj.signed(HV[near], want_points=True)
-                d2, face, _ = igl.point_mesh_squared_distance(HV[near], obj.V, obj.F)
-                assert np.allclose(np.abs(sd[near]), np.sqrt(d2), atol=1e-6), f"{scene}: numpy and libigl disagree"
-                n = np.cross(obj.b - obj.a, obj.c - obj.a)[face]
-                face_normal[near] = n / np.linalg.norm(n, axis=1, keepdims=True)
+            sd, closest = vsd, vclosest
             touching = np.abs(sd) <= TOL
             groups = sorted({hand["groups"][i] for i in np.nonzero(touching)[0]} - {None})
         # Overlap volume: voxel centres inside both.
@@ -534,18 +546,21 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
                 g = grid[inside_mesh(HV, HF, grid, either_orientation=rig)]
                 if len(g):
                     volume = float(inside_mesh(obj.V, obj.F, g).sum()) * (VOXEL * 100) ** 3
-        # Force closure at the contacts' closest points.
-        idx = np.nonzero(touching)[0]
-        normals = []
-        for i in idx:
-            if not sensors:
-                normals.append(-face_normal[i])  # inward: the object's faces point out
-                continue
-            v = centres[i] - closest[i]
-            nv = np.linalg.norm(v)
-            out = v / nv if nv > 1e-9 else np.zeros(3)
-            normals.append(-out if sd[i] >= 0 else out)
-        eps = epsilon(closest[idx], normals, centre, radius) if len(idx) else 0.0
+        # Force closure at the contacts' closest points: the sensors' and the hand's
+        # surface's (its phalanges and palm hold too), or the skin's.
+        if sensors:
+            idx = np.nonzero(touching)[0]
+            normals = []
+            for i in idx:
+                v = centres[i] - closest[i]
+                nv = np.linalg.norm(v)
+                out = v / nv if nv > 1e-9 else np.zeros(3)
+                normals.append(-out if sd[i] >= 0 else out)
+            points = [closest[i] for i in idx] + surface_points
+            normals += surface_normals
+        else:
+            points, normals = surface_points, surface_normals
+        eps = epsilon(np.array(points), normals, centre, radius) if len(points) else 0.0
         row = {
             "scene": os.path.basename(scene),
             "depth_mm": depth * 1e3,
@@ -554,7 +569,9 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
             "overlap_cm3": volume,
             "epsilon": eps,
             "force_closure": eps > 0,
-            # Set beside this one only when both are taken at the same sensors.
+            # graspforge's, set beside (its contacts are one per sensor and primitive,
+            # these every 2 mm cell of the hand's surface: the values differ, the
+            # verdicts should not).
             "graspforge_epsilon": theirs[rank - 1] if rank <= len(theirs) and sensors else None,
             "valid": bool(depth <= TOL and touching.sum() >= 3 and len(groups) >= 2),
         }
@@ -600,13 +617,14 @@ def summary(run):
         "median_overlap_cm3": float(np.median([r["overlap_cm3"] for r in g])),
         "force_closure": sum(r["force_closure"] for r in g),
         "median_contacts": float(np.median([r["contacts"] for r in g])),
-        "max_epsilon_difference": max((abs(r["epsilon"] - r["graspforge_epsilon"]) for r in g
-                                       if r.get("graspforge_epsilon") is not None), default=None),
+        "force_closure_agrees": sum((r["graspforge_epsilon"] > 0) == r["force_closure"] for r in g
+                                    if r.get("graspforge_epsilon") is not None),
+        "force_closure_compared": sum(r.get("graspforge_epsilon") is not None for r in g),
     }
 
 
 def table(runs):
-    lines = ["| object | grasps | valid | max depth (mm) | max skin depth (mm) | median overlap (cm^3) | force closure | median contacts | max epsilon difference |",
+    lines = ["| object | grasps | valid | max depth (mm) | max skin depth (mm) | median overlap (cm^3) | force closure | median contacts | force closure as graspforge's |",
              "|---|---|---|---|---|---|---|---|---|"]
     tot = {"grasps": 0, "valid": 0, "fc": 0, "overlaps": []}
     for run in runs:
@@ -619,7 +637,7 @@ def table(runs):
             f"{s['max_depth_mm']:.2f} | {'-' if s['max_skin_depth_mm'] is None else format(s['max_skin_depth_mm'], '.2f')} | "
             f"{s['median_overlap_cm3']:.3f} | {s['force_closure']} "
             f"({100 * s['force_closure'] / s['grasps']:.0f}%) | {s['median_contacts']:.0f} | "
-            f"{'-' if s['max_epsilon_difference'] is None else format(s['max_epsilon_difference'], '.1e')} |")
+            f"{'-' if not s['force_closure_compared'] else str(s['force_closure_agrees']) + '/' + str(s['force_closure_compared'])} |")
         tot["grasps"] += s["grasps"]
         tot["valid"] += s["valid"]
         tot["fc"] += s["force_closure"]

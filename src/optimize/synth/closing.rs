@@ -9,7 +9,7 @@ use crate::eval::{Batch, EvalError, Evaluator, Intrinsics};
 use crate::hand::collision::PRIMITIVE_COUNT;
 use crate::hand::{Posture, WristPose};
 use crate::mesh::centre::Extent;
-use crate::metric::epsilon::{CONE_EDGES, epsilon, sensor_contacts};
+use crate::metric::epsilon::{CONE_EDGES, epsilon, grasp_contacts};
 use crate::metric::{CollisionReading, Metric, SensorReading};
 use crate::optimize::close::{Closing, Start, Synergy, close};
 use crate::optimize::skin::{SkinProbe, SkinReading};
@@ -22,6 +22,11 @@ pub(super) struct Closed {
     metric: Metric,
     sensors: Vec<SensorReading>,
     collisions: Vec<CollisionReading>,
+    /// Whether its epsilon matters: it is sound (with a rig, its sensors touch as a
+    /// sound one's do: the skin decides the rest).
+    wants_epsilon: bool,
+    /// NaN until [`Closed::with_epsilon`] (and for ever when it does not matter: an
+    /// unsound one kept gets its epsilon at the end, see `synthesize`).
     epsilon: f64,
 }
 
@@ -30,11 +35,33 @@ impl Closed {
     fn holds(&self) -> bool {
         self.metric.is_sound() && self.epsilon > 0.0
     }
+
+    /// With its epsilon, when it matters and is not known yet.
+    fn with_epsilon(mut self, input: &SynthInput, extent: &Extent) -> Closed {
+        if self.wants_epsilon && self.epsilon.is_nan() {
+            self.epsilon = grasp_epsilon(input, extent, &self.sensors, &self.posture, &self.wrist);
+        }
+        self
+    }
 }
 
-/// The Ferrari–Canny epsilon of a grasp's sensor contacts on the object.
-pub(super) fn grasp_epsilon(input: &SynthInput, extent: &Extent, sensors: &[SensorReading]) -> f64 {
-    let contacts = sensor_contacts(sensors, input.metric.contact_tolerance_m);
+/// The Ferrari–Canny epsilon of a grasp's contacts on the object: its sensors' and
+/// its capsule hand's ([`grasp_contacts`]).
+pub(super) fn grasp_epsilon(
+    input: &SynthInput,
+    extent: &Extent,
+    sensors: &[SensorReading],
+    posture: &Posture,
+    wrist: &WristPose,
+) -> f64 {
+    let contacts = grasp_contacts(
+        sensors,
+        input.surface,
+        input.hand,
+        posture,
+        wrist,
+        input.metric.contact_tolerance_m,
+    );
     epsilon(
         &contacts,
         extent.centre,
@@ -45,10 +72,10 @@ pub(super) fn grasp_epsilon(input: &SynthInput, extent: &Extent, sensors: &[Sens
 }
 
 /// Closes the optima `which` of `decoded` from `start` and scores them: the metric
-/// (natural when the searched point is), every reading and the epsilon.
+/// (natural when the searched point is) and every reading; the epsilon is left to
+/// [`Closed::with_epsilon`].
 pub(super) fn close_batch(
     input: &SynthInput,
-    extent: &Extent,
     evaluator: &mut dyn Evaluator,
     decoded: &[(Vec<f32>, WristPose)],
     which: &[usize],
@@ -101,26 +128,22 @@ pub(super) fn close_batch(
                 .with_density(input.space.log_density(&x) as f32, log_tau, &input.metric)
                 .with_feasibility_at_least(closed_penalty);
             let sensors = readings[k * s..(k + 1) * s].to_vec();
+            let collisions = collisions[k * PRIMITIVE_COUNT..(k + 1) * PRIMITIVE_COUNT].to_vec();
             // Force closure matters only for a sound grasp (with a rig, one whose
-            // sensors touch as a sound one's do: the skin decides the rest); an
-            // unsound one kept gets its epsilon at the end (see `synthesize`).
+            // sensors touch as a sound one's do: the skin decides the rest).
             let plausible = input.skin.is_some()
                 && metric.feasibility == 0.0
                 && metric.contacts >= crate::metric::MIN_CONTACTS
                 && metric.contact_groups >= crate::metric::MIN_CONTACT_GROUPS;
-            let epsilon = if metric.is_sound() || plausible {
-                grasp_epsilon(input, extent, &sensors)
-            } else {
-                f64::NAN
-            };
             Closed {
                 posture,
                 wrist,
                 closing,
+                wants_epsilon: metric.is_sound() || plausible,
                 metric,
-                epsilon,
+                epsilon: f64::NAN,
                 sensors,
-                collisions: collisions[k * PRIMITIVE_COUNT..(k + 1) * PRIMITIVE_COUNT].to_vec(),
+                collisions,
             }
         })
         .collect())
@@ -143,8 +166,8 @@ pub(super) fn close_and_score(
     pool: &mut Pool,
 ) -> Result<(), EvalError> {
     let all: Vec<usize> = (0..decoded.len()).collect();
-    let as_found = close_batch(input, extent, evaluator, &decoded, &all, Start::AsFound)?;
-    let open = close_batch(input, extent, evaluator, &decoded, &all, Start::OpenFingers)?;
+    let as_found = close_batch(input, evaluator, &decoded, &all, Start::AsFound)?;
+    let open = close_batch(input, evaluator, &decoded, &all, Start::OpenFingers)?;
     let rank = |c: &Closed| {
         let meets = match require {
             Require::Sound => c.metric.is_sound(),
@@ -152,10 +175,21 @@ pub(super) fn close_and_score(
         };
         (!meets, !c.metric.is_sound(), c.metric.total)
     };
-    let closed: Vec<Closed> = as_found
-        .into_iter()
-        .zip(open)
-        .map(|(a, b)| if rank(&b) < rank(&a) { b } else { a })
+    // The better of the two, each one's epsilon (its hull, the costly part) taken only
+    // where it can change the choice: the open hand's, when it would win were it in
+    // force closure.
+    let pairs: Vec<(Closed, Closed)> = as_found.into_iter().zip(open).collect();
+    let closed: Vec<Closed> = pairs
+        .into_par_iter()
+        .map(|(a, b)| {
+            let a = a.with_epsilon(input, extent);
+            let sound = b.metric.is_sound();
+            if (!sound, !sound, b.metric.total) >= rank(&a) {
+                return a;
+            }
+            let b = b.with_epsilon(input, extent);
+            if rank(&b) < rank(&a) { b } else { a }
+        })
         .collect();
     let tol = input.metric.contact_tolerance_m;
     for (((coords, _), c), (run, evaluations)) in decoded.into_iter().zip(closed).zip(runs) {

@@ -267,7 +267,7 @@ pub fn synthesize(
     for &i in &keep {
         let g = &mut pool.rows[i].grasp;
         if g.epsilon.is_nan() {
-            g.epsilon = grasp_epsilon(input, &extent, &g.sensors);
+            g.epsilon = grasp_epsilon(input, &extent, &g.sensors, &g.posture, &g.wrist);
         }
     }
     let sound_optima = pool.rows.iter().filter(|r| r.grasp.metric.is_sound()).count();

@@ -19,8 +19,9 @@ use crate::space::GraspSpace;
 pub enum Require {
     /// Sound ([`Metric::is_sound`]); those in force closure are ranked first.
     Sound,
-    /// Sound and in force closure (Ferrari–Canny epsilon > 0 at the sensors'
-    /// contacts): rounds go on until that many are found.
+    /// Sound and in force closure (Ferrari–Canny epsilon > 0 at the hand's contacts,
+    /// [`crate::metric::epsilon::grasp_contacts`]): rounds go on until that many are
+    /// found.
     #[default]
     ForceClosure,
     /// Sound, in force closure, and passing the caller's hold test
@@ -130,7 +131,7 @@ pub struct Synthesized {
     /// The closed posture's full log-density, all 45 numbers
     /// ([`crate::space::GraspSpace::full_log_density`]).
     pub closed_log_density: f32,
-    /// The Ferrari–Canny epsilon of the sensors' contacts ([`crate::metric::epsilon`]):
+    /// The Ferrari–Canny epsilon of the hand's contacts ([`crate::metric::epsilon::grasp_contacts`]):
     /// force closure when positive.
     pub epsilon: f64,
     /// The hold test's verdict, when it ran ([`Require::Hold`]).
