@@ -341,6 +341,25 @@ fn squeezing_digits_hold_a_cube_by_friction_and_far_digits_let_it_fall() {
     assert_eq!(hold_scene(&object, &pinch(h, 0.08)), far);
 }
 
+/// The squeeze is a grip, not a push: when one digit presses three times as hard as
+/// the other, the springs of the squeeze (stiffness torque / squeeze_rad) let the
+/// cube settle where the two balance, within a centimetre, and the grasp still holds;
+/// a bare torque would push it until the weaker digit's joints hit their limits.
+#[test]
+fn an_unbalanced_squeeze_settles_instead_of_pushing_the_object_out() {
+    use graspforge::quality::hold::{PROTOCOL, PhysicsObject, hold_scene};
+    let h = 0.02;
+    let object = PhysicsObject::new(&cuboid(Vec3::splat(h)));
+    let mut scene = pinch(h, 0.0005);
+    for l in &mut scene.digits[0].links {
+        l.joint.torque_nm *= 3.0;
+    }
+    let held = hold_scene(&object, &scene);
+    assert!(held.hold, "{held:?}");
+    assert!(held.squeeze_displacement_m < 0.01, "{held:?}");
+    assert!(PROTOCOL.squeeze_rad > 0.0);
+}
+
 /// A hand 30 cm from the object touches nothing: not in contact, and nothing holds.
 #[test]
 fn a_hand_30_cm_away_is_not_in_contact_and_does_not_hold() {

@@ -209,6 +209,7 @@ fn write_hold_scenes(
             "object_mass_kg": PROTOCOL.object_mass_kg,
             "friction": PROTOCOL.friction,
             "digit_force_n": PROTOCOL.digit_force_n,
+            "squeeze_rad": PROTOCOL.squeeze_rad,
             "ramp_s": PROTOCOL.ramp_s,
             "link_density_kg_m3": PROTOCOL.link_density_kg_m3,
             "joint_damping_nms_per_rad": PROTOCOL.joint_damping_nms,

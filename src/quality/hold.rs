@@ -13,11 +13,16 @@
 //!   on the object only); hand parts collide with the object, not with each other;
 //! - **the squeeze**: every digit that touches the object (a segment's surface within
 //!   [`Protocol::touch_m`]: true gaps, never assumed) presses with a digit force of
-//!   [`Protocol::digit_force_n`]: each of its joints is driven by the torque `F d`,
-//!   `d` the joint's distance to the digit's tip (the torques that would press a
-//!   straight digit's tip with `F`), rising linearly over [`Protocol::ramp_s`] and
-//!   then held for the whole test, against a viscous joint damping of
-//!   [`Protocol::joint_damping_nms`]; the digits that do not touch keep their posture;
+//!   [`Protocol::digit_force_n`] at the grasp's posture: each of its joints is a
+//!   torsional spring of stiffness `F d / delta` (`d` the joint's distance to the
+//!   digit's tip, `delta` [`Protocol::squeeze_rad`]) pulled towards its grasp angle
+//!   plus `delta`, so that at the grasp's posture it turns with the torque `F d` (the
+//!   torques that would press a straight digit's tip with `F`), more as the object
+//!   pushes it back and less as it gives way, as a person's grip does (a torque alone
+//!   pushes an object it does not balance out of the hand). The spring's set point
+//!   rises linearly from the grasp angle over [`Protocol::ramp_s`] and then stays, against a viscous
+//!   joint damping of [`Protocol::joint_damping_nms`]; the digits that do not touch
+//!   keep their posture;
 //! - **friction** [`Protocol::friction`] (Coulomb) between hand and object, no
 //!   restitution; contacts as stiff as a damped spring of time constant
 //!   [`Protocol::contact_time_constant_s`] and damping ratio
@@ -53,9 +58,12 @@ use crate::mesh::proxy::simplify;
 pub struct Protocol {
     pub object_mass_kg: f32,
     pub friction: f32,
-    /// The force a squeezing digit presses with (N): each joint's torque is this
-    /// times the joint's distance to the digit's tip.
+    /// The force a squeezing digit presses with at the grasp's posture (N): each
+    /// joint's torque there is this times the joint's distance to the digit's tip.
     pub digit_force_n: f32,
+    /// How far past its grasp angle each squeezing joint's spring pulls (radians):
+    /// its stiffness is its torque at the grasp's posture over this.
+    pub squeeze_rad: f32,
     /// How long the torques take to rise to their full value (s).
     pub ramp_s: f32,
     pub link_density_kg_m3: f32,
@@ -81,6 +89,7 @@ pub const PROTOCOL: Protocol = Protocol {
     object_mass_kg: 0.1,
     friction: 0.5,
     digit_force_n: 3.0,
+    squeeze_rad: 0.3,
     ramp_s: 0.1,
 
     link_density_kg_m3: 1100.0,
@@ -166,7 +175,8 @@ pub struct Link {
 
 /// A hinge at `centre` about the unit `axis` (a positive turn flexes), free from
 /// `min_rad` to `max_rad` of where it starts (the joint's ranges of motion), driven
-/// (when its digit squeezes) by `torque_nm` at full squeeze.
+/// (when its digit squeezes) by a spring that turns it with `torque_nm` where it
+/// starts at full squeeze, of stiffness `torque_nm` over [`Protocol::squeeze_rad`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Hinge {
     pub centre: [f32; 3],
@@ -355,9 +365,9 @@ pub fn simulate(
     if let Some(c) = ColliderBuilder::round_convex_hull(&points, scene.palm.radius) {
         world.insert_collider(c.friction(p.friction).collision_groups(hand_groups()), Some(palm));
     }
-    // Squeezing hinges: (parent body, child body, axis, full torque).
+    // Each squeezing hinge's spring: (joint, torque where it starts at full squeeze).
     let scale = p.digit_force_n / PROTOCOL.digit_force_n;
-    let mut hinges: Vec<(RigidBodyHandle, RigidBodyHandle, Vector, f32)> = Vec::new();
+    let mut springs: Vec<(MultibodyJointHandle, f32)> = Vec::new();
     for digit in &scene.digits {
         if !digit.squeeze {
             for l in &digit.links {
@@ -389,25 +399,30 @@ pub fn simulate(
             );
             let axis = v(Vec3::from(l.joint.axis));
             // Every body starts unturned, so the axis reads the same in both frames
-            // and the hinge's angle is 0 where the grasp has it.
+            // and the hinge's angle is 0 where the grasp has it. The spring is
+            // rapier's joint motor, force-based (its stiffness in N·m per radian) and
+            // solved implicitly: an explicit spring on links this light would not be
+            // stable at these steps.
+            let torque = l.joint.torque_nm * scale;
             let joint = RevoluteJointBuilder::new(axis)
                 .local_anchor1(v(centre - parent_origin))
                 .local_anchor2(Vector::ZERO)
                 .limits([l.joint.min_rad, l.joint.max_rad])
+                .motor_model(MotorModel::ForceBased)
+                .motor_position(0.0, torque / p.squeeze_rad, 0.0)
                 .contacts_enabled(false);
-            world.insert_multibody_joint(parent, child, joint);
-            hinges.push((parent, child, axis, l.joint.torque_nm * scale));
+            if let Some(h) = world.insert_multibody_joint(parent, child, joint) {
+                springs.push((h, torque));
+            }
             parent = child;
             parent_origin = centre;
         }
     }
     // Every hinge's viscous damping is the protocol's (rapier's multibodies default
     // to 0.1 N·m·s per radian, which would swallow most of the squeeze).
-    for &(_, child, _, _) in &hinges {
-        if let Some(link) = world.multibody_joints.rigid_body_link(child).copied() {
-            if let Some(mb) = world.multibody_joints.get_multibody_mut(link.multibody) {
-                mb.damping_mut().fill(p.joint_damping_nms);
-            }
+    for &(h, _) in &springs {
+        if let Some((mb, _)) = world.multibody_joints.get_mut(h) {
+            mb.damping_mut().fill(p.joint_damping_nms);
         }
     }
     let centre = |w: &PhysicsWorld| g(w.bodies[body].center_of_mass());
@@ -417,17 +432,16 @@ pub fn simulate(
     let mut squeezed_m = 0.0;
     let mut settled = before;
     for step in 0..squeeze_steps + hold_steps {
-        // The joint torques: +tau about the hinge on the child, -tau on the parent,
-        // the axis turning with the parent, rising over the ramp.
+        // The springs' set points rise over the ramp (their value at the step's end).
         let rise = ((step + 1) as f32 * p.dt_s / p.ramp_s).min(1.0);
-        for &(_, child, _, _) in &hinges {
-            world.bodies[child].reset_torques(true);
-        }
-        for &(parent, child, axis, torque) in &hinges {
-            let t = (*world.bodies[parent].rotation() * axis) * (rise * torque);
-            world.bodies[child].add_torque(t, true);
-            if parent != palm {
-                world.bodies[parent].add_torque(-t, true);
+        for &(h, torque) in &springs {
+            if let Some((mb, id)) = world.multibody_joints.get_mut(h)
+                && let Some(link) = mb.link_mut(id)
+            {
+                let delta = p.squeeze_rad;
+                link.joint
+                    .data
+                    .set_motor_position(JointAxis::AngX, rise * delta, torque / delta, 0.0);
             }
         }
         if step == squeeze_steps {

@@ -17,9 +17,14 @@ object's frame.
 The test, per grasp and per gravity direction d of the protocol's (six), each from the
 grasp's initial state in a fresh world:
 - the palm is fixed in the world; a digit that squeezes has at each of its three hinges
-  a flexing torque that rises linearly from 0 to the hinge's torque_nm over ramp_s and
-  then stays for the rest of the test (graspforge computes torque_nm as digit_force_n,
-  3 N, times the hinge's distance to the digit's tip; checked here to 1%), viscous
+  a torsional spring of stiffness torque_nm / squeeze_rad whose set point rises
+  linearly from the hinge's starting angle to squeeze_rad (0.3 rad) beyond it over
+  ramp_s and then stays for the rest of the test: at the grasp's posture it flexes
+  with torque_nm, more where the object pushes the digit back, less where it gives
+  way (graspforge computes torque_nm as digit_force_n, 3 N, times the hinge's
+  distance to the digit's tip; checked here to 1%; a scenes file without squeeze_rad,
+  the first protocol, gets the torque itself), applied explicitly (stable at this
+  timestep: the shortest spring period, a distal link's, is about 10 ms, 20 steps); viscous
   damping joint_damping_nms_per_rad at each hinge and its joint limits; a digit that
   does not squeeze is welded (its links fixed where they start). Links are solid
   capsules of the protocol's density, weightless (MuJoCo gravcomp 1: gravity acts on
@@ -319,6 +324,10 @@ def simulate(xml, joints, protocol, directions=None, probe=False):
     dofs = [m.jnt_dofadr[i] for i in ids]
     qadr = [m.jnt_qposadr[i] for i in ids]
     torque = np.array([t for _, t in joints], float)
+    # A spring per hinge (the protocol's squeeze_rad): stiffness torque / delta, its set
+    # point rising from the grasp's angle (0) to delta; without one (the first
+    # protocol), the torque itself.
+    delta = protocol.get("squeeze_rad")
     ramp = float(protocol["ramp_s"])
     nsq = int(round(float(protocol["squeeze_s"]) / m.opt.timestep))
     nhold = int(round(float(protocol["hold_s"]) / m.opt.timestep))
@@ -333,9 +342,13 @@ def simulate(xml, joints, protocol, directions=None, probe=False):
         initial = max(0.0, -float(d.contact.dist[:d.ncon].min())) if d.ncon else 0.0
         deepest, normal, turn = initial, None, 0.0
         for step in range(nsq + nhold):
-            # The torques rise linearly over the ramp (their value at the step's end),
-            # then stay.
-            d.qfrc_applied[dofs] = torque * min(1.0, (step + 1) * m.opt.timestep / ramp)
+            # The torques (or the springs' set points) rise linearly over the ramp
+            # (their value at the step's end), then stay.
+            rise = min(1.0, (step + 1) * m.opt.timestep / ramp)
+            if delta is None:
+                d.qfrc_applied[dofs] = torque * rise
+            else:
+                d.qfrc_applied[dofs] = torque / float(delta) * (rise * float(delta) - d.qpos[qadr])
             if step == nsq:
                 if probe:
                     normal = normal_force(m, d, obj)
@@ -537,7 +550,7 @@ def table(runs):
 
 # --- Self-test ------------------------------------------------------------------------------
 
-PROTOCOL = {"object_mass_kg": 0.1, "friction": 0.5, "digit_force_n": 3.0, "ramp_s": 0.1, "link_density_kg_m3": 1100.0,
+PROTOCOL = {"object_mass_kg": 0.1, "friction": 0.5, "digit_force_n": 3.0, "squeeze_rad": 0.3, "ramp_s": 0.1, "link_density_kg_m3": 1100.0,
             "joint_damping_nms_per_rad": 0.01, "squeeze_s": 0.25, "hold_s": 1.0, "gravity_m_s2": 9.81,
             "directions": [[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], "pass_m": 0.02}
 
