@@ -54,7 +54,8 @@ CoACD (coacd.run_coacd) of that mesh: threshold 0.05 (concavity error, of the me
 concave features a finger can hook, handles and rims), preprocess_mode auto (a
 manifold remesh only where the mesh is not manifold), resolution 2000, MCTS 20 nodes /
 150 iterations / depth 3, merge on, decimate to at most 128 vertices a hull, seed 0.
-Cached per (mesh path, file size, mtime, scale) under --cache (/tmp/graspforge-coacd).
+Cached per (the mesh file's SHA-256, scale) under --cache (/tmp/graspforge-coacd): each
+`quality --hold-scenes` run writes its own copy of the object, the same bytes each time.
 
 MuJoCo settings, chosen for grasping fidelity (not to agree with graspforge):
 - timestep 0.5 ms, integrator implicitfast: the links are light (about 10 g) and close
@@ -173,9 +174,11 @@ def decompose(path, scale, cache):
     its own (coacd_shell): a list of (V, F), cached under `cache` (None: not cached)."""
     name = None
     if cache:
-        st = os.stat(path)
-        key = json.dumps([os.path.abspath(path), st.st_size, st.st_mtime_ns, scale, COACD, "closed holes",
-                          "per shell"], sort_keys=True)
+        # By the file's content: every `quality --hold-scenes` run writes its own copy
+        # of the object next to its scenes, the same bytes for the same object.
+        with open(path, "rb") as fh:
+            content = hashlib.sha256(fh.read()).hexdigest()
+        key = json.dumps([content, scale, COACD, "closed holes", "per shell"], sort_keys=True)
         name = os.path.join(cache, hashlib.sha1(key.encode()).hexdigest() + ".npz")
         if os.path.exists(name):
             z = np.load(name)
