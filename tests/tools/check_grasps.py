@@ -48,8 +48,10 @@ Per grasp:
   by libigl's fast winding numbers (exact ones near the threshold), in cm^3;
 - force closure: the Ferrari-Canny epsilon (Q1, L1 norm: unit normal forces) of the
   contact sensors' closest points and of the hand's surface's contacts (its welded
-  vertices within 2 mm of the object's surface, one per 2 mm cell, pushing along the
-  object's inward face normal: the phalanges and the palm hold as well as the pads),
+  vertices within 2 mm of the object's surface, one per 2 mm cell, each pushing along
+  the line from the vertex to the object's closest point, as a sensor does; a rig's
+  skin along the object's inward face normal: the phalanges and the palm hold as well
+  as the pads),
   friction 0.5, 8-edge cones, torques about the
   object's centre of mass (of the solid when the mesh, its coincident vertices
   merged, is watertight; else the area centroid of its surface) divided by its radius
@@ -504,8 +506,8 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
         if len(inside_pts):
             d2, _, _ = igl.point_mesh_squared_distance(inside_pts, obj.V, obj.F)
             depth = float(np.sqrt(d2.max()))
-        # The hand's surface contacts: welded vertices within TOL of the surface, each
-        # pushing along the object's inward face normal there (one per 2 mm cell).
+        # The hand's surface contacts: welded vertices within TOL of the surface, one per
+        # 2 mm cell.
         near = np.nonzero(np.all((HV >= obj.lo - TOL) & (HV <= obj.hi + TOL), axis=1))[0]
         vsd = np.full(len(HV), np.inf)
         vclosest = np.zeros((len(HV), 3))
@@ -520,7 +522,19 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
         _, first = np.unique(np.floor(vclosest[vtouch] / TOL).astype(np.int64), axis=0, return_index=True)
         cells = vtouch[np.sort(first)]
         surface_points = [vclosest[i] for i in cells]
-        surface_normals = [-face_normal[i] for i in cells]  # inward: the object's faces point out
+        if rig:
+            surface_normals = [-face_normal[i] for i in cells]  # inward: the object's faces point out
+        else:
+            # The capsule hand pushes along the line from its surface to the object's
+            # closest point (as a sensor does; the face's normal where they meet).
+            surface_normals = []
+            for i in cells:
+                v = vclosest[i] - HV[i]
+                nv = np.linalg.norm(v)
+                if nv <= 1e-6:
+                    surface_normals.append(-face_normal[i])
+                else:
+                    surface_normals.append(v / nv if vsd[i] >= 0 else -v / nv)
         if sensors:
             centres = np.array([s[3] for s in sensors])
             sd, closest = obj.signed(centres, want_points=True)
