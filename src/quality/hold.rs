@@ -64,7 +64,8 @@ pub struct Protocol {
     /// How far past its grasp angle each squeezing joint's spring pulls (radians):
     /// its stiffness is its torque at the grasp's posture over this.
     pub squeeze_rad: f32,
-    /// How long the torques take to rise to their full value (s).
+    /// How long the springs' set points take to rise from the grasp's angles to
+    /// [`Protocol::squeeze_rad`] past them (s).
     pub ramp_s: f32,
     pub link_density_kg_m3: f32,
     /// Viscous damping of each squeezing joint (N·m·s per radian).
