@@ -7,6 +7,7 @@ use std::path::Path;
 
 use glam::Vec3;
 use graspforge::hand::Hand;
+use graspforge::metric::epsilon::STABLE_EPSILON;
 use serde_json::Value;
 
 fn synth(args: &[&str], out: &Path) -> Vec<Value> {
@@ -60,6 +61,8 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
         }
         assert_eq!(r["object"]["sha256"].as_str().unwrap().len(), 64);
         assert!(r["evaluations"].as_u64().unwrap() <= 600);
+        // Ranked by M within each class: the stable grasps (all of them here) first.
+        assert!(r["epsilon"].as_f64().unwrap() >= STABLE_EPSILON);
         let total = m["total"].as_f64().unwrap();
         assert!(total >= last);
         last = total;
@@ -93,6 +96,37 @@ fn synth_on_the_demo_is_deterministic_and_sound() {
     }
 }
 
+/// A request for fewer grasps than `MIN_CHOICE` is chosen from at least that many in
+/// force closure, the stable ones (epsilon at least `STABLE_EPSILON`) first, then the
+/// others, each by M: on the demo bottle (where the six best by M alone include four
+/// below it), every one of a small request is stable, and a larger request ranks its
+/// stable grasps before the others.
+#[test]
+fn the_stable_grasps_lead() {
+    let small = synth(
+        &["--grasps", "6", "--seed", "7", "--backend", "cpu", "--no-thumbnails"],
+        &tempdir("stable-small"),
+    );
+    assert_eq!(small.len(), 6);
+    for r in &small {
+        assert!(r["epsilon"].as_f64().unwrap() >= STABLE_EPSILON, "{}", r["epsilon"]);
+    }
+    let large = synth(
+        &["--grasps", "40", "--seed", "7", "--backend", "cpu", "--no-thumbnails"],
+        &tempdir("stable-large"),
+    );
+    let stable: Vec<bool> = large
+        .iter()
+        .map(|r| r["epsilon"].as_f64().unwrap() >= STABLE_EPSILON)
+        .collect();
+    assert!(stable[0], "the best grasp is stable");
+    let first_unstable = stable.iter().position(|s| !s).unwrap_or(stable.len());
+    assert!(stable[first_unstable..].iter().all(|s| !s), "{stable:?}");
+    for pair in large[..first_unstable].windows(2) {
+        assert!(pair[0]["metric"]["total"].as_f64() <= pair[1]["metric"]["total"].as_f64());
+    }
+}
+
 /// `--runs-per-grasp`: that many runs per grasp asked for, in the same batches (each
 /// that many times larger), the best distinct optima closed; the grasps sound.
 #[test]
@@ -102,8 +136,9 @@ fn several_runs_per_grasp_fill_larger_batches() {
         let o = bin()
             .args([
                 "synth",
+                // MIN_CHOICE: a smaller request would search more rounds for choice.
                 "--grasps",
-                "4",
+                "32",
                 "--budget",
                 "120",
                 "--backend",
@@ -143,7 +178,7 @@ fn several_runs_per_grasp_fill_larger_batches() {
         per_call(&three),
         per_call(&one)
     );
-    assert_eq!(records.len(), 4);
+    assert_eq!(records.len(), 32);
     assert!(records.iter().all(|r| r["sound"] == true));
     let o = bin().args(["synth", "--runs-per-grasp", "0"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
@@ -340,11 +375,11 @@ fn synth_on_the_big_bunny_with_a_proxy() {
 #[test]
 fn a_run_short_of_sound_grasps_says_so() {
     let dir = tempdir("short");
-    let out = synth_command(12, 6, &dir).output().unwrap();
+    let out = synth_command(40, 3, &dir).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("sound, force-closure grasps found of the 12 asked for"),
+        err.contains("sound, force-closure grasps found of the 40 asked for"),
         "{err}"
     );
     let kept: Vec<Value> = std::fs::read_to_string(dir.join("grasps.jsonl"))
@@ -353,15 +388,15 @@ fn a_run_short_of_sound_grasps_says_so() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert!(
-        kept.len() < 12 && kept.iter().all(|r| r["sound"] == true && r["force_closure"] == true),
+        kept.len() < 40 && kept.iter().all(|r| r["sound"] == true && r["force_closure"] == true),
         "{}",
         kept.len()
     );
     let all = synth(
-        &["--grasps", "12", "--budget", "6", "--backend", "cpu", "--keep-unsound"],
+        &["--grasps", "40", "--budget", "3", "--backend", "cpu", "--keep-unsound"],
         &tempdir("short-all"),
     );
-    assert_eq!(all.len(), 12);
+    assert_eq!(all.len(), 40);
     // Sound grasps in force closure first, then the other sound ones, then the rest.
     let class: Vec<u8> = all
         .iter()

@@ -138,6 +138,15 @@ pub fn primitive_contacts(
         .collect()
 }
 
+/// A grasp in force closure is **stable** when its Q1 is at least this: with the
+/// L1 convention, its contacts resist any disturbance of this share of their total
+/// normal force (at five digits pressing 3 N, 0.75 N in any direction: most of a
+/// 100 g object's weight). Below it, force closure is a technicality a squeeze
+/// undoes: of 280 default grasps on seven objects (`graspforge experiment quality
+/// --grasps 40`'s), the physics hold test kept 83% of those at or above 0.05 and 56%
+/// of those below.
+pub const STABLE_EPSILON: f64 = 0.05;
+
 /// Two contacts closer than this (metres), pushing the same way, are one.
 pub const SAME_CONTACT_M: f32 = 0.002;
 /// ... where the same way is within this angle's cosine (about 11 degrees).

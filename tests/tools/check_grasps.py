@@ -47,11 +47,12 @@ Per grasp:
 - overlap volume: 1 mm voxels (their centres) inside both the hand and the object,
   by libigl's fast winding numbers (exact ones near the threshold), in cm^3;
 - force closure: the Ferrari-Canny epsilon (Q1, L1 norm: unit normal forces) of the
-  contact sensors' closest points and of the hand's surface's contacts (its welded
-  vertices within 2 mm of the object's surface, one per 2 mm cell, each pushing along
-  the line from the vertex to the object's closest point, as a sensor does; a rig's
-  skin along the object's inward face normal: the phalanges and the palm hold as well
-  as the pads),
+  contact sensors' closest points and of the hand's surface's contacts (its vertices
+  and 20,000 area samples of its triangles within 2 mm of the object's surface, by
+  libigl's AABB distance, the sign by the exact winding number; one per 2 mm cell of
+  the object's closest point, each pushing along the line from the hand's point to the
+  object's closest point, as a sensor does; a rig's skin along the object's inward
+  face normal: the phalanges and the palm hold as well as the pads),
   friction 0.5, 8-edge cones, torques about the
   object's centre of mass (of the solid when the mesh, its coincident vertices
   merged, is watertight; else the area centroid of its surface) divided by its radius
@@ -84,6 +85,7 @@ TOL = 0.002  # metres: 2 mm, for penetration and contact
 VOXEL = 0.001  # metres: 1 mm voxels
 MU = 0.5
 CONE_EDGES = 8
+CONTACT_SAMPLES = 20000  # area samples of the hand's surface for its contacts
 
 
 COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -506,35 +508,40 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
         if len(inside_pts):
             d2, _, _ = igl.point_mesh_squared_distance(inside_pts, obj.V, obj.F)
             depth = float(np.sqrt(d2.max()))
-        # The hand's surface contacts: welded vertices within TOL of the surface, one per
-        # 2 mm cell.
+        # The hand's surface contacts: its vertices and CONTACT_SAMPLES area samples of
+        # its triangles within TOL of the surface (libigl's AABB distance, the sign by
+        # the exact winding number), one per 2 mm cell of the object's closest point (a
+        # capsule's long side has vertices at its ends only: the vertices alone miss
+        # where it touches between them).
+        cand = np.concatenate([HV, surface_samples(HV, HF, CONTACT_SAMPLES, rng)])
+        cand = cand[np.all((cand >= obj.lo - TOL) & (cand <= obj.hi + TOL), axis=1)]
+        surface_points, surface_normals = [], []
+        if len(cand):
+            d2, face, closest_c = igl.point_mesh_squared_distance(cand, obj.V, obj.F)
+            close = np.sqrt(d2) <= TOL
+            cand, face, closest_c = cand[close], face[close], closest_c[close]
+        if len(cand):
+            inside_c = inside_mesh(obj.V, obj.F, cand)
+            n = np.cross(obj.b - obj.a, obj.c - obj.a)[face]
+            face_n = n / np.linalg.norm(n, axis=1, keepdims=True)
+            _, first = np.unique(np.floor(closest_c / TOL).astype(np.int64), axis=0, return_index=True)
+            for i in np.sort(first):
+                surface_points.append(closest_c[i])
+                v = closest_c[i] - cand[i]
+                nv = np.linalg.norm(v)
+                if rig or nv <= 1e-6:
+                    # A rig's skin along the object's inward face normal.
+                    surface_normals.append(-face_n[i])
+                else:
+                    # The capsule hand pushes along the line from its surface to the
+                    # object's closest point (as a sensor does).
+                    surface_normals.append(v / nv if not inside_c[i] else -v / nv)
+        # The skin's vertices' signed distances (a rig's contacts without sensors).
         near = np.nonzero(np.all((HV >= obj.lo - TOL) & (HV <= obj.hi + TOL), axis=1))[0]
         vsd = np.full(len(HV), np.inf)
         vclosest = np.zeros((len(HV), 3))
-        face_normal = np.zeros((len(HV), 3))
-        if len(near):
+        if len(near) and not sensors:
             vsd[near], vclosest[near] = obj.signed(HV[near], want_points=True)
-            d2, face, _ = igl.point_mesh_squared_distance(HV[near], obj.V, obj.F)
-            assert np.allclose(np.abs(vsd[near]), np.sqrt(d2), atol=1e-6), f"{scene}: numpy and libigl disagree"
-            n = np.cross(obj.b - obj.a, obj.c - obj.a)[face]
-            face_normal[near] = n / np.linalg.norm(n, axis=1, keepdims=True)
-        vtouch = np.nonzero(np.abs(vsd) <= TOL)[0]
-        _, first = np.unique(np.floor(vclosest[vtouch] / TOL).astype(np.int64), axis=0, return_index=True)
-        cells = vtouch[np.sort(first)]
-        surface_points = [vclosest[i] for i in cells]
-        if rig:
-            surface_normals = [-face_normal[i] for i in cells]  # inward: the object's faces point out
-        else:
-            # The capsule hand pushes along the line from its surface to the object's
-            # closest point (as a sensor does; the face's normal where they meet).
-            surface_normals = []
-            for i in cells:
-                v = vclosest[i] - HV[i]
-                nv = np.linalg.norm(v)
-                if nv <= 1e-6:
-                    surface_normals.append(-face_normal[i])
-                else:
-                    surface_normals.append(v / nv if vsd[i] >= 0 else -v / nv)
         if sensors:
             centres = np.array([s[3] for s in sensors])
             sd, closest = obj.signed(centres, want_points=True)

@@ -50,10 +50,10 @@ displacement of each).
 The object's mesh: the file's (trimesh), times scale, coincident vertices merged and
 any holes closed by a fan from each boundary loop's centroid (bunny_16301 is open at
 its base; CoACD would make an open mesh a thin double-walled shell).
-CoACD (coacd.run_coacd) of that mesh: threshold 0.05 (concavity error, of the mesh's size: keeps
+CoACD (coacd.run_coacd) of that mesh: threshold 0.01 (concavity error, of the mesh's size: keeps
 concave features a finger can hook, handles and rims), preprocess_mode auto (a
 manifold remesh only where the mesh is not manifold), resolution 2000, MCTS 20 nodes /
-150 iterations / depth 3, merge on, decimate to at most 128 vertices a hull, seed 0.
+150 iterations / depth 3, merge on, decimate to at most 256 vertices a hull, seed 0.
 Cached per (the mesh file's SHA-256, scale) under --cache (/tmp/graspforge-coacd): each
 `quality --hold-scenes` run writes its own copy of the object, the same bytes each time.
 

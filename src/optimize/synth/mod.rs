@@ -16,6 +16,7 @@ mod types;
 
 pub use rounds::synthesize;
 pub use types::{
-    CLOSED_PER_GRASP, HoldTest, MAX_ROUNDS, NO_FORCE_CLOSURE, NO_HOLD, Proxy, Require, SynthConfig, SynthInput,
-    SynthResult, Synthesized, Tally, UNSETTLED_NO_FORCE_CLOSURE, UNSOUND, evaluate_points, is_sound, run_seed,
+    CLOSED_PER_GRASP, HoldTest, MAX_ROUNDS, MIN_CHOICE, NO_FORCE_CLOSURE, NO_HOLD, Proxy, Require, SynthConfig,
+    SynthInput, SynthResult, Synthesized, Tally, UNSETTLED_NO_FORCE_CLOSURE, UNSOUND, UNSTABLE, evaluate_points,
+    is_sound, run_seed,
 };

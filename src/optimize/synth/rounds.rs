@@ -6,7 +6,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::closing::{close_and_score, grasp_epsilon, settle_on_skin};
-use super::selection::{Candidate, Pool, select, sound};
+use super::selection::{Candidate, Pool, select, sound, stable};
 use super::types::*;
 use crate::eval::{self, Backend, EvalError, Evaluator, Scene};
 use crate::hand::WristPose;
@@ -255,11 +255,23 @@ pub fn synthesize(
             &sigmas,
             &mut pool,
         )?;
-        if keep.len() >= cfg.grasps {
+        // Enough to choose from: as many as asked, all stable, or at least
+        // MIN_CHOICE that meet the requirement.
+        let target = if keep.iter().all(|&i| stable(&pool, i)) {
+            cfg.grasps
+        } else {
+            cfg.grasps.max(MIN_CHOICE)
+        };
+        let choice = if target > cfg.grasps {
+            select(&pool, cfg.require, false, &sigmas, target).len()
+        } else {
+            keep.len()
+        };
+        if keep.len() >= cfg.grasps && choice >= target {
             break;
         }
         first += count * per;
-        count = next_round_runs(cfg.grasps, keep.len(), first / per);
+        count = next_round_runs(target, choice, first / per);
     }
     if cfg.keep_unsound && keep.len() < cfg.grasps {
         keep = select(&pool, cfg.require, true, &sigmas, cfg.grasps);

@@ -4,6 +4,7 @@
 use super::types::*;
 use crate::hand::WristPose;
 use crate::metric::MetricConfig;
+use crate::metric::epsilon::STABLE_EPSILON;
 use crate::optimize::distinct::best_distinct;
 
 /// A pooled grasp: closed and scored on the full object (on a rig, later settled on
@@ -61,8 +62,15 @@ pub(super) fn in_force_closure(pool: &Pool, i: usize) -> bool {
     pool.unsettled(i) || pool.rows[i].grasp.epsilon > 0.0
 }
 
-/// The ranking value of every pooled grasp: M; sound grasps in force closure first,
-/// then the other sound ones, then the unsound ones; infinite (never chosen) for
+/// Whether pooled grasp `i` is stable ([`STABLE_EPSILON`]); a rig's grasp not yet
+/// settled on its skin may be (the skin's contacts decide).
+pub(super) fn stable(pool: &Pool, i: usize) -> bool {
+    pool.unsettled(i) || pool.rows[i].grasp.epsilon >= STABLE_EPSILON
+}
+
+/// The ranking value of every pooled grasp: M; sound grasps in force closure first
+/// (the stable ones before the others), then the other sound ones, then the unsound
+/// ones; infinite (never chosen) for
 /// those that fall short of `require` unless they are kept, and for those with a
 /// contact outside the area of interest.
 pub(super) fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<f64> {
@@ -73,6 +81,7 @@ pub(super) fn ranking(pool: &Pool, require: Require, keep_unsound: bool) -> Vec<
             let value = match (sound(pool, i), in_force_closure(pool, i)) {
                 (true, true) if g.held == Some(false) => total + NO_HOLD,
                 (true, true) if pool.unsettled(i) && !(g.epsilon > 0.0) => total + UNSETTLED_NO_FORCE_CLOSURE,
+                (true, true) if !stable(pool, i) => total + UNSTABLE,
                 (true, true) => total,
                 (true, false) => total + NO_FORCE_CLOSURE,
                 (false, _) => total + UNSOUND,

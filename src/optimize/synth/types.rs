@@ -241,6 +241,16 @@ pub const NO_HOLD: f64 = 1e4;
 /// often than when they are, so it is settled after those.
 pub const UNSETTLED_NO_FORCE_CLOSURE: f64 = 1e3;
 
+/// Added to the ranking value of a grasp in force closure that is not stable (its
+/// epsilon below [`crate::metric::epsilon::STABLE_EPSILON`]): the stable ones lead.
+pub const UNSTABLE: f64 = 1e3;
+
+/// A request for fewer grasps than this is chosen from at least this many that meet
+/// the requirement (more rounds search until there are, or until every grasp chosen
+/// is stable), so that the stable ones can lead; a larger request is chosen from what
+/// its own rounds find.
+pub const MIN_CHOICE: usize = 32;
+
 /// The seed of run `r`.
 pub fn run_seed(seed: u64, r: usize) -> u64 {
     seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (r as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9).wrapping_add(1)
