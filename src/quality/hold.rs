@@ -105,6 +105,15 @@ pub const PROTOCOL: Protocol = Protocol {
     contact_damping_ratio: 1.0,
 };
 
+/// How far ahead (metres) rapier looks for contacts that are about to happen (its
+/// predictive contacts): the protocol's touch distance. Rapier's default, 2 cm, is a
+/// game's: parts a centimetre or more apart already constrain each other, and a
+/// squeeze could drive the object out of the hand at a steady 18 cm/s where MuJoCo
+/// (margin 0) has it settle within 2 cm. On 24 banana and mustard-bottle grasps the
+/// two engines agreed on 20 with rapier's default and on 21 with this; its tests take
+/// about half the time.
+pub const PREDICTION_M: f32 = 0.002;
+
 pub const MAX_TRIANGLES: usize = 10_000;
 pub const VHACD_RESOLUTION: u32 = 32;
 pub const MAX_HULLS: u32 = 24;
@@ -346,6 +355,7 @@ pub fn simulate(
     };
     world.integration_parameters.contact_softness = contact;
     world.integration_parameters.static_contact_softness = contact;
+    world.integration_parameters.normalized_prediction_distance = PREDICTION_M;
     let (body, _) = world.insert(
         RigidBodyBuilder::dynamic().ccd_enabled(true).can_sleep(false),
         ColliderBuilder::new(object.shape.clone())
