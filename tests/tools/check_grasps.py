@@ -57,7 +57,7 @@ Per grasp:
   object's centre of mass (of the solid when the mesh, its coincident vertices
   merged, is watertight; else the area centroid of its surface) divided by its radius
   (the largest distance from that centre to a vertex), from the
-  convex hull of the primitive wrenches (scipy's qhull); force closure when epsilon > 0.
+  convex hull of the primitive wrenches (scipy's qhull, joggled: QJ); force closure when epsilon > 0.
   Set beside the `epsilon` graspforge wrote in SYNTH_DIR/grasps.jsonl (its own
   quickhull, at one contact per sensor and per capsule, so the values differ): the
   table's last column counts the grasps whose verdict is graspforge's.
@@ -464,9 +464,13 @@ def epsilon(points, normals, centre, radius):
     W = np.array(wrenches)
     if len(W) < 7 or np.linalg.matrix_rank(W, tol=1e-9) < 6:
         return 0.0
+    # Joggled (qhull's QJ, as graspforge's own hull): many contacts on one flat face
+    # give coplanar wrenches, on which plain qhull stops with a precision or topology
+    # error (a box's grasps all did).
     try:
-        hull = ConvexHull(W)
-    except QhullError:
+        hull = ConvexHull(W, qhull_options="QJ")
+    except QhullError as e:
+        print(f"qhull: {str(e).splitlines()[0]}", file=sys.stderr)
         return 0.0
     offsets = hull.equations[:, -1]  # a . x + b <= 0 inside, |a| = 1
     return float(max(0.0, -offsets.max()))
