@@ -141,12 +141,13 @@ fn settings_of<'a>(o: &Map<String, Value>, models: &'a ModelSet, model_name: Str
             .map_err(|e: String| anyhow::anyhow!("option proxy_triangles: {e}"))
     })?;
     let metric = metric_of(o)?;
+    let grasps = field(o, "grasps", 10)?;
     let settings = Settings {
         models,
         model_name,
         hand: field(o, "hand", None)?,
         synth: crate::optimize::synth::SynthConfig {
-            grasps: field(o, "grasps", 10)?,
+            grasps,
             budget: field(o, "budget", 600)?,
             runs_per_grasp: field(o, "runs_per_grasp", 1)?,
             optimizer: named(
@@ -159,7 +160,7 @@ fn settings_of<'a>(o: &Map<String, Value>, models: &'a ModelSet, model_name: Str
             seed: field(o, "seed", 1)?,
             backend: named(o, "backend", &Backend::ALL, Backend::name, Backend::Auto)?,
             fixed: Default::default(),
-            require: named(o, "require", &Require::ALL, Require::name, Require::ForceClosure)?,
+            require: named(o, "require", &Require::ALL, Require::name, Require::default_for(grasps))?,
             keep_unsound: field(o, "keep_unsound", false)?,
         },
         metric,

@@ -8,6 +8,7 @@ use std::path::Path;
 use glam::Vec3;
 use graspforge::hand::Hand;
 use graspforge::metric::epsilon::STABLE_EPSILON;
+use graspforge::optimize::synth::MIN_CHOICE;
 use serde_json::Value;
 
 fn synth(args: &[&str], out: &Path) -> Vec<Value> {
@@ -121,10 +122,60 @@ fn the_stable_grasps_lead() {
         .collect();
     assert!(stable[0], "the best grasp is stable");
     let first_unstable = stable.iter().position(|s| !s).unwrap_or(stable.len());
+    assert!(first_unstable < stable.len(), "some of 40 are not stable here");
     assert!(stable[first_unstable..].iter().all(|s| !s), "{stable:?}");
-    for pair in large[..first_unstable].windows(2) {
-        assert!(pair[0]["metric"]["total"].as_f64() <= pair[1]["metric"]["total"].as_f64());
+    for class in [&large[..first_unstable], &large[first_unstable..]] {
+        for pair in class.windows(2) {
+            assert!(pair[0]["metric"]["total"].as_f64() <= pair[1]["metric"]["total"].as_f64());
+        }
     }
+}
+
+/// The requirement when none is given: a request of fewer than `MIN_CHOICE` grasps
+/// keeps only grasps that hold in the physics test (`--require hold`), a larger one
+/// those in force closure (the search's full speed, no physics).
+#[test]
+fn a_small_request_holds_by_default_and_a_large_one_is_in_force_closure() {
+    let small = synth(
+        &["--grasps", "3", "--seed", "3", "--backend", "cpu", "--no-thumbnails"],
+        &tempdir("default-small"),
+    );
+    assert_eq!(small.len(), 3);
+    assert!(
+        small.iter().all(|r| r["hold"] == true),
+        "{:?}",
+        small.iter().map(|r| &r["hold"]).collect::<Vec<_>>()
+    );
+    let large = synth(
+        &[
+            "--grasps",
+            &MIN_CHOICE.to_string(),
+            "--seed",
+            "3",
+            "--backend",
+            "cpu",
+            "--no-thumbnails",
+            "--no-scenes",
+        ],
+        &tempdir("default-large"),
+    );
+    assert!(large.iter().all(|r| r["hold"].is_null() && r["force_closure"] == true));
+    // Asked for, the requirement is what was asked.
+    let asked = synth(
+        &[
+            "--grasps",
+            "3",
+            "--seed",
+            "3",
+            "--backend",
+            "cpu",
+            "--no-thumbnails",
+            "--require",
+            "force-closure",
+        ],
+        &tempdir("default-asked"),
+    );
+    assert!(asked.iter().all(|r| r["hold"].is_null()));
 }
 
 /// `--runs-per-grasp`: that many runs per grasp asked for, in the same batches (each

@@ -115,7 +115,8 @@ def synthesize(
     the model's hand, as ``graspforge synth``);
     ``model``: a grasp-space model file (default: the embedded models);
     ``synth_options``: any of :data:`SYNTH_OPTIONS` (``budget=600``,
-    ``optimizer="dhc"``, ``backend="auto"``, ``require="force-closure"``, ...).
+    ``optimizer="dhc"``, ``backend="auto"``, ``require``: ``"hold"`` for fewer than 32
+    grasps, else ``"force-closure"``, as ``graspforge synth``, ...).
 
     Returns a dict of NumPy arrays, one row per grasp (G may be fewer than asked
     when fewer meet ``require``): ``posture`` (G, 45) exponential maps in MANO's

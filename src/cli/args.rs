@@ -231,9 +231,11 @@ pub struct SynthesisArgs {
     /// What a grasp must be to be kept: sound (no penetration, 3 contacts from 2
     /// groups, a natural posture), or sound and in force closure (Ferrari-Canny
     /// epsilon > 0 at the hand's contacts: its sensors' and its touching capsules' and palm's; more rounds of search find them), or
-    /// that and holding in the physics test (hold; about 80 ms a grasp tested).
-    #[arg(long, value_parser = one_of(&Require::ALL, Require::name), default_value_t = Require::ForceClosure)]
-    pub require: Require,
+    /// that and holding in the physics test (hold; about 0.4 s of CPU a grasp tested).
+    /// Default: hold for a request of fewer than 32 grasps (per object), force-closure
+    /// for more.
+    #[arg(long, value_parser = one_of(&Require::ALL, Require::name))]
+    pub require: Option<Require>,
     /// When fewer grasps than asked for meet --require, fill up with the others
     /// (ranked after those that meet it; their records say "sound" and
     /// "force_closure"), for study.
@@ -241,7 +243,7 @@ pub struct SynthesisArgs {
     pub keep_unsound: bool,
     /// Measure every grasp as the field does (penetration depth and volume, contact,
     /// epsilon, the physics hold test; see `graspforge quality`) into its record's
-    /// "quality": about 80 ms a grasp more.
+    /// "quality": about 0.4 s of CPU a grasp more (the hold test most of it).
     #[arg(long)]
     pub quality: bool,
     #[command(flatten)]
@@ -277,7 +279,7 @@ impl SynthesisArgs {
                 seed: self.seed,
                 backend: self.backend,
                 fixed,
-                require: self.require,
+                require: self.require.unwrap_or(Require::default_for(grasps)),
                 keep_unsound: self.keep_unsound,
             },
             metric: self.metric.config()?,

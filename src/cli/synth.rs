@@ -177,6 +177,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     );
     if let Some(h) = summary.hold {
         println!("{h} of them hold in the physics test (records' \"quality\")");
+    } else if settings.synth.require == Require::Hold {
+        let held = outcome.result.tally(&settings.metric).held;
+        println!("{held} of them held in the physics hold test (--require hold; the default for fewer than 32 grasps)");
     }
     print_table(&outcome);
     println!("wrote {}", summary.output);

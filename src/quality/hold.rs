@@ -111,7 +111,7 @@ pub const PROTOCOL: Protocol = Protocol {
 /// squeeze could drive the object out of the hand at a steady 18 cm/s where MuJoCo
 /// (margin 0) has it settle within 2 cm. On 24 banana and mustard-bottle grasps the
 /// two engines agreed on 20 with rapier's default and on 21 with this; its tests take
-/// about half the time.
+/// about half the time. (Rapier scales it by `length_unit`, 1 here: metres.)
 pub const PREDICTION_M: f32 = 0.002;
 
 pub const MAX_TRIANGLES: usize = 10_000;

@@ -24,11 +24,12 @@ scenes (scenes/grasp-NN.glb). The object is read from its own file with trimesh
   bind position (the seam gap after skinning is reported), and inside/outside of the
   skin is its generalized winding number (|w| > 0.5), so a skin that is not
   watertight still gets an overlap volume (whether it is watertight is reported).
-  Contacts come from the skin: welded skin vertices within 2 mm of the object's
+  Contacts (validity) come from the skin: welded skin vertices within 2 mm of the object's
   surface (|signed distance| <= 2 mm), each in the group of the skin joint carrying
   most of its weight (`thumb-*`: thumb; `*-finger-phalanx-*` and `*-finger-tip`:
   fingers; `wrist` and `*-finger-metacarpal`: palm), valid when at least 3 from 2 or
-  more groups; their force closure uses the object's normal at the closest point.
+  more groups; force closure takes the skin's surface contacts as below (vertices and
+  area samples), along the object's inward normal at the closest point.
   A rig scene that did carry sensors would use them for contacts, and the skin for
   penetration all the same.
 
@@ -49,7 +50,7 @@ Per grasp:
 - force closure: the Ferrari-Canny epsilon (Q1, L1 norm: unit normal forces) of the
   contact sensors' closest points and of the hand's surface's contacts (its vertices
   and 20,000 area samples of its triangles within 2 mm of the object's surface, by
-  libigl's AABB distance, the sign by the exact winding number; one per 2 mm cell of
+  libigl's AABB distance, the sign by its winding number; one per 2 mm cell of
   the object's closest point, each pushing along the line from the hand's point to the
   object's closest point, as a sensor does; a rig's skin along the object's inward
   face normal: the phalanges and the palm hold as well as the pads),
@@ -86,6 +87,7 @@ VOXEL = 0.001  # metres: 1 mm voxels
 MU = 0.5
 CONE_EDGES = 8
 CONTACT_SAMPLES = 20000  # area samples of the hand's surface for its contacts
+EPS_ZERO = 1e-6  # an epsilon at or below this is 0 (qhull's joggle)
 
 
 COMPONENTS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
@@ -473,7 +475,10 @@ def epsilon(points, normals, centre, radius):
         print(f"qhull: {str(e).splitlines()[0]}", file=sys.stderr)
         return 0.0
     offsets = hull.equations[:, -1]  # a . x + b <= 0 inside, |a| = 1
-    return float(max(0.0, -offsets.max()))
+    # The joggle moves a zero by about 1e-11 of the wrenches' scale (about 1): below
+    # EPS_ZERO is none.
+    eps = float(max(0.0, -offsets.max()))
+    return eps if eps > EPS_ZERO else 0.0
 
 
 def load_object(path, scale):

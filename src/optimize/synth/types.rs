@@ -41,6 +41,20 @@ impl Require {
     }
 }
 
+impl Require {
+    /// The requirement when none is asked for: [`Require::Hold`] for a request of
+    /// fewer than [`MIN_CHOICE`] grasps (a few grasps for a scene, each worth a physics
+    /// test: about 0.4 s of CPU a grasp tested), [`Require::ForceClosure`] for more (a
+    /// library's bulk, at the search's full speed).
+    pub fn default_for(grasps: usize) -> Require {
+        if grasps < MIN_CHOICE {
+            Require::Hold
+        } else {
+            Require::ForceClosure
+        }
+    }
+}
+
 impl std::str::FromStr for Require {
     type Err = String;
 
@@ -62,8 +76,9 @@ impl std::fmt::Display for Require {
 pub struct SynthConfig {
     pub grasps: usize,
     /// Evaluations per optimizer run. A round runs `runs_per_grasp` per grasp asked
-    /// for; while fewer sound grasps than that are found, another round runs (at most
-    /// [`MAX_ROUNDS`]).
+    /// for; while fewer grasps than that meet the requirement (or, for a request of
+    /// fewer than [`MIN_CHOICE`], while fewer than that many do and some chosen grasp
+    /// is not stable), another round runs (at most [`MAX_ROUNDS`]).
     pub budget: usize,
     /// Independent runs per grasp asked for (at least 1): more runs, better optima,
     /// larger evaluator batches. With more than one, the optima closed are the best
@@ -242,13 +257,17 @@ pub const NO_HOLD: f64 = 1e4;
 pub const UNSETTLED_NO_FORCE_CLOSURE: f64 = 1e3;
 
 /// Added to the ranking value of a grasp in force closure that is not stable (its
-/// epsilon below [`crate::metric::epsilon::STABLE_EPSILON`]): the stable ones lead.
-pub const UNSTABLE: f64 = 1e3;
+/// epsilon below [`crate::metric::epsilon::STABLE_EPSILON`]): the stable ones lead
+/// (and it comes before a rig's unsettled grasp whose primitives are not in force
+/// closure).
+pub const UNSTABLE: f64 = 5e2;
 
 /// A request for fewer grasps than this is chosen from at least this many that meet
 /// the requirement (more rounds search until there are, or until every grasp chosen
 /// is stable), so that the stable ones can lead; a larger request is chosen from what
-/// its own rounds find.
+/// its own rounds find. A rig's grasps not yet settled on its skin, and with
+/// `--require hold` grasps not yet tested, count as meeting it (only those about to
+/// be kept are settled and tested).
 pub const MIN_CHOICE: usize = 32;
 
 /// The seed of run `r`.
@@ -291,10 +310,12 @@ pub fn evaluate_points(
     Ok(out.metrics)
 }
 
-/// Rounds of runs at most: while fewer sound grasps than asked for are found, another
-/// round (new seeds) searches, with as many runs as the rounds so far needed per
-/// sound grasp times the shortfall, a quarter more, and at most twice
-/// `runs_per_grasp` per grasp asked.
+/// Rounds of runs at most: while fewer grasps than asked for meet the requirement
+/// (for a small request, fewer than [`MIN_CHOICE`] while one chosen is not stable),
+/// another round (new seeds) searches, with as many runs as the rounds so far needed
+/// per grasp that met it times the shortfall, a quarter more, and at most twice
+/// `runs_per_grasp` per grasp sought (the larger of the request and, for a small
+/// one, [`MIN_CHOICE`]).
 pub const MAX_ROUNDS: usize = 8;
 
 /// With several runs per grasp, the optima a round closes: the best distinct this
