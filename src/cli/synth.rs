@@ -14,7 +14,7 @@ use graspforge::library::object::{
 };
 use graspforge::mesh::AreaOfInterest;
 use graspforge::optimize::params::Fixed;
-use graspforge::optimize::synth::{Require, SynthResult};
+use graspforge::optimize::synth::{MIN_CHOICE, Require, SynthResult};
 
 #[derive(Args)]
 pub struct SynthArgs {
@@ -179,7 +179,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         println!("{h} of them hold in the physics test (records' \"quality\")");
     } else if settings.synth.require == Require::Hold {
         let held = outcome.result.tally(&settings.metric).held;
-        println!("{held} of them held in the physics hold test (--require hold; the default for fewer than 32 grasps)");
+        println!(
+            "{held} of them held in the physics hold test (--require hold; the default for fewer than {MIN_CHOICE} grasps)"
+        );
     }
     print_table(&outcome);
     println!("wrote {}", summary.output);

@@ -256,7 +256,8 @@ pub fn synthesize(
             &mut pool,
         )?;
         // Enough to choose from: as many as asked, all stable, or at least
-        // MIN_CHOICE that meet the requirement.
+        // MIN_CHOICE that meet the requirement (a choice of `target` holds the kept
+        // grasps: the same ranking, more of it).
         let target = if keep.iter().all(|&i| stable(&pool, i)) {
             cfg.grasps
         } else {
@@ -267,7 +268,7 @@ pub fn synthesize(
         } else {
             keep.len()
         };
-        if keep.len() >= cfg.grasps && choice >= target {
+        if choice >= target {
             break;
         }
         first += count * per;

@@ -39,9 +39,7 @@ impl Require {
             Require::Hold => "hold",
         }
     }
-}
 
-impl Require {
     /// The requirement when none is asked for: [`Require::Hold`] for a request of
     /// fewer than [`MIN_CHOICE`] grasps (a few grasps for a scene, each worth a physics
     /// test: about 0.4 s of CPU a grasp tested), [`Require::ForceClosure`] for more (a
