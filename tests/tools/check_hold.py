@@ -54,6 +54,11 @@ CoACD (coacd.run_coacd) of that mesh: threshold 0.01 (concavity error, of the me
 concave features a finger can hook, handles and rims), preprocess_mode auto (a
 manifold remesh only where the mesh is not manifold), resolution 2000, MCTS 20 nodes /
 150 iterations / depth 3, merge on, decimate to at most 256 vertices a hull, seed 0.
+CoACD's time grows steeply as the threshold falls, and on some meshes it does not end
+at 0.01 (tomato_soup_can: 0.05 took 40 s, 0.03 90 s, 0.02 270 s, 0.01 over 80 min): a
+try that has not finished in COACD_SECONDS (600 s) is stopped and the next threshold
+of COACD_THRESHOLDS (0.02, then 0.05, the last without a limit) is tried; the
+threshold used is in --json's settings.coacd_threshold.
 Cached per (the mesh file's SHA-256, scale) under --cache (/tmp/graspforge-coacd): each
 `quality --hold-scenes` run writes its own copy of the object, the same bytes each time.
 
@@ -99,6 +104,10 @@ import numpy as np
 COACD = dict(threshold=0.01, preprocess_mode="auto", resolution=2000, mcts_nodes=20,
              mcts_iterations=150, mcts_max_depth=3, merge=True, decimate=True,
              max_ch_vertex=256, seed=0)
+# The thresholds tried in turn, each but the last for at most COACD_SECONDS (see the
+# module docs).
+COACD_THRESHOLDS = (0.01, 0.02, 0.05)
+COACD_SECONDS = 600
 TIMESTEP = 0.0005
 SOLREF = "0.002 1"
 SOLIMP = "0.95 0.99 0.001"
@@ -171,7 +180,8 @@ def object_mesh(path, scale):
 
 def decompose(path, scale, cache):
     """CoACD's convex pieces of the object's mesh (object_mesh), each closed shell of it on
-    its own (coacd_shell): a list of (V, F), cached under `cache` (None: not cached)."""
+    its own (coacd_shell), and the threshold that made them (COACD_THRESHOLDS): a list of
+    (V, F) and a float, cached under `cache` (None: not cached)."""
     name = None
     if cache:
         # By the file's content: every `quality --hold-scenes` run writes its own copy
@@ -182,35 +192,82 @@ def decompose(path, scale, cache):
         name = os.path.join(cache, hashlib.sha1(key.encode()).hexdigest() + ".npz")
         if os.path.exists(name):
             z = np.load(name)
-            return [(z[f"v{i}"], z[f"f{i}"]) for i in range(int(z["n"]))]
-    import coacd
-    coacd.set_log_level("error")
+            threshold = float(z["threshold"]) if "threshold" in z else COACD["threshold"]
+            return [(z[f"v{i}"], z[f"f{i}"]) for i in range(int(z["n"]))], threshold
     m = object_mesh(path, scale)
-    shells = m.split(only_watertight=False)
-    parts = []
-    for shell in (shells if len(shells) > 1 else [m]):
-        parts += coacd_shell(shell)
+    for k, threshold in enumerate(COACD_THRESHOLDS):
+        last = k == len(COACD_THRESHOLDS) - 1
+        parts = decompose_within(m, threshold, None if last else COACD_SECONDS)
+        if parts is not None:
+            break
+        print(f"note: CoACD at threshold {threshold} did not finish in {COACD_SECONDS} s; "
+              f"trying {COACD_THRESHOLDS[k + 1]}", file=sys.stderr)
     import trimesh
     # Flat pieces (under 1 mm^3) are dropped: MuJoCo cannot make a solid of them.
     hulls = [(np.asarray(v, float), np.asarray(f, np.int64)) for v, f in parts
              if len(v) >= 4 and trimesh.convex.convex_hull(np.asarray(v, float)).volume > 1e-9]
     if name:
         os.makedirs(cache, exist_ok=True)
-        arrays = {"n": np.array(len(hulls))}
+        arrays = {"n": np.array(len(hulls)), "threshold": np.array(threshold)}
         for i, (v, f) in enumerate(hulls):
             arrays[f"v{i}"], arrays[f"f{i}"] = v, f
         tmp = name + f".{os.getpid()}.tmp.npz"
         np.savez(tmp, **arrays)
         os.replace(tmp, name)
-    return hulls
+    return hulls, threshold
 
 
-def coacd_shell(m):
-    """CoACD's pieces of one shell: a closed, consistently wound one as it is
-    (preprocess_mode off); another as COACD says (auto: remeshed where not manifold)."""
+def decompose_within(m, threshold, seconds):
+    """CoACD's pieces of mesh `m` at `threshold`, every shell on its own (coacd_shell);
+    None when `seconds` (None: no limit) passed first: the work runs in a child process,
+    stopped then."""
+    if seconds is None:
+        return decompose_now(m, threshold)
+    import multiprocessing as mp
+    folder = tempfile.mkdtemp(prefix="check-hold-coacd-")
+    out = os.path.join(folder, "parts.npz")
+    child = mp.get_context("fork").Process(target=_decompose_to, args=(m, threshold, out))
+    child.start()
+    child.join(seconds)
+    if child.is_alive():
+        child.kill()
+        child.join()
+        return None
+    if child.exitcode != 0:
+        sys.exit(f"error: CoACD failed (exit {child.exitcode})")
+    z = np.load(out)
+    parts = [(z[f"v{i}"], z[f"f{i}"]) for i in range(int(z["n"]))]
+    os.remove(out)
+    os.rmdir(folder)
+    return parts
+
+
+def _decompose_to(m, threshold, out):
+    parts = decompose_now(m, threshold)
+    arrays = {"n": np.array(len(parts))}
+    for i, (v, f) in enumerate(parts):
+        arrays[f"v{i}"], arrays[f"f{i}"] = np.asarray(v, float), np.asarray(f, np.int64)
+    np.savez(out, **arrays)
+
+
+def decompose_now(m, threshold):
+    import coacd
+    coacd.set_log_level("error")
+    shells = m.split(only_watertight=False)
+    parts = []
+    for shell in (shells if len(shells) > 1 else [m]):
+        parts += coacd_shell(shell, threshold)
+    return parts
+
+
+def coacd_shell(m, threshold):
+    """CoACD's pieces of one shell at `threshold`: a closed, consistently wound one as it
+    is (preprocess_mode off); another as COACD says (auto: remeshed where not manifold)."""
     import coacd
     closed = m.is_watertight and m.is_winding_consistent
-    kw = dict(COACD, preprocess_mode="off") if closed else COACD
+    kw = dict(COACD, threshold=threshold)
+    if closed:
+        kw["preprocess_mode"] = "off"
     return coacd.run_coacd(coacd.Mesh(np.asarray(m.vertices, float), np.asarray(m.faces, np.int64)), **kw)
 
 
@@ -480,7 +537,7 @@ def check(scenes_path, cache, workers=2):
         if off > 1e-4:
             print(f"warning: the mesh's bounds here differ from graspforge's by {1e3 * off:.2f} mm: "
                   "not the same frame?", file=sys.stderr)
-    hulls = decompose(o["path"], scale, cache)
+    hulls, threshold = decompose(o["path"], scale, cache)
     com, inertia, source = mass_properties(o["path"], scale, hulls, float(protocol["object_mass_kg"]))
     args = (protocol, hulls, com, inertia)
     grasps = doc["grasps"]
@@ -491,9 +548,10 @@ def check(scenes_path, cache, workers=2):
     else:
         _init(*args)
         rows = [_run_grasp(g) for g in grasps]
-    return {"scenes": scenes_path, "object": o["path"], "scale": scale, "hulls": len(hulls),
+    return {"scenes": os.path.abspath(scenes_path), "object": o["path"], "scale": scale, "hulls": len(hulls),
             "centre_of_mass_m": com.tolist(), "mass_properties_of": source,
-            "settings": {"timestep_s": TIMESTEP, "solref": SOLREF, "solimp": SOLIMP, "coacd": COACD},
+            "settings": {"timestep_s": TIMESTEP, "solref": SOLREF, "solimp": SOLIMP, "coacd": COACD,
+                         "coacd_threshold": threshold},
             "grasps": rows, "totals": totals(rows)}
 
 
@@ -658,7 +716,7 @@ def self_test():
     for kind in ("pinch", "pad", "pad-slippery", "far", "limp", "cage"):
         doc = synthetic_scene(kind, folder)
         p, o = doc["protocol"], doc["object"]
-        hulls = decompose(o["path"], 1.0, None)
+        hulls, _ = decompose(o["path"], 1.0, None)
         com, inertia, _ = mass_properties(o["path"], 1.0, hulls, p["object_mass_kg"])
         xml, joints = build_xml(p, hulls, com, inertia, doc["grasps"][0])
         res = simulate(xml, joints, p, probe=True)
