@@ -281,6 +281,31 @@ fn proxy_is_smaller_and_close_to_the_original() {
 }
 
 #[test]
+fn a_proxy_within_a_deviation_is_the_coarsest_that_stays_within_it() {
+    let (m, _) = load("meshes/stanford/bunny_146148.ply");
+    let (most, most_report) = proxy::simplify(&m, 10_000);
+    assert!(most_report.error_m < 0.5e-3, "{most_report:?}");
+    let (p, report) = proxy::simplify_within(&m, 10_000, 0.5e-3);
+    // Coarser than the 10,000-triangle copy, within the deviation (the estimate, and
+    // measured from sampled points), and nearly at it: a coarser copy would not be.
+    assert!(p.triangles.len() < most.triangles.len() / 2, "{report:?}");
+    assert!(report.error_m <= 0.5e-3 && report.error_m > 0.3e-3, "{report:?}");
+    let original = Surface::new(m.clone());
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+    let worst = sample::surface_points(&p, 4000, &mut rng)
+        .iter()
+        .map(|s| original.closest_point(s.point).distance)
+        .fold(0.0f32, f32::max);
+    assert!(worst < 2.0 * 0.5e-3, "the proxy deviates {worst} m from the original");
+    // A deviation even the most triangles allowed exceed: that many.
+    let (q, r) = proxy::simplify_within(&m, 1000, 0.5e-3);
+    assert!(
+        q.triangles.len() <= 1000 && q.triangles.len() > 500 && r.error_m > 0.5e-3,
+        "{r:?}"
+    );
+}
+
+#[test]
 fn units_and_scale_convert_to_metres() {
     let path = shared("meshes/stanford/bunny_453.ply");
     let (m, _) = mesh::load(&path, &LoadOptions::default()).unwrap();

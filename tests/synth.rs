@@ -382,10 +382,11 @@ fn synth_on_the_big_bunny_with_a_proxy() {
         &[mesh.to_str().unwrap(), "--grasps", "10", "--proxy-triangles", "5000"],
         &dir,
     );
-    // By default a mesh above 50,000 triangles is searched on 10,000, one below on
+    // By default a mesh above 50,000 triangles is searched on the coarsest copy within
+    // 0.5 mm of it, of 10,000 triangles at most (the bunny: about 3,300), one below on
     // itself; `none` searches the full mesh.
     for (mesh, args, proxy) in [
-        ("bunny_69451.ply", &[][..], Some(10_000)),
+        ("bunny_69451.ply", &[][..], Some(3_341)),
         ("bunny_16301.ply", &[][..], None),
         ("bunny_69451.ply", &["--proxy-triangles", "none"][..], None),
     ] {

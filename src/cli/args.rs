@@ -225,7 +225,9 @@ pub struct SynthesisArgs {
     pub backend: Backend,
     /// Search and close on a simplified copy of the mesh with about this many
     /// triangles (the results are re-evaluated on the full mesh); auto: a mesh of more
-    /// than 50,000 triangles is searched on 10,000; none: always the full mesh.
+    /// than 50,000 triangles is searched on the coarsest copy within 0.5 mm of it
+    /// (meshoptimizer's estimate), of 10,000 triangles at most; none: always the full
+    /// mesh.
     #[arg(long, default_value_t = graspforge::library::object::Proxy::Auto)]
     pub proxy_triangles: graspforge::library::object::Proxy,
     /// What a grasp must be to be kept: sound (no penetration, 3 contacts from 2

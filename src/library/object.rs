@@ -61,9 +61,11 @@ impl ObjectJob {
 /// measured on the full mesh whatever it is).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Proxy {
-    /// A mesh of more than [`Proxy::AUTO_ABOVE`] triangles is searched on a copy
-    /// simplified to [`Proxy::AUTO_TRIANGLES`]: detail finer than a finger pad costs
-    /// the search time and changes little of what it finds.
+    /// A mesh of more than [`Proxy::AUTO_ABOVE`] triangles is searched on the
+    /// coarsest copy that stays within [`Proxy::AUTO_DEVIATION_M`] of it, of at most
+    /// [`Proxy::AUTO_TRIANGLES`]: detail finer than that costs the search time (a
+    /// sensor's closest point is sought among every triangle nearly as near) and
+    /// changes little of what it finds.
     Auto,
     /// The full mesh.
     Off,
@@ -71,16 +73,34 @@ pub enum Proxy {
     Triangles(usize),
 }
 
+/// What a mesh is simplified to for the search ([`Proxy::target_for`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProxyTarget {
+    /// At most about this many triangles.
+    pub triangles: usize,
+    /// And as few as keep meshoptimizer's deviation estimate within this (metres).
+    pub deviation_m: Option<f32>,
+}
+
 impl Proxy {
     pub const AUTO_ABOVE: usize = 50_000;
     pub const AUTO_TRIANGLES: usize = 10_000;
+    /// Half a millimetre: the search presses shallower by twice the deviation (an
+    /// estimate), a quarter of the 2 mm within which a sensor touches.
+    pub const AUTO_DEVIATION_M: f32 = 0.5e-3;
 
-    /// The proxy's triangles for a mesh of `triangles`, if there is to be one.
-    pub fn triangles_for(self, triangles: usize) -> Option<usize> {
+    /// The proxy for a mesh of `triangles`, if there is to be one.
+    pub fn target_for(self, triangles: usize) -> Option<ProxyTarget> {
         match self {
-            Proxy::Auto => (triangles > Self::AUTO_ABOVE).then_some(Self::AUTO_TRIANGLES),
+            Proxy::Auto => (triangles > Self::AUTO_ABOVE).then_some(ProxyTarget {
+                triangles: Self::AUTO_TRIANGLES,
+                deviation_m: Some(Self::AUTO_DEVIATION_M),
+            }),
             Proxy::Off => None,
-            Proxy::Triangles(n) => Some(n),
+            Proxy::Triangles(n) => Some(ProxyTarget {
+                triangles: n,
+                deviation_m: None,
+            }),
         }
     }
 }
@@ -221,8 +241,8 @@ pub fn synthesize_object(
         Some(a) => Some(a.crop(&mesh)?.0),
         None => None,
     };
-    let asked = settings.proxy.triangles_for(triangles);
-    if asked == Some(0) {
+    let asked = settings.proxy.target_for(triangles);
+    if asked.is_some_and(|t| t.triangles == 0) {
         anyhow::bail!("--proxy-triangles must be at least 1");
     }
     // The object's surface and the proxy's (simplified, then built) side by side.
@@ -330,11 +350,15 @@ fn load_source(job: &ObjectJob) -> anyhow::Result<(crate::mesh::Mesh, &'static s
 
 /// The proxy to search on, when `asked` for fewer triangles than the mesh has: the
 /// simplified mesh and how far it deviates.
-fn build_proxy(mesh: &crate::mesh::Mesh, asked: Option<usize>) -> anyhow::Result<Option<(Surface, f32)>> {
-    let Some(n) = asked.filter(|&n| n < mesh.triangles.len()) else {
+fn build_proxy(mesh: &crate::mesh::Mesh, asked: Option<ProxyTarget>) -> anyhow::Result<Option<(Surface, f32)>> {
+    let Some(target) = asked.filter(|t| t.triangles < mesh.triangles.len()) else {
         return Ok(None);
     };
-    let (m, r) = proxy::simplify(mesh, n);
+    let n = target.triangles;
+    let (m, r) = match target.deviation_m {
+        Some(d) => proxy::simplify_within(mesh, n, d),
+        None => proxy::simplify(mesh, n),
+    };
     if m.triangles.len() < 4 {
         anyhow::bail!(
             "--proxy-triangles {n} simplifies this mesh to {} triangles, too few to stand for it: ask for more",

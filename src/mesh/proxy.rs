@@ -16,6 +16,31 @@ pub struct ProxyReport {
 /// Simplifies `mesh` to about `target_triangles` (never more than it has). Borders are
 /// locked, so open scans keep their holes where they were.
 pub fn simplify(mesh: &Mesh, target_triangles: usize) -> (Mesh, ProxyReport) {
+    simplify_to(mesh, target_triangles, f32::MAX)
+}
+
+/// The coarsest copy of `mesh` of at most about `most_triangles` whose deviation
+/// estimate stays within `deviation_m` (metres); the copy of `most_triangles` when
+/// even that deviates more.
+pub fn simplify_within(mesh: &Mesh, most_triangles: usize, deviation_m: f32) -> (Mesh, ProxyReport) {
+    let most = simplify(mesh, most_triangles);
+    if most.1.error_m > deviation_m || most.1.proxy_triangles == most.1.original_triangles {
+        return most;
+    }
+    let positions: &[u8] = bytemuck::cast_slice(&mesh.positions);
+    let adapter = meshopt::VertexDataAdapter::new(positions, 12, 0).expect("Vec3 positions are 12-byte vertices");
+    let scale = meshopt::simplify_scale(&adapter);
+    let coarse = simplify_to(mesh, 1, deviation_m / scale);
+    if coarse.1.proxy_triangles >= 4 && coarse.1.proxy_triangles <= most.1.proxy_triangles {
+        coarse
+    } else {
+        most
+    }
+}
+
+/// Simplifies `mesh` to about `target_triangles`, each collapse's error (relative to
+/// the mesh's extent, meshoptimizer's scale) within `target_error`.
+fn simplify_to(mesh: &Mesh, target_triangles: usize, target_error: f32) -> (Mesh, ProxyReport) {
     let original = mesh.triangles.len();
     if target_triangles >= original {
         return (
@@ -35,7 +60,7 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize) -> (Mesh, ProxyReport) {
         &indices,
         &adapter,
         target_triangles.max(1) * 3,
-        f32::MAX,
+        target_error,
         meshopt::SimplifyOptions::LockBorder,
         Some(&mut relative_error),
     );
