@@ -40,11 +40,6 @@
 
 use crate::hand::{Hand, Posture, WristPose};
 use crate::mesh::Surface;
-use std::collections::HashMap;
-
-/// The hull's maps hash small integer keys: a fast fixed hasher (the standard one is
-/// built against adversarial keys and cost about as much as the hull's arithmetic).
-type Fast = foldhash::fast::FixedState;
 
 use glam::{DVec3, Vec3};
 
@@ -305,6 +300,9 @@ fn jitter(i: usize, k: usize) -> f64 {
 
 struct Facet {
     vertices: [u32; 6],
+    /// The facet across each ridge: `neighbours[k]` shares every vertex but
+    /// `vertices[k]` ([`NONE`] until linked).
+    neighbours: [u32; 6],
     normal: Wrench,
     offset: f64,
     outside: Vec<u32>,
@@ -313,26 +311,16 @@ struct Facet {
     seen: usize,
 }
 
-/// A ridge: five vertices, sorted, packed into one integer ([`RIDGE_BITS`] each) so
-/// that the hull's map hashes and compares one word, not five.
-type Ridge = u128;
+/// No facet.
+const NONE: u32 = u32::MAX;
 
-/// Bits per vertex index in a [`Ridge`]: hulls of up to 2^25 points.
+/// Bits per vertex index in a [`pack`]ed key: hulls of up to 2^25 points.
 const RIDGE_BITS: u32 = 25;
 
-/// The ridges of a facet's vertices (sorted): each leaves one out.
-fn ridges(v: &[u32; 6]) -> [Ridge; 6] {
-    std::array::from_fn(|skip| {
-        v.iter()
-            .enumerate()
-            .filter(|&(k, _)| k != skip)
-            .fold(0, |r, (_, &x)| (r << RIDGE_BITS) | Ridge::from(x))
-    })
-}
-
-/// A ridge's five vertices, sorted.
-fn ridge_vertices(r: Ridge) -> [u32; 5] {
-    std::array::from_fn(|k| ((r >> (RIDGE_BITS * (4 - k as u32))) & ((1 << RIDGE_BITS) - 1)) as u32)
+/// Sorted vertex indices packed into one integer ([`RIDGE_BITS`] each), so that keys
+/// sort and compare as one word.
+fn pack(v: impl Iterator<Item = u32>) -> u128 {
+    v.fold(0, |r, x| (r << RIDGE_BITS) | u128::from(x))
 }
 
 /// A convex hull: its facets, of the points moved by at most `joggle` (absolute).
@@ -412,8 +400,8 @@ fn first_simplex(p: &[Wrench], flat: f64) -> Result<Vec<u32>, NoHull> {
     Ok(simplex)
 }
 
-/// A hull being built by quickhull: the points, its facets (dead ones kept, so
-/// that ids stay put) and which two facets each ridge joins.
+/// A hull being built by quickhull: the points and its facets (dead ones kept, so
+/// that ids stay put), each linked to its six neighbours.
 struct Quickhull<'p> {
     p: &'p [Wrench],
     /// Nearer a facet's plane than this is on it.
@@ -421,7 +409,6 @@ struct Quickhull<'p> {
     /// A point inside the hull (the first simplex's centroid).
     interior: Wrench,
     facets: Vec<Facet>,
-    ridge_of: HashMap<Ridge, [u32; 2], Fast>,
 }
 
 impl Quickhull<'_> {
@@ -448,6 +435,7 @@ impl Quickhull<'_> {
         let normal = n.map(|x| x / l);
         Some(Facet {
             vertices,
+            neighbours: [NONE; 6],
             normal,
             offset: dot(&normal, o),
             outside: Vec::new(),
@@ -456,24 +444,11 @@ impl Quickhull<'_> {
         })
     }
 
-    /// Adds the facet through `vertices`, linking its ridges.
+    /// Adds the facet through `vertices` (its neighbours not linked yet).
     fn add(&mut self, vertices: [u32; 6]) -> Result<u32, NoHull> {
         let f = self.make(vertices).ok_or(NoHull::Failed)?;
-        let id = self.facets.len() as u32;
-        for r in ridges(&f.vertices) {
-            // A ridge joins two facets; a third means rounding broke the hull's
-            // structure.
-            let e = self.ridge_of.entry(r).or_insert([u32::MAX; 2]);
-            if e[0] == u32::MAX {
-                e[0] = id;
-            } else if e[1] == u32::MAX {
-                e[1] = id;
-            } else {
-                return Err(NoHull::Failed);
-            }
-        }
         self.facets.push(f);
-        Ok(id)
+        Ok(self.facets.len() as u32 - 1)
     }
 
     /// Puts each of `points` in the outside set of the first of `candidates` it is
@@ -491,21 +466,19 @@ impl Quickhull<'_> {
     }
 
     /// The facets `eye` (point `x`) sees, by a walk over neighbours from `start`
-    /// (marked seen at `step`), and the horizon: the ridges between them and the rest.
-    fn visible(&mut self, start: u32, x: &Wrench, step: usize) -> Result<(Vec<u32>, Vec<Ridge>), NoHull> {
+    /// (marked seen at `step`), and the horizon: each ridge between one of them and
+    /// the rest, as (the visible facet, the vertex the ridge leaves out).
+    fn visible(&mut self, start: u32, x: &Wrench, step: usize) -> Result<(Vec<u32>, Vec<(u32, usize)>), NoHull> {
         let mut visible = vec![start];
         self.facets[start as usize].seen = step;
-        let mut horizon: Vec<Ridge> = Vec::new();
+        let mut horizon = Vec::new();
         let mut k = 0;
         while k < visible.len() {
             let f = visible[k];
             k += 1;
-            for r in ridges(&self.facets[f as usize].vertices) {
-                let Some(&pair) = self.ridge_of.get(&r) else {
-                    return Err(NoHull::Failed);
-                };
-                let other = if pair[0] == f { pair[1] } else { pair[0] };
-                if other == u32::MAX || (pair[0] != f && pair[1] != f) {
+            for slot in 0..6 {
+                let other = self.facets[f as usize].neighbours[slot];
+                if other == NONE || !self.facets[other as usize].alive {
                     return Err(NoHull::Failed);
                 }
                 let g = &mut self.facets[other as usize];
@@ -515,48 +488,97 @@ impl Quickhull<'_> {
                         visible.push(other);
                     }
                 } else {
-                    horizon.push(r);
+                    horizon.push((f, slot));
                 }
             }
         }
         Ok((visible, horizon))
     }
 
-    /// Removes the `visible` facets (seen at `step`) and their ridges but the
-    /// horizon's; their outside points but `eye` are returned, orphaned.
-    fn remove(&mut self, visible: &[u32], eye: u32, step: usize) -> Vec<u32> {
+    /// Removes the `visible` facets; their outside points but `eye` are returned,
+    /// orphaned.
+    fn remove(&mut self, visible: &[u32], eye: u32) -> Vec<u32> {
         let mut orphans = Vec::new();
         for &f in visible {
             let facet = &mut self.facets[f as usize];
             facet.alive = false;
             orphans.extend(facet.outside.drain(..).filter(|&i| i != eye));
-            for r in ridges(&facet.vertices) {
-                if let Some(pair) = self.ridge_of.get_mut(&r) {
-                    if pair[0] == f {
-                        pair[0] = pair[1];
-                    }
-                    pair[1] = u32::MAX;
-                    if pair[0] == u32::MAX || self.facets[pair[0] as usize].seen == step {
-                        self.ridge_of.remove(&r);
-                    }
-                }
-            }
         }
         orphans
     }
 
-    /// Whether the hull is closed: every live facet's six ridges lead back to it,
-    /// each ridge to two.
+    /// The cone from `eye` over the `horizon`: a facet through each horizon ridge and
+    /// the eye, linked to the facet beyond that ridge and to each other (two new
+    /// facets share each ridge through the eye; any other count means rounding broke
+    /// the hull's structure).
+    fn cone(&mut self, horizon: &[(u32, usize)], eye: u32) -> Result<Vec<u32>, NoHull> {
+        let mut created = Vec::with_capacity(horizon.len());
+        // (the ridge's vertices but the eye, packed; the facet; its slot)
+        let mut links: Vec<(u128, u32, usize)> = Vec::with_capacity(5 * horizon.len());
+        for &(f, slot) in horizon {
+            let (old, beyond) = {
+                let facet = &self.facets[f as usize];
+                (facet.vertices, facet.neighbours[slot])
+            };
+            // The ridge's vertices (sorted, as the facet's) with the eye put in order.
+            let mut v = [0u32; 6];
+            let mut j = 0;
+            let mut at_eye = 5;
+            for (k, &x) in old.iter().enumerate() {
+                if k == slot {
+                    continue;
+                }
+                if at_eye == 5 && eye < x {
+                    at_eye = j;
+                    v[j] = eye;
+                    j += 1;
+                }
+                v[j] = x;
+                j += 1;
+            }
+            v[at_eye] = eye;
+            let id = self.add(v)?;
+            self.facets[id as usize].neighbours[at_eye] = beyond;
+            let back = self.facets[beyond as usize]
+                .neighbours
+                .iter()
+                .position(|&n| n == f)
+                .ok_or(NoHull::Failed)?;
+            self.facets[beyond as usize].neighbours[back] = id;
+            for k in (0..6).filter(|&k| k != at_eye) {
+                let key = pack(
+                    v.iter()
+                        .enumerate()
+                        .filter(|&(i, _)| i != k && i != at_eye)
+                        .map(|(_, &x)| x),
+                );
+                links.push((key, id, k));
+            }
+            created.push(id);
+        }
+        links.sort_unstable_by_key(|l| l.0);
+        for (i, pair) in links.chunks(2).enumerate() {
+            let [(ka, a, sa), (kb, b, sb)] = pair else {
+                return Err(NoHull::Failed);
+            };
+            let next = links.get(2 * i + 2).map(|l| l.0);
+            if ka != kb || next == Some(*ka) {
+                return Err(NoHull::Failed);
+            }
+            self.facets[*a as usize].neighbours[*sa] = *b;
+            self.facets[*b as usize].neighbours[*sb] = *a;
+        }
+        Ok(created)
+    }
+
+    /// Whether the hull is closed: every live facet's neighbours are live and lead
+    /// back to it.
     fn closed(&self) -> bool {
-        let alive = self.facets.iter().filter(|f| f.alive).count();
-        2 * self.ridge_of.len() == 6 * alive
-            && self.facets.iter().enumerate().filter(|(_, f)| f.alive).all(|(i, f)| {
-                ridges(&f.vertices).iter().all(|r| {
-                    self.ridge_of
-                        .get(r)
-                        .is_some_and(|p| p.contains(&(i as u32)) && !p.contains(&u32::MAX))
-                })
+        self.facets.iter().enumerate().filter(|(_, f)| f.alive).all(|(i, f)| {
+            f.neighbours.iter().all(|&g| {
+                g != NONE && self.facets[g as usize].alive && self.facets[g as usize].neighbours.contains(&(i as u32))
             })
+        })
     }
 }
 
@@ -574,7 +596,6 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
         plane,
         interior,
         facets: Vec::new(),
-        ridge_of: HashMap::default(),
     };
     for skip in 0..7 {
         let mut v = [0u32; 6];
@@ -587,6 +608,15 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
         }
         v.sort_unstable();
         hull.add(v)?;
+    }
+    // Facet `s` leaves out simplex vertex `s`: across the ridge that leaves out its
+    // vertex simplex[t] lies facet t.
+    for f in 0..7 {
+        let vertices = hull.facets[f].vertices;
+        for (k, v) in vertices.iter().enumerate() {
+            let t = simplex.iter().position(|x| x == v).expect("a simplex vertex");
+            hull.facets[f].neighbours[k] = t as u32;
+        }
     }
     let all: Vec<u32> = (0..p.len() as u32).filter(|i| !simplex.contains(i)).collect();
     let initial: Vec<u32> = (0..hull.facets.len() as u32).collect();
@@ -614,15 +644,8 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
             .expect("not empty")
             .0;
         let (visible, horizon) = hull.visible(start, &p[eye as usize], steps)?;
-        let orphans = hull.remove(&visible, eye, steps);
-        let mut created = Vec::with_capacity(horizon.len());
-        for r in horizon {
-            let mut v = [0u32; 6];
-            v[..5].copy_from_slice(&ridge_vertices(r));
-            v[5] = eye;
-            v.sort_unstable();
-            created.push(hull.add(v)?);
-        }
+        let orphans = hull.remove(&visible, eye);
+        let created = hull.cone(&horizon, eye)?;
         hull.assign(&created, &orphans);
         pending.extend(
             created
