@@ -21,6 +21,11 @@ pub fn write_records_atomically(path: &Path, records: &[GraspRecord]) -> anyhow:
 /// Writes bytes to a temporary file beside `path`, syncs it, renames it into place
 /// and syncs the folder.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    write_parts_atomically(path, &[bytes])
+}
+
+/// [`write_atomically`] of the parts one after another.
+pub fn write_parts_atomically(path: &Path, parts: &[&[u8]]) -> anyhow::Result<()> {
     use std::io::Write;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -37,8 +42,10 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     ));
     let written = (|| -> anyhow::Result<()> {
         let mut f = std::fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        for bytes in parts {
+            f.write_all(bytes)
+                .with_context(|| format!("cannot write {}", tmp.display()))?;
+        }
         f.sync_all().with_context(|| format!("cannot sync {}", tmp.display()))?;
         std::fs::rename(&tmp, path).with_context(|| format!("cannot move {} to {}", tmp.display(), path.display()))
     })();

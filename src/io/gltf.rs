@@ -12,6 +12,8 @@ use crate::mesh::{DisplayMesh, Mesh, vertex_normals};
 
 #[derive(Clone)]
 struct Builder {
+    /// Where `bin` starts in the file's buffer (after another builder's bytes).
+    base: usize,
     bin: Vec<u8>,
     views: Vec<serde_json::Value>,
     accessors: Vec<serde_json::Value>,
@@ -20,10 +22,10 @@ struct Builder {
 
 impl Builder {
     fn push(&mut self, bytes: &[u8], target: u32) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while (self.base + self.bin.len()) % 4 != 0 {
             self.bin.push(0);
         }
-        let offset = self.bin.len();
+        let offset = self.base + self.bin.len();
         self.bin.extend_from_slice(bytes);
         self.views
             .push(serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len(), "target": target}));
@@ -105,6 +107,7 @@ pub struct SceneObject(Builder);
 impl SceneObject {
     pub fn new(object: &Mesh) -> SceneObject {
         let mut b = Builder {
+            base: 0,
             bin: Vec::new(),
             views: Vec::new(),
             accessors: Vec::new(),
@@ -123,7 +126,25 @@ impl SceneObject {
 
 /// The .glb bytes of one scene: the object, the hands and their sensors.
 pub fn glb(object: &SceneObject, hands: &[DisplayMesh], sensors: &[SensorMark], up_z: bool) -> Vec<u8> {
-    let mut b = object.0.clone();
+    let (json, bin) = scene(object, hands, sensors, up_z);
+    container_parts(&json, &[&object.0.bin, &bin]).concat()
+}
+
+/// One scene's JSON and the bytes that follow the object's in its buffer: the
+/// object's own are `object`'s, shared by every scene of it.
+fn scene(
+    object: &SceneObject,
+    hands: &[DisplayMesh],
+    sensors: &[SensorMark],
+    up_z: bool,
+) -> (serde_json::Value, Vec<u8>) {
+    let mut b = Builder {
+        base: object.0.bin.len(),
+        bin: Vec::new(),
+        views: object.0.views.clone(),
+        accessors: object.0.accessors.clone(),
+        meshes: object.0.meshes.clone(),
+    };
     let object_mesh = 0;
     let mut children = vec![0usize];
     let mut nodes = vec![serde_json::json!({"name": "object", "mesh": object_mesh})];
@@ -147,7 +168,7 @@ pub fn glb(object: &SceneObject, hands: &[DisplayMesh], sensors: &[SensorMark], 
         root["rotation"] = serde_json::json!([-h, 0.0, 0.0, h]);
     }
     nodes.push(root);
-    while b.bin.len() % 4 != 0 {
+    while (b.base + b.bin.len()) % 4 != 0 {
         b.bin.push(0);
     }
     let json = serde_json::json!({
@@ -162,32 +183,41 @@ pub fn glb(object: &SceneObject, hands: &[DisplayMesh], sensors: &[SensorMark], 
         ],
         "accessors": b.accessors,
         "bufferViews": b.views,
-        "buffers": [{"byteLength": b.bin.len()}],
+        "buffers": [{"byteLength": b.base + b.bin.len()}],
     });
-    container(&json, &b.bin)
+    (json, b.bin)
 }
 
 /// A binary glTF file: the header, the JSON chunk (padded with spaces) and the BIN
 /// chunk (padded with zeros).
 pub(crate) fn container(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    container_parts(json, &[bin]).concat()
+}
+
+/// [`container`] as the parts to write in turn: everything up to the BIN chunk's
+/// data, `bin`'s parts themselves (not copied), and the padding.
+fn container_parts<'a>(json: &serde_json::Value, bin: &[&'a [u8]]) -> Vec<std::borrow::Cow<'a, [u8]>> {
+    use std::borrow::Cow;
     let mut text = serde_json::to_vec(json).expect("a JSON value serializes");
     while text.len() % 4 != 0 {
         text.push(b' ');
     }
-    let pad = (4 - bin.len() % 4) % 4;
-    let total = 12 + 8 + text.len() + 8 + bin.len() + pad;
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&text);
-    out.extend_from_slice(&((bin.len() + pad) as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(bin);
-    out.extend(std::iter::repeat_n(0u8, pad));
-    out
+    let bin_len: usize = bin.iter().map(|b| b.len()).sum();
+    let pad = (4 - bin_len % 4) % 4;
+    let total = 12 + 8 + text.len() + 8 + bin_len + pad;
+    let mut head = Vec::with_capacity(28 + text.len());
+    head.extend_from_slice(b"glTF");
+    head.extend_from_slice(&2u32.to_le_bytes());
+    head.extend_from_slice(&(total as u32).to_le_bytes());
+    head.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    head.extend_from_slice(b"JSON");
+    head.extend_from_slice(&text);
+    head.extend_from_slice(&((bin_len + pad) as u32).to_le_bytes());
+    head.extend_from_slice(b"BIN\0");
+    let mut parts = vec![Cow::Owned(head)];
+    parts.extend(bin.iter().map(|b| Cow::Borrowed(*b)));
+    parts.push(Cow::Owned(vec![0u8; pad]));
+    parts
 }
 
 /// Writes a .glb atomically.
@@ -198,5 +228,10 @@ pub fn write_glb(
     sensors: &[SensorMark],
     up_z: bool,
 ) -> anyhow::Result<()> {
-    super::atomic::write_atomically(path, &glb(object, hands, sensors, up_z))
+    // The object's bytes go to the file from the shared encoding, not copied into
+    // each scene's (a fresh copy of a large object per scene cost more than writing it).
+    let (json, bin) = scene(object, hands, sensors, up_z);
+    let parts = container_parts(&json, &[&object.0.bin, &bin]);
+    let parts: Vec<&[u8]> = parts.iter().map(|p| p.as_ref()).collect();
+    super::atomic::write_parts_atomically(path, &parts)
 }

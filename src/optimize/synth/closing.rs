@@ -175,16 +175,28 @@ pub(super) fn close_and_score(
         };
         (!meets, !c.metric.is_sound(), c.metric.total)
     };
-    // The better of the two, each one's epsilon (its hull, the costly part) taken only
-    // where it can change the choice: the open hand's, when it would win were it in
-    // force closure.
+    // At best (in force closure, were it sound), without its epsilon.
+    let at_best = |c: &Closed| {
+        let sound = c.metric.is_sound();
+        (!sound, !sound, c.metric.total)
+    };
+    // The better of the two (the one found on a tie), each one's epsilon (its hull, the
+    // costly part) taken only where it can change the choice: first the one that is
+    // better at best, then the other's only when it could still win.
     let pairs: Vec<(Closed, Closed)> = as_found.into_iter().zip(open).collect();
     let closed: Vec<Closed> = pairs
         .into_par_iter()
         .map(|(a, b)| {
+            if at_best(&b) < at_best(&a) {
+                let b = b.with_epsilon(input, extent);
+                if rank(&b) < at_best(&a) {
+                    return b;
+                }
+                let a = a.with_epsilon(input, extent);
+                return if rank(&b) < rank(&a) { b } else { a };
+            }
             let a = a.with_epsilon(input, extent);
-            let sound = b.metric.is_sound();
-            if (!sound, !sound, b.metric.total) >= rank(&a) {
+            if at_best(&b) >= rank(&a) {
                 return a;
             }
             let b = b.with_epsilon(input, extent);
