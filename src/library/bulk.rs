@@ -237,7 +237,9 @@ fn run_settings(settings: &Settings) -> serde_json::Value {
         "require": s.require.name(),
         "keep_unsound": s.keep_unsound,
         "quality": settings.quality,
-        "proxy_triangles": settings.proxy.to_string(),
+        // The automatic proxy's rule itself, so that a library begun under another
+        // rule is not resumed under this one.
+        "proxy_triangles": settings.proxy.policy(),
         // As text: f32 fields widened to JSON numbers may not read back bit for bit.
         "metric": format!("{:?}", settings.metric),
         // The models themselves, so that a model file edited in place is noticed.

@@ -89,6 +89,19 @@ impl Proxy {
     /// estimate), a quarter of the 2 mm within which a sensor touches.
     pub const AUTO_DEVIATION_M: f32 = 0.5e-3;
 
+    /// What it does, in words: for `auto`, its rule with its numbers.
+    pub fn policy(self) -> String {
+        match self {
+            Proxy::Auto => format!(
+                "auto: above {} triangles, the coarsest copy within {} m, of {} at most",
+                Self::AUTO_ABOVE,
+                Self::AUTO_DEVIATION_M,
+                Self::AUTO_TRIANGLES
+            ),
+            other => other.to_string(),
+        }
+    }
+
     /// The proxy for a mesh of `triangles`, if there is to be one.
     pub fn target_for(self, triangles: usize) -> Option<ProxyTarget> {
         match self {

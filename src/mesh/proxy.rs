@@ -21,7 +21,7 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize) -> (Mesh, ProxyReport) {
 
 /// The coarsest copy of `mesh` of at most about `most_triangles` whose deviation
 /// estimate stays within `deviation_m` (metres); the copy of `most_triangles` when
-/// even that deviates more.
+/// even that deviates more (or when the coarsest would have fewer than 4 triangles).
 pub fn simplify_within(mesh: &Mesh, most_triangles: usize, deviation_m: f32) -> (Mesh, ProxyReport) {
     let most = simplify(mesh, most_triangles);
     if most.1.error_m > deviation_m || most.1.proxy_triangles == most.1.original_triangles {

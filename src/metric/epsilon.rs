@@ -467,7 +467,7 @@ impl Quickhull<'_> {
 
     /// The facets `eye` (point `x`) sees, by a walk over neighbours from `start`
     /// (marked seen at `step`), and the horizon: each ridge between one of them and
-    /// the rest, as (the visible facet, the vertex the ridge leaves out).
+    /// the rest, as (the visible facet, the slot of the vertex the ridge leaves out).
     fn visible(&mut self, start: u32, x: &Wrench, step: usize) -> Result<(Vec<u32>, Vec<(u32, usize)>), NoHull> {
         let mut visible = vec![start];
         self.facets[start as usize].seen = step;

@@ -58,7 +58,9 @@ CoACD's time grows steeply as the threshold falls, and on some meshes it does no
 at 0.01 (tomato_soup_can: 0.05 took 40 s, 0.03 90 s, 0.02 270 s, 0.01 over 80 min): a
 try that has not finished in COACD_SECONDS (600 s) is stopped and the next threshold
 of COACD_THRESHOLDS (0.02, then 0.05, the last without a limit) is tried; the
-threshold used is in --json's settings.coacd_threshold.
+threshold used is in --json's settings.coacd_threshold (and settings.coacd). The
+limit is wall-clock time, so a busy machine may fall back where a quiet one would not:
+the cache keeps the pieces and the threshold that made them.
 Cached per (the mesh file's SHA-256, scale) under --cache (/tmp/graspforge-coacd): each
 `quality --hold-scenes` run writes its own copy of the object, the same bytes each time.
 
@@ -106,7 +108,7 @@ COACD = dict(threshold=0.01, preprocess_mode="auto", resolution=2000, mcts_nodes
              max_ch_vertex=256, seed=0)
 # The thresholds tried in turn, each but the last for at most COACD_SECONDS (see the
 # module docs).
-COACD_THRESHOLDS = (0.01, 0.02, 0.05)
+COACD_THRESHOLDS = (COACD["threshold"], 0.02, 0.05)
 COACD_SECONDS = 600
 TIMESTEP = 0.0005
 SOLREF = "0.002 1"
@@ -223,23 +225,26 @@ def decompose_within(m, threshold, seconds):
     stopped then."""
     if seconds is None:
         return decompose_now(m, threshold)
-    import multiprocessing as mp
+    import multiprocessing as mp, shutil
     folder = tempfile.mkdtemp(prefix="check-hold-coacd-")
     out = os.path.join(folder, "parts.npz")
-    child = mp.get_context("fork").Process(target=_decompose_to, args=(m, threshold, out))
-    child.start()
-    child.join(seconds)
-    if child.is_alive():
-        child.kill()
-        child.join()
-        return None
-    if child.exitcode != 0:
-        sys.exit(f"error: CoACD failed (exit {child.exitcode})")
-    z = np.load(out)
-    parts = [(z[f"v{i}"], z[f"f{i}"]) for i in range(int(z["n"]))]
-    os.remove(out)
-    os.rmdir(folder)
-    return parts
+    # A daemon, killed in any case: CoACD does not stop for a signal, and an
+    # interrupted check must not wait for it.
+    child = mp.get_context("fork").Process(target=_decompose_to, args=(m, threshold, out), daemon=True)
+    try:
+        child.start()
+        child.join(seconds)
+        if child.is_alive():
+            return None
+        if child.exitcode != 0:
+            sys.exit(f"error: CoACD failed (exit {child.exitcode})")
+        z = np.load(out)
+        return [(z[f"v{i}"], z[f"f{i}"]) for i in range(int(z["n"]))]
+    finally:
+        if child.is_alive():
+            child.kill()
+            child.join()
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 def _decompose_to(m, threshold, out):
@@ -550,7 +555,7 @@ def check(scenes_path, cache, workers=2):
         rows = [_run_grasp(g) for g in grasps]
     return {"scenes": os.path.abspath(scenes_path), "object": o["path"], "scale": scale, "hulls": len(hulls),
             "centre_of_mass_m": com.tolist(), "mass_properties_of": source,
-            "settings": {"timestep_s": TIMESTEP, "solref": SOLREF, "solimp": SOLIMP, "coacd": COACD,
+            "settings": {"timestep_s": TIMESTEP, "solref": SOLREF, "solimp": SOLIMP, "coacd": dict(COACD, threshold=threshold),
                          "coacd_threshold": threshold},
             "grasps": rows, "totals": totals(rows)}
 
