@@ -409,27 +409,36 @@ struct Quickhull<'p> {
     /// A point inside the hull (the first simplex's centroid).
     interior: Wrench,
     facets: Vec<Facet>,
+    /// [`Quickhull::cone`]'s table of the ridges through the eye (kept between steps).
+    links: Vec<(u128, u32, u8)>,
 }
+
+/// An empty slot of the links table: no packed key (at most 100 bits) is this.
+const EMPTY_KEY: u128 = u128::MAX;
 
 impl Quickhull<'_> {
     /// The facet through `vertices` (sorted), facing away from the interior; `None`
     /// when they are flat to rounding.
     fn make(&self, vertices: [u32; 6]) -> Option<Facet> {
-        let p = self.p;
+        Quickhull::make_in(self.p, self.plane, &self.interior, vertices)
+    }
+
+    /// [`Quickhull::make`] from the hull's points, plane tolerance and interior point.
+    fn make_in(p: &[Wrench], plane: f64, interior: &Wrench, vertices: [u32; 6]) -> Option<Facet> {
         let o = &p[vertices[0] as usize];
         let mut basis = [[0.0; 6]; 5];
         for (k, &v) in vertices[1..].iter().enumerate() {
             let e = reject(sub(&p[v as usize], o), &basis[..k]);
             let l = norm(&e);
-            if l <= self.plane {
+            if l <= plane {
                 return None;
             }
             basis[k] = e.map(|x| x / l);
         }
         // Out: away from the interior point.
-        let n = reject(sub(o, &self.interior), &basis);
+        let n = reject(sub(o, interior), &basis);
         let l = norm(&n);
-        if l <= self.plane {
+        if l <= plane {
             return None;
         }
         let normal = n.map(|x| x / l);
@@ -513,8 +522,13 @@ impl Quickhull<'_> {
     /// the hull's structure).
     fn cone(&mut self, horizon: &[(u32, usize)], eye: u32) -> Result<Vec<u32>, NoHull> {
         let mut created = Vec::with_capacity(horizon.len());
-        // (the ridge's vertices but the eye, packed; the facet; its slot)
-        let mut links: Vec<(u128, u32, usize)> = Vec::with_capacity(5 * horizon.len());
+        // The ridges through the eye, by their other four vertices packed, in an
+        // open-addressing table: each new facet's five meet the other facet on them.
+        let bits = (10 * horizon.len()).max(2).next_power_of_two().trailing_zeros();
+        let table = &mut self.links;
+        table.clear();
+        table.resize(1 << bits, (EMPTY_KEY, NONE, 0));
+        let mut open = 0usize;
         for &(f, slot) in horizon {
             let (old, beyond) = {
                 let facet = &self.facets[f as usize];
@@ -537,7 +551,9 @@ impl Quickhull<'_> {
                 j += 1;
             }
             v[at_eye] = eye;
-            let id = self.add(v)?;
+            let f_new = Quickhull::make_in(self.p, self.plane, &self.interior, v).ok_or(NoHull::Failed)?;
+            self.facets.push(f_new);
+            let id = self.facets.len() as u32 - 1;
             self.facets[id as usize].neighbours[at_eye] = beyond;
             let back = self.facets[beyond as usize]
                 .neighbours
@@ -552,21 +568,34 @@ impl Quickhull<'_> {
                         .filter(|&(i, _)| i != k && i != at_eye)
                         .map(|(_, &x)| x),
                 );
-                links.push((key, id, k));
+                let mask = (1usize << bits) - 1;
+                let mut h =
+                    ((key as u64 ^ (key >> 64) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as usize;
+                loop {
+                    let (e, other, other_slot) = self.links[h];
+                    if e == EMPTY_KEY {
+                        self.links[h] = (key, id, k as u8);
+                        open += 1;
+                        break;
+                    }
+                    if e == key {
+                        // A third facet on this ridge: rounding broke the structure.
+                        if other == NONE {
+                            return Err(NoHull::Failed);
+                        }
+                        self.facets[id as usize].neighbours[k] = other;
+                        self.facets[other as usize].neighbours[other_slot as usize] = id;
+                        self.links[h].1 = NONE;
+                        open -= 1;
+                        break;
+                    }
+                    h = (h + 1) & mask;
+                }
             }
             created.push(id);
         }
-        links.sort_unstable_by_key(|l| l.0);
-        for (i, pair) in links.chunks(2).enumerate() {
-            let [(ka, a, sa), (kb, b, sb)] = pair else {
-                return Err(NoHull::Failed);
-            };
-            let next = links.get(2 * i + 2).map(|l| l.0);
-            if ka != kb || next == Some(*ka) {
-                return Err(NoHull::Failed);
-            }
-            self.facets[*a as usize].neighbours[*sa] = *b;
-            self.facets[*b as usize].neighbours[*sb] = *a;
+        if open != 0 {
+            return Err(NoHull::Failed);
         }
         Ok(created)
     }
@@ -596,6 +625,7 @@ fn quickhull(p: &[Wrench], simplex: &[u32], plane: f64) -> Result<Vec<HullFacet>
         plane,
         interior,
         facets: Vec::new(),
+        links: Vec::new(),
     };
     for skip in 0..7 {
         let mut v = [0u32; 6];
