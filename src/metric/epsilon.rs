@@ -318,7 +318,7 @@ const NONE: u32 = u32::MAX;
 const RIDGE_BITS: u32 = 25;
 
 /// Sorted vertex indices packed into one integer ([`RIDGE_BITS`] each), so that keys
-/// sort and compare as one word.
+/// hash and compare as one word.
 fn pack(v: impl Iterator<Item = u32>) -> u128 {
     v.fold(0, |r, x| (r << RIDGE_BITS) | u128::from(x))
 }
@@ -420,25 +420,21 @@ impl Quickhull<'_> {
     /// The facet through `vertices` (sorted), facing away from the interior; `None`
     /// when they are flat to rounding.
     fn make(&self, vertices: [u32; 6]) -> Option<Facet> {
-        Quickhull::make_in(self.p, self.plane, &self.interior, vertices)
-    }
-
-    /// [`Quickhull::make`] from the hull's points, plane tolerance and interior point.
-    fn make_in(p: &[Wrench], plane: f64, interior: &Wrench, vertices: [u32; 6]) -> Option<Facet> {
+        let p = self.p;
         let o = &p[vertices[0] as usize];
         let mut basis = [[0.0; 6]; 5];
         for (k, &v) in vertices[1..].iter().enumerate() {
             let e = reject(sub(&p[v as usize], o), &basis[..k]);
             let l = norm(&e);
-            if l <= plane {
+            if l <= self.plane {
                 return None;
             }
             basis[k] = e.map(|x| x / l);
         }
         // Out: away from the interior point.
-        let n = reject(sub(o, interior), &basis);
+        let n = reject(sub(o, &self.interior), &basis);
         let l = norm(&n);
-        if l <= plane {
+        if l <= self.plane {
             return None;
         }
         let normal = n.map(|x| x / l);
@@ -525,9 +521,9 @@ impl Quickhull<'_> {
         // The ridges through the eye, by their other four vertices packed, in an
         // open-addressing table: each new facet's five meet the other facet on them.
         let bits = (10 * horizon.len()).max(2).next_power_of_two().trailing_zeros();
-        let table = &mut self.links;
-        table.clear();
-        table.resize(1 << bits, (EMPTY_KEY, NONE, 0));
+        let mask = (1usize << bits) - 1;
+        self.links.clear();
+        self.links.resize(1 << bits, (EMPTY_KEY, NONE, 0));
         let mut open = 0usize;
         for &(f, slot) in horizon {
             let (old, beyond) = {
@@ -551,9 +547,7 @@ impl Quickhull<'_> {
                 j += 1;
             }
             v[at_eye] = eye;
-            let f_new = Quickhull::make_in(self.p, self.plane, &self.interior, v).ok_or(NoHull::Failed)?;
-            self.facets.push(f_new);
-            let id = self.facets.len() as u32 - 1;
+            let id = self.add(v)?;
             self.facets[id as usize].neighbours[at_eye] = beyond;
             let back = self.facets[beyond as usize]
                 .neighbours
@@ -568,7 +562,6 @@ impl Quickhull<'_> {
                         .filter(|&(i, _)| i != k && i != at_eye)
                         .map(|(_, &x)| x),
                 );
-                let mask = (1usize << bits) - 1;
                 let mut h =
                     ((key as u64 ^ (key >> 64) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - bits)) as usize;
                 loop {
