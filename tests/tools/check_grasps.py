@@ -578,8 +578,8 @@ def check(object_path, synth_dir, scale=1.0, samples=3000, seed=1):
                     volume = float(inside_mesh(obj.V, obj.F, g).sum()) * (VOXEL * 100) ** 3
         # Force closure at the contacts' closest points: the sensors' and the hand's
         # surface's (its phalanges and palm hold too), or the skin's.
+        idx = np.nonzero(touching)[0]
         if sensors:
-            idx = np.nonzero(touching)[0]
             normals = []
             for i in idx:
                 v = centres[i] - closest[i]
