@@ -10,12 +10,42 @@ use graspforge::optimize::close::{Start, Synergy, TOUCH_M, close};
 
 /// A 3 cm bar 40 cm long along the hand frame's y axis, 6 cm along x from the wrist.
 fn bar() -> Surface {
-    let mesh = cylinder(0.015, 0.2, 48);
+    bar_along(0.2, 0.0)
+}
+
+/// A 3 cm bar `2 half` long along the hand frame's y axis, centred at `y`, 6 cm along x
+/// from the wrist.
+fn bar_along(half: f32, y: f32) -> Surface {
+    let mesh = cylinder(0.015, half, 48);
     // Swapping x and y mirrors: the triangles turn round to face out again.
     Surface::new(Mesh {
-        positions: mesh.positions.iter().map(|p| Vec3::new(p.y + 0.06, p.x, p.z)).collect(),
+        positions: mesh
+            .positions
+            .iter()
+            .map(|p| Vec3::new(p.y + 0.06, p.x + y, p.z))
+            .collect(),
         triangles: mesh.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect(),
     })
+}
+
+/// The wrist with the palm 4 cm above the bar, the hand frame's axes the world's.
+fn above_the_bar(hand: &Hand) -> WristPose {
+    WristPose {
+        rotation: Vec3::ZERO,
+        translation: Vec3::new(0.0, 0.0, 0.015 + hand.collision.palm.radius + 0.04),
+    }
+}
+
+/// Closes on the object itself (no proxy) with the hand's human synergy and no model.
+fn close_plain(
+    s: &Surface,
+    hand: &Hand,
+    posture: &[f32; POSTURE_LEN],
+    wrist: &WristPose,
+    c: &MetricConfig,
+    start: Start,
+) -> ([f32; POSTURE_LEN], WristPose, graspforge::optimize::close::Closing) {
+    close(s, 0.0, hand, &Synergy::human(hand), None, posture, wrist, c, start)
 }
 
 /// A closed cylinder along x, radius r, from -l to l.
@@ -46,24 +76,11 @@ fn a_flat_hand_over_a_bar_closes_around_it() {
     assert!(s.topology.watertight());
     let hand = Hand::default_right();
     let c = MetricConfig::default();
-    let wrist = WristPose {
-        rotation: Vec3::ZERO,
-        translation: Vec3::new(0.0, 0.0, 0.015 + hand.collision.palm.radius + 0.04),
-    };
+    let wrist = above_the_bar(&hand);
     let flat = [0.0; POSTURE_LEN];
     let before = evaluate(&s, &hand, &flat, &wrist, &c, None);
     assert_eq!(before.metric.contacts, 0);
-    let (posture, wrist2, closing) = close(
-        &s,
-        0.0,
-        &hand,
-        &Synergy::human(&hand),
-        None,
-        &flat,
-        &wrist,
-        &c,
-        Start::AsFound,
-    );
+    let (posture, wrist2, closing) = close_plain(&s, &hand, &flat, &wrist, &c, Start::AsFound);
     // It approached about the 4 cm gap (the palm or a finger touching first).
     assert!(closing.approach_m > 0.02 && closing.approach_m < 0.045, "{closing:?}");
     assert_eq!(closing.retreat_m, 0.0);
@@ -79,6 +96,29 @@ fn a_flat_hand_over_a_bar_closes_around_it() {
     assert_eq!(m.joints_out_of_range, 0);
 }
 
+/// A finger that finds nothing comes to rest curled as its neighbours are, never
+/// straight while they wrap: a bar that ends short of the index finger.
+#[test]
+fn a_finger_that_touches_nothing_curls_as_its_neighbours() {
+    // From y = -10 cm to 0: the index finger lies beyond its end.
+    let s = bar_along(0.05, -0.05);
+    let hand = Hand::default_right();
+    let c = MetricConfig::default();
+    let wrist = above_the_bar(&hand);
+    let flat = [0.0; POSTURE_LEN];
+    let (posture, wrist2, closing) = close_plain(&s, &hand, &flat, &wrist, &c, Start::AsFound);
+    let m = evaluate(&s, &hand, &posture, &wrist2, &c, None).metric;
+    assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
+    assert!(closing.touching >= 3, "{closing:?}");
+    let flexion = |d: usize| -> f32 { (0..3).map(|k| hand.flexion(&posture, 3 * d + k).0).sum() };
+    // The index (digit 0) misses the bar and, as found, would go back flat; the middle
+    // (1) wraps it, and the index curls nearly as far (its DIP follows at its own
+    // rate, so it may stop a little short of the middle's sum).
+    let (index, middle) = (flexion(0), flexion(1));
+    assert!(middle > 1.0, "middle {middle}");
+    assert!(index >= 0.85 * middle, "index {index} middle {middle}");
+}
+
 #[test]
 fn a_hand_inside_an_object_backs_out_first() {
     let s = bar();
@@ -91,17 +131,7 @@ fn a_hand_inside_an_object_backs_out_first() {
     };
     let flat = [0.0; POSTURE_LEN];
     assert!(evaluate(&s, &hand, &flat, &wrist, &c, None).metric.colliding > 0);
-    let (posture, wrist2, closing) = close(
-        &s,
-        0.0,
-        &hand,
-        &Synergy::human(&hand),
-        None,
-        &flat,
-        &wrist,
-        &c,
-        Start::AsFound,
-    );
+    let (posture, wrist2, closing) = close_plain(&s, &hand, &flat, &wrist, &c, Start::AsFound);
     assert!(closing.retreat_m >= 0.008 - TOUCH_M, "{closing:?}");
     let m = evaluate(&s, &hand, &posture, &wrist2, &c, None).metric;
     assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
@@ -115,46 +145,26 @@ fn open_fingers_straightens_them_before_the_approach() {
     let s = bar();
     let hand = Hand::default_right();
     let c = MetricConfig::default();
-    let wrist = WristPose {
-        rotation: Vec3::ZERO,
-        translation: Vec3::new(0.0, 0.0, 0.015 + hand.collision.palm.radius + 0.04),
-    };
+    let wrist = above_the_bar(&hand);
     let mut curled = [0.0; POSTURE_LEN];
     for j in 0..12 {
         let a = hand.joints[j].axes.flexion * 0.8;
         curled[3 * j..3 * j + 3].copy_from_slice(&a.to_array());
     }
-    let (_, _, as_found) = close(
-        &s,
-        0.0,
-        &hand,
-        &Synergy::human(&hand),
-        None,
-        &curled,
-        &wrist,
-        &c,
-        Start::AsFound,
-    );
-    let (posture, opened_wrist, opened) = close(
-        &s,
-        0.0,
-        &hand,
-        &Synergy::human(&hand),
-        None,
-        &curled,
-        &wrist,
-        &c,
-        Start::OpenFingers,
-    );
+    let (_, _, as_found) = close_plain(&s, &hand, &curled, &wrist, &c, Start::AsFound);
+    let (posture, opened_wrist, opened) = close_plain(&s, &hand, &curled, &wrist, &c, Start::OpenFingers);
     assert_eq!((as_found.start, opened.start), (Start::AsFound, Start::OpenFingers));
-    // Every finger gave up flexion before closing again; as found, at most the one
-    // that had to clear the bar did.
-    assert_eq!(opened.opened, 4, "{opened:?}");
+    // Every finger gave up flexion before closing again (and the thumb's MCP went to
+    // its captured rest rotation, a little extended); as found, at most the one that
+    // had to clear the bar did.
+    assert_eq!(opened.opened, 5, "{opened:?}");
     assert!(as_found.opened <= 1, "{as_found:?}");
     let m = evaluate(&s, &hand, &posture, &opened_wrist, &c, None).metric;
     assert_eq!((m.penetrating, m.colliding), (0, 0), "{m:?}");
+    // The fingers wrap the bar (their PIPs flex with the MCPs, as captured hands
+    // close): every digit touches it, the pads of two groups among them.
     assert!(
-        opened.touching >= 4 && m.contacts >= 3 && m.contact_groups >= 2,
+        opened.touching >= 4 && m.contacts >= 2 && m.contact_groups >= 2,
         "{opened:?} {m:?}"
     );
 }

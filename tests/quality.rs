@@ -3,10 +3,11 @@
 //! depth against its geometry, the diversity of clustered sets, and the command.
 
 use std::f64::consts::PI;
+use std::path::Path;
 
 use glam::Vec3;
 use graspforge::hand::collision::{Core, Primitive};
-use graspforge::hand::{Hand, POSTURE_LEN, WristPose};
+use graspforge::hand::{Hand, POSTURE_LEN, Posture, WristPose};
 use graspforge::mesh::Surface;
 use graspforge::metric::MetricConfig;
 use graspforge::quality::diversity::diversity;
@@ -432,6 +433,25 @@ fn the_quality_experiment_writes_its_table() {
     assert!(rows[0]["sim_displacement_m"]["mean"].as_f64().unwrap() >= 0.0);
 }
 
+/// A MANO CSV's postures of the six YCB objects graspforge's tests use, and the rest.
+fn six_objects_and_the_rest(csv: &Path, all: &[Posture]) -> (Vec<Posture>, Vec<Posture>) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let objects: Vec<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().to_string())
+        .collect();
+    let six = ["banana", "mustard", "soup", "scissors", "drill", "cracker"];
+    let (mine, others): (Vec<_>, Vec<_>) = all
+        .iter()
+        .zip(&objects)
+        .partition(|(_, o)| six.iter().any(|s| o.contains(s)));
+    (
+        mine.into_iter().map(|(p, _)| *p).collect(),
+        others.into_iter().map(|(p, _)| *p).collect(),
+    )
+}
+
 /// Naturalness against YCB-Affordance's human grasps, held to figures computed
 /// independently (tests/tools/check_natural.py, numpy): the reference against itself
 /// is at 0 with precision and recall 1; the grasps of six objects against those of the
@@ -451,19 +471,7 @@ fn naturalness_against_human_grasps_matches_its_independent_figures() {
     assert_eq!((itself.precision, itself.recall), (1.0, Some(1.0)));
     assert!(itself.profile_deg < 1e-3);
     // Held out by object.
-    let text = std::fs::read_to_string(&csv).unwrap();
-    let objects: Vec<String> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(1).unwrap().to_string())
-        .collect();
-    let six = ["banana", "mustard", "soup", "scissors", "drill", "cracker"];
-    let (mine, others): (Vec<_>, Vec<_>) = all
-        .iter()
-        .zip(&objects)
-        .partition(|(_, o)| six.iter().any(|s| o.contains(s)));
-    let mine: Vec<_> = mine.into_iter().map(|(p, _)| *p).collect();
-    let others: Vec<_> = others.into_iter().map(|(p, _)| *p).collect();
+    let (mine, others) = six_objects_and_the_rest(&csv, &all);
     assert_eq!((mine.len(), others.len()), (58, 309));
     let held_out = naturalness(&Reference::new(&others), &mine);
     assert!((held_out.human_nn_deg_median - 4.1).abs() < 0.05, "{held_out:?}");
@@ -474,6 +482,29 @@ fn naturalness_against_human_grasps_matches_its_independent_figures() {
     assert_eq!(flat.recall, None);
 }
 
+/// Naturalness against DexYCB's captured grasps, the reference for human-likeness,
+/// held to figures computed independently (tests/tools/check_natural.py, numpy): the
+/// captured grasps of six YCB objects against those of the other 14 lie a median 6.07
+/// degrees from one (precision 0.82, profile 1.05); a flat hand lies 17.58 degrees
+/// from one.
+#[test]
+fn naturalness_against_captured_grasps_matches_its_independent_figures() {
+    use graspforge::quality::natural::{Reference, naturalness};
+    let csv = shared("data/dexycb_mano/dexycb_train_376.csv");
+    let all = graspforge::space::import::mano::read(&csv, None, graspforge::hand::Side::Right)
+        .unwrap()
+        .postures;
+    assert_eq!(all.len(), 376);
+    let (mine, others) = six_objects_and_the_rest(&csv, &all);
+    assert_eq!((mine.len(), others.len()), (107, 269));
+    let held_out = naturalness(&Reference::new(&others), &mine);
+    assert!((held_out.human_nn_deg_median - 6.07).abs() < 0.01, "{held_out:?}");
+    assert!((held_out.precision - 0.822).abs() < 0.005, "{held_out:?}");
+    assert!((held_out.profile_deg - 1.05).abs() < 0.01, "{held_out:?}");
+    let flat = naturalness(&Reference::load(&csv).unwrap(), &[[0.0; POSTURE_LEN]]);
+    assert!((flat.human_nn_deg[0] - 17.58).abs() < 0.01, "{flat:?}");
+}
+
 /// `quality --reference` adds each grasp's distance to the nearest human grasp and the
 /// set's naturalness; a bad reference is one line and exit 2.
 #[test]
@@ -482,7 +513,7 @@ fn the_quality_command_measures_naturalness_against_a_reference() {
     let mesh = shared("meshes/ycb/tomato_soup_can.obj");
     let o = synth_command(4, 300, &dir).arg(&mesh).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let csv = shared("data/ycb_affordance_mano/mano_pose_367.csv");
+    let csv = shared("data/dexycb_mano/dexycb_train_376.csv");
     let o = bin()
         .arg("quality")
         .arg(dir.join("grasps.jsonl"))

@@ -73,7 +73,7 @@ enum Which {
         #[arg(long, value_parser = super::args::one_of(&Backend::ALL, Backend::name), default_value_t = Backend::Auto)]
         backend: Backend,
         /// Human grasps (MANO pose CSV) to measure naturalness against; default:
-        /// YCB-Affordance's under --shared when it is there.
+        /// DexYCB's captured grasps under --shared when they are there.
         #[arg(long, value_name = "MANO.csv")]
         reference: Option<PathBuf>,
         #[arg(short, long, default_value = "out/experiments")]
@@ -436,7 +436,7 @@ fn quality(
     let reference = match reference {
         Some(p) => Some(graspforge::quality::natural::Reference::load(&p)?),
         None => {
-            let p = shared.join("data/ycb_affordance_mano/mano_pose_367.csv");
+            let p = shared.join("data/dexycb_mano/dexycb_train_376.csv");
             p.is_file()
                 .then(|| graspforge::quality::natural::Reference::load(&p))
                 .transpose()?

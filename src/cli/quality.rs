@@ -30,7 +30,9 @@ pub struct QualityArgs {
     #[arg(long)]
     json: bool,
     /// Human grasps to measure naturalness against (MANO pose CSV, the layout
-    /// `train --format mano` reads, e.g. YCB-Affordance's): per grasp
+    /// `train --format mano` reads): captured ones for human-likeness, e.g. DexYCB's
+    /// (`../shared/data/dexycb_mano/dexycb_train_376.csv`); YCB-Affordance's are
+    /// annotated in GraspIt!, a second reference of that style. Per grasp
     /// `human_nn_deg`, per set precision, recall and the joint-profile error.
     #[arg(long, value_name = "MANO.csv")]
     reference: Option<PathBuf>,

@@ -331,9 +331,10 @@ pub const DEFAULT_PAIRS: [(&str, &[(&str, &str)]); 6] = [
 
 /// How far a finger's DIP flexes per radian of its PIP's flexion in a grasp: the
 /// distal joint cannot flex on its own (the oblique retinacular ligament couples it to
-/// the middle one; Rijpkema & Girard 1991 measured about 2/3); annotated human grasps
-/// of household objects (YCB-Affordance's, the reference graspforge is checked
-/// against) bend it 0.6 of the PIP.
+/// the middle one; Rijpkema & Girard 1991 measured about 2/3). It bounds how far
+/// closing flexes a DIP; captured grasps (DexYCB's MANO fits) hold it nearer 0.35 of
+/// the PIP, which the default model's demonstrations follow
+/// (`space::synthetic::Calibration::dip_per_pip`).
 pub const DIP_PER_PIP: f32 = 0.6;
 
 /// Ranges of motion (degrees) by joint: finger MCP, PIP and DIP, thumb CMC, MCP and IP.
@@ -361,15 +362,18 @@ fn range_of_motion(j: usize) -> RangeOfMotion {
             abduction: [-40.0, 60.0],
             twist: [-40.0, 50.0],
         },
+        // The thumb's MCP and IP sit turned in captured hands (DexYCB's MANO fits:
+        // MCP twist 23 and IP abduction 18, twist -19 degrees on average), beyond the
+        // clinical table's ranges: these are widened to hold them.
         (true, 1) => RangeOfMotion {
             flexion: [-15.0, 70.0],
             abduction: [-20.0, 20.0],
-            twist: [-20.0, 20.0],
+            twist: [-20.0, 30.0],
         },
         (true, _) => RangeOfMotion {
             flexion: [-25.0, 90.0],
-            abduction: [-12.0, 12.0],
-            twist: [-15.0, 15.0],
+            abduction: [-12.0, 25.0],
+            twist: [-25.0, 15.0],
         },
     }
 }

@@ -10,8 +10,8 @@
 //! 2. **Approach.** The hand moves along the palm's normal until a part touches (from
 //!    [`Start::OpenFingers`], the open hand, the palm leads: the power grasp's palm
 //!    on the object).
-//! 3. **Close.** Every digit flexes at once along its [`Synergy`] (the finger MCP
-//!    leading, the PIP at about a third of its rate and the DIP at 2/3 of the PIP's, the
+//! 3. **Close.** Every digit flexes at once along its [`Synergy`] (a finger's PIP with
+//!    its MCP, the DIP at a quarter of their rate, as captured hands close, the
 //!    fingers converging as they flex; the thumb opposing), by *conservative
 //!    advancement*: every step is as long as the nearest digit's gap to the object
 //!    over a bound on how fast any of its points moves, so no step passes through the
@@ -21,7 +21,9 @@
 //!    than its PIP allows ([`DIP_PER_PIP`] and [`DIP_SLACK_RAD`]: the two are coupled
 //!    in a human finger).
 //!    A step that would take the posture out of the model's full density
-//!    ([`GraspSpace::is_natural`]) is not taken: closing stays natural.
+//!    ([`GraspSpace::is_natural`]) is not taken: closing stays natural. A finger that
+//!    touches nothing then curls on to its neighbours' flexion, until it touches or
+//!    would enter the object: never straight while the others wrap.
 //!
 //! Self-collision (a finger against another, or against the palm) is not modelled.
 
@@ -51,6 +53,11 @@ pub const OPEN_STEP_RAD: f32 = 0.05;
 /// (radians): the distal joint follows the middle one (Rijpkema & Girard 1991), with
 /// a little play.
 pub const DIP_SLACK_RAD: f32 = 0.03;
+/// The fingers beside each finger (posture order: index, middle, pinky, ring).
+const NEIGHBOURS: [&[usize]; 4] = [&[1], &[0, 3], &[3], &[1, 2]];
+/// How far a finger that touched nothing curls per step, in units of its synergy
+/// (radians of MCP flexion): a fingertip moves at most about 2 mm a step.
+pub const CURL_STEP_RAD: f32 = 0.02;
 /// Wrist retreats at most.
 pub const MAX_RETREATS: usize = 12;
 /// How far the hand may approach the object along the palm's normal (metres).
@@ -64,20 +71,19 @@ pub struct Synergy {
     pub digits: [[Vec3; 3]; 5],
 }
 
-/// Per radian of finger MCP flexion, the PIP's and the DIP's: the MCP leads, so that a
-/// finger closing on an object swings about its knuckle until the proximal phalanx
-/// meets it and then curls, each phalanx coming to rest on the object in turn, as in
-/// a power grasp's wrap; the PIP at about a third of the MCP's rate (annotated human
-/// grasps of household objects, YCB-Affordance's, the reference graspforge is checked
-/// against, flex the MCPs 55-70 degrees and the PIPs 20-35), the DIP at about 2/3 of
-/// the PIP (Rijpkema & Girard 1991).
-pub const FINGER_RATES: [f32; 3] = [1.0, 0.35, 0.23];
+/// Per radian of finger MCP flexion, the PIP's and the DIP's: the PIP flexes with the
+/// MCP at the same rate and the DIP at a quarter of it, the coupling captured hands
+/// show (DexYCB's 376 captured grasps flex the MCPs 13-35 degrees, the PIPs 30-40 and
+/// the DIPs about 0.35 of the PIP; the rates were chosen while measuring against
+/// them: see `docs/synthesis.md`).
+pub const FINGER_RATES: [f32; 3] = [1.0, 1.0, 0.25];
 /// The thumb's opposition, per radian of CMC flexion: CMC abduction (anteposition) and
 /// twist (a negative twist pronates the thumb, turning its pad to the fingers), then
 /// MCP and IP flexion (Kapandji: opposition is flexion, anteposition and pronation of
-/// the first metacarpal), the MCP more than the IP (Hume et al. 1990: functional
-/// flexion of the thumb's MCP 21, its IP 18 degrees, reached after the CMC's).
-pub const THUMB_RATES: [f32; 5] = [1.0, 0.8, -0.4, 0.6, 0.2];
+/// the first metacarpal). Captured hands close the thumb mostly at the CMC and the IP,
+/// the MCP staying near its rest rotation (DexYCB: MCP flexion -15 degrees, spread 8;
+/// chosen while measuring against it).
+pub const THUMB_RATES: [f32; 5] = [1.0, 0.2, -0.4, 0.1, 0.3];
 
 impl Synergy {
     /// The human coupling of `hand`'s own joints (see [`FINGER_RATES`] and
@@ -118,17 +124,19 @@ impl Synergy {
         self.digits[d][k].dot(hand.joints[3 * d + k].axes.flexion)
     }
 
-    /// Moves digit `d` back along its synergy by `step` units, no joint past straight;
-    /// whether anything moved.
+    /// Moves digit `d` back along its synergy by `step` units, a finger's joints no
+    /// straighter than the reaching hand's ([`OPEN_FINGER_DEG`]: a finger is never
+    /// opened flat), the thumb's no joint past straight; whether anything moved.
     pub fn extend(&self, hand: &Hand, posture: &mut Posture, d: usize, step: f32) -> bool {
         let mut moved = false;
         for k in 0..3 {
             let rate = self.flexion_rate(hand, d, k);
+            let floor = if d < 4 { OPEN_FINGER_DEG[k].to_radians() } else { 0.0 };
             let (c, _, _) = hand.flexion(posture, 3 * d + k);
-            if rate <= 1e-6 || c <= 0.0 {
+            if rate <= 1e-6 || c <= floor {
                 continue;
             }
-            let t = step.min(c / rate);
+            let t = step.min((c - floor) / rate);
             if t > 0.0 {
                 add_joint(posture, 3 * d + k, -self.digits[d][k] * t);
                 moved = true;
@@ -441,7 +449,51 @@ impl Closer<'_> {
                 posture[9 * d..9 * d + 9].copy_from_slice(&start[9 * d..9 * d + 9]);
             }
         }
+        self.curl_untouched(posture, m, &touched);
         (touched, held)
+    }
+
+    /// A finger's flexion: its MCP's, PIP's and DIP's together (radians).
+    fn finger_flexion(&self, posture: &Posture, d: usize) -> f32 {
+        (0..3).map(|k| self.hand.flexion(posture, 3 * d + k).0).sum()
+    }
+
+    /// Brings each finger that touched nothing to rest curled as its neighbours are
+    /// (the mean flexion of the touching fingers beside it, else of every touching
+    /// finger), along its synergy, until it touches or would enter the object: captured
+    /// hands almost never hold a finger straight while the others wrap.
+    fn curl_untouched(&self, posture: &mut Posture, m: &Affine3A, touched: &[bool; 5]) {
+        for d in 0..4 {
+            if touched[d] {
+                continue;
+            }
+            let beside: &[usize] = &NEIGHBOURS[d];
+            let mut near: Vec<usize> = beside.iter().copied().filter(|&n| touched[n]).collect();
+            if near.is_empty() {
+                near = (0..4).filter(|&n| touched[n]).collect();
+            }
+            if near.is_empty() {
+                continue;
+            }
+            let target = near.iter().map(|&n| self.finger_flexion(posture, n)).sum::<f32>() / near.len() as f32;
+            for _ in 0..MAX_STEPS {
+                if self.finger_flexion(posture, d) >= target {
+                    break;
+                }
+                let mut next = *posture;
+                if !self.synergy.flex(self.hand, &mut next, d, CURL_STEP_RAD) || self.digit_depth(&next, m, d) > 0.0 {
+                    break;
+                }
+                *posture = next;
+                let cores = self.cores(posture, m, d);
+                let touching = (0..3).any(|k| {
+                    self.gap(cores[k], self.hand.collision.capsules[3 * d + k].radius, LOOK_AHEAD_M) <= TOUCH_M
+                });
+                if touching {
+                    break;
+                }
+            }
+        }
     }
 }
 
@@ -459,19 +511,21 @@ pub enum Start {
     OpenFingers,
 }
 
-/// The open hand of a reach to grasp, as the default model's demonstrations start
-/// their closing ([`crate::space::synthetic`]): each finger's MCP, PIP and DIP flexed
-/// by these (degrees), the thumb's CMC flexed, abducted beside the palm and twisted by
-/// these, its MCP and IP flexed by these.
-pub const OPEN_FINGER_DEG: [f32; 3] = [7.0, 6.0, 4.0];
-pub const OPEN_THUMB_DEG: [f32; 5] = [5.0, 30.0, -5.0, 5.0, 5.0];
+/// The open hand of a reach to grasp: each finger's MCP, PIP and DIP flexed by these
+/// (degrees), curled a little as a reaching hand is (captured hands hold almost no
+/// finger straight; a finger that clears the object opens no further than this); the
+/// thumb's CMC flexed, abducted and twisted by these, opposed as the captured grasps
+/// of DexYCB hold it (43, 18 and -32 degrees on average), its MCP and IP flexed by
+/// these on top of their captured rest rotation
+/// ([`crate::space::synthetic::Calibration::thumb_rest_deg`]).
+pub const OPEN_FINGER_DEG: [f32; 3] = [10.0, 15.0, 5.0];
+pub const OPEN_THUMB_DEG: [f32; 5] = [40.0, 18.0, -32.0, 0.0, 0.0];
 
 /// `posture` with the hand opened for a power grasp's reach: every finger opened
 /// along its synergy until no joint of it is flexed (its spread kept) and then flexed
-/// a little, as a reaching hand is ([`OPEN_FINGER_DEG`]), the thumb abducted beside the
-/// palm ([`OPEN_THUMB_DEG`]), so that the palm leads the approach from a posture the
-/// model knows (a flat hand with the thumb laid in the palm's plane is none it was
-/// shown, and closing from it would be held back at once).
+/// a little, as a reaching hand is ([`OPEN_FINGER_DEG`]), the thumb opposed
+/// ([`OPEN_THUMB_DEG`]), so that the palm leads the approach from a posture the
+/// model knows.
 fn open_hand(hand: &Hand, synergy: &Synergy, posture: &Posture) -> Posture {
     let mut p = *posture;
     for d in 0..4 {
@@ -498,8 +552,12 @@ fn open_hand(hand: &Hand, synergy: &Synergy, posture: &Posture) -> Posture {
     let r = cmc.flexion * flex + cmc.abduction * abduct + cmc.twist * twist;
     p[36..39].copy_from_slice(&r.to_array());
     p[39..45].fill(0.0);
-    add_joint(&mut p, 13, hand.joints[13].axes.flexion * mcp);
-    add_joint(&mut p, 14, hand.joints[14].axes.flexion * ip);
+    let rest = crate::space::synthetic::CALIBRATION.thumb_rest_deg;
+    for (k, (j, flex)) in [(13, mcp), (14, ip)].into_iter().enumerate() {
+        let a = &hand.joints[j].axes;
+        let [f, ab, tw] = rest[k].map(f32::to_radians);
+        add_joint(&mut p, j, a.flexion * (flex + f) + a.abduction * ab + a.twist * tw);
+    }
     p
 }
 

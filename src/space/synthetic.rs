@@ -174,41 +174,88 @@ fn held(t: GraspType) -> Held {
     }
 }
 
-/// How the textbook table of [`held`] is re-balanced, for every type but the hook: the
-/// table's grasps bend the fingers' IP joints about twice as much, and their MCPs and
-/// the thumb's CMC about 30 degrees less, than annotated human grasps of household
-/// objects do. Measured against YCB-Affordance's 367 MANO grasps (the reference
-/// `quality --reference` and `tests/tools/check_natural.py` check against; its
-/// postures are never trained on; these seven numbers, and closing's joint rates and
-/// DIP coupling in `optimize::close`, were chosen while measuring against it, so on
-/// its objects that check is not blind): the held postures of the table's
-/// demonstrations (all types but the hook) lie a median 13.5 degrees from their
-/// nearest human grasp (joint profile 10.5), the calibrated ones 10.0 (11.3), and the
-/// default grasps synthesized from them 10.9 (7.2).
+/// How the textbook table of [`held`] is re-balanced, for every type but the hook, to
+/// the proportions of **captured** human grasps. The table's grasps bend the knuckles
+/// (MCPs) two to three times as much as captured hands do, their PIPs a little more,
+/// their DIPs half as much again as MANO fits of captured hands show, and the table
+/// knows nothing of the rest rotation in which a captured thumb's MCP and IP sit (the
+/// thumb's pad turned towards the fingers even before it flexes).
+///
+/// Measured against DexYCB's 376 captured grasps (`../shared/data/dexycb_mano`, the
+/// reference `quality --reference` and `tests/tools/check_natural.py` check
+/// human-likeness against; their postures are never trained on, and nothing of them
+/// is shipped: these numbers, rounded to 5 degrees or 0.05, are the whole of what
+/// was taken from them, each a mean over all 376 grasps of a joint class, not per
+/// grasp or per object; closing's joint rates in `optimize::close` were chosen the
+/// same way): the captured grasps flex the finger MCPs 13-35 degrees, the PIPs 30-40
+/// and the DIPs 0.45 of the PIP; the thumb's CMC 43 flexed, 18 abducted, -32 twisted;
+/// its MCP sits at (-15, -10, 23) degrees (flexion, abduction, twist about the default
+/// hand's axes) and its IP at (25, 18, -19), whatever the grasp (spread 4-8 degrees).
+/// The previous calibration was fitted to YCB-Affordance's 367 grasps, posed by people
+/// in GraspIt! rather than captured: it bent the knuckles twice as much as the middle
+/// joints and lay 16.7 degrees from the captured grasps. The figures this one reaches
+/// are in `docs/synthesis.md`.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Calibration {
-    /// Added to every finger MCP's held flexion (degrees).
-    pub mcp_shift_deg: f32,
-    /// The share of the table's PIP flexion kept.
-    pub pip_share: f32,
+    /// The share of the table's finger MCP flexion kept.
+    pub mcp_share: f32,
+    /// The share of the table's PIP flexion kept, per finger (posture order: index,
+    /// middle, pinky, ring).
+    pub pip_share: [f32; 4],
+    /// A finger's DIP flexion per degree of its PIP's in a held grasp.
+    pub dip_per_pip: f32,
+    /// The share of each finger's rest angle from the middle finger that its MCP's
+    /// abduction takes back in a held grasp: fingers that grasp lie side by side.
+    pub adduction_share: f32,
     /// Added to the thumb's CMC flexion, abduction and twist (degrees).
     pub thumb_cmc_shift_deg: [f32; 3],
-    /// The thumb's MCP and IP flexion scaled by these.
+    /// The thumb's MCP and IP flexion of the table scaled by these.
     pub thumb_scale: [f32; 2],
+    /// The rest rotation of the thumb's MCP and IP (flexion, abduction, twist,
+    /// degrees), added to the table's, in the held grasp and in the open hand before it.
+    pub thumb_rest_deg: [[f32; 3]; 2],
 }
 
 pub const CALIBRATION: Calibration = Calibration {
-    mcp_shift_deg: 30.0,
-    pip_share: 0.45,
-    thumb_cmc_shift_deg: [30.0, 25.0, -10.0],
-    thumb_scale: [1.5, 0.6],
+    mcp_share: 0.3,
+    pip_share: [0.75, 0.8, 0.3, 0.65],
+    dip_per_pip: 0.3,
+    adduction_share: 0.45,
+    thumb_cmc_shift_deg: [10.0, -25.0, -25.0],
+    thumb_scale: [0.0, 1.0],
+    thumb_rest_deg: [[-15.0, -10.0, 23.0], [5.0, 18.0, -19.0]],
 };
+
+/// The rest rotation off each finger joint's flexion axis in captured grasps: per
+/// finger (posture order: index, middle, pinky, ring) and joint (MCP, PIP, DIP), the
+/// abduction and twist (degrees, about the default hand's axes) in which MANO fits of
+/// captured hands hold it whatever the grasp. The MCPs' abduction is not here: fingers
+/// lie side by side by [`Calibration::adduction_share`]. Measured against DexYCB's 376
+/// captured grasps: the mean of each component, rounded to a degree (their spread over
+/// the grasps is 1-5 degrees, against 10-20 for flexion).
+pub const FINGER_REST_DEG: [[[f32; 2]; 3]; 4] = [
+    [[0.0, -6.0], [3.0, 7.0], [2.0, 7.0]],
+    [[0.0, 6.0], [-3.0, 8.0], [3.0, 2.0]],
+    [[0.0, 8.0], [2.0, -4.0], [4.0, 15.0]],
+    [[0.0, 1.0], [0.0, 6.0], [9.0, 4.0]],
+];
+
+/// The open hand of a reach, before the grasp: each finger's MCP and PIP flexion
+/// drawn between these (degrees). A reaching hand is curled a little, never flat
+/// (captured hands hold almost no finger straight: MCP, PIP and DIP together under
+/// 30 degrees in 0.6% of DexYCB's fingers).
+pub const OPEN_MCP_DEG: [f32; 2] = [5.0, 15.0];
+pub const OPEN_PIP_DEG: [f32; 2] = [12.0, 22.0];
 
 /// The table as it is: the hook's.
 const UNCALIBRATED: Calibration = Calibration {
-    mcp_shift_deg: 0.0,
-    pip_share: 1.0,
+    mcp_share: 1.0,
+    pip_share: [1.0; 4],
+    dip_per_pip: DIP_PER_PIP,
+    adduction_share: 0.0,
     thumb_cmc_shift_deg: [0.0; 3],
     thumb_scale: [1.0; 2],
+    thumb_rest_deg: [[0.0; 3]; 2],
 };
 
 /// Each finger's rest angle from the middle finger about its MCP's abduction axis
@@ -307,20 +354,26 @@ fn trial(t: GraspType, fan: &[f32; 4], rng: &mut impl Rng) -> (Angles, Angles) {
     for f in 0..4 {
         let [large, small] = h.fingers[f];
         let k = (size + 0.3 * normal(rng)).clamp(-0.2, 1.2);
-        let mcp = large[0] + k * (small[0] - large[0]) + 6.0 * normal(rng) + c.mcp_shift_deg;
-        let pip = ((large[1] + k * (small[1] - large[1])) * c.pip_share + 6.0 * normal(rng)).max(0.0);
-        shut[3 * f] = [mcp, convergence(fan[f], mcp) + 3.0 * normal(rng), 0.0];
-        shut[3 * f + 1] = [pip, 0.0, 0.0];
-        shut[3 * f + 2] = [pip * DIP_PER_PIP, 0.0, 0.0];
+        let mcp = (large[0] + k * (small[0] - large[0])) * c.mcp_share + 6.0 * normal(rng);
+        let pip = ((large[1] + k * (small[1] - large[1])) * c.pip_share[f] + 6.0 * normal(rng)).max(0.0);
+        let adduct = convergence(fan[f], mcp) - fan[f] * c.adduction_share;
+        let r = if t == GraspType::Hook {
+            [[0.0; 2]; 3]
+        } else {
+            FINGER_REST_DEG[f]
+        };
+        shut[3 * f] = [mcp, adduct + 3.0 * normal(rng), r[0][1]];
+        shut[3 * f + 1] = [pip, r[1][0], r[1][1]];
+        shut[3 * f + 2] = [pip * c.dip_per_pip, r[2][0], r[2][1]];
         // The open hand before the grasp: slightly flexed, the fingers fanned out.
-        let pip_o = rng.random_range(0.0..12.0f32);
+        let pip_o = rng.random_range(OPEN_PIP_DEG[0]..OPEN_PIP_DEG[1]);
         open[3 * f] = [
-            rng.random_range(0.0..15.0),
+            rng.random_range(OPEN_MCP_DEG[0]..OPEN_MCP_DEG[1]),
             fan[f] * spread / 30.0 + 2.0 * normal(rng),
-            0.0,
+            r[0][1],
         ];
-        open[3 * f + 1] = [pip_o, 0.0, 0.0];
-        open[3 * f + 2] = [pip_o * 2.0 / 3.0, 0.0, 0.0];
+        open[3 * f + 1] = [pip_o, r[1][0], r[1][1]];
+        open[3 * f + 2] = [pip_o * c.dip_per_pip, r[2][0], r[2][1]];
     }
     let [large, small] = h.thumb;
     let th: [f32; 5] = std::array::from_fn(|i| {
@@ -332,16 +385,17 @@ fn trial(t: GraspType, fan: &[f32; 4], rng: &mut impl Rng) -> (Angles, Angles) {
         };
         v + 6.0 * normal(rng)
     });
+    let [rm, ri] = c.thumb_rest_deg;
     shut[12] = [th[0], th[1], th[2]];
-    shut[13] = [th[3], 2.0 * normal(rng), 2.0 * normal(rng)];
-    shut[14] = [th[4], 2.0 * normal(rng), 2.0 * normal(rng)];
+    shut[13] = [th[3] + rm[0], rm[1] + 2.0 * normal(rng), rm[2] + 2.0 * normal(rng)];
+    shut[14] = [th[4] + ri[0], ri[1] + 2.0 * normal(rng), ri[2] + 2.0 * normal(rng)];
     open[12] = [
         rng.random_range(0.0..15.0),
         rng.random_range(20.0..40.0),
         rng.random_range(-10.0..0.0),
     ];
-    open[13] = [rng.random_range(0.0..10.0), 0.0, 0.0];
-    open[14] = [rng.random_range(0.0..10.0), 0.0, 0.0];
+    open[13] = [rng.random_range(0.0..10.0) + rm[0], rm[1], rm[2]];
+    open[14] = [rng.random_range(0.0..10.0) + ri[0], ri[1], ri[2]];
     (open, shut)
 }
 

@@ -5,13 +5,16 @@ once, with independent tools where there are any:
     python3 tests/tools/believable.py OUT [--bin target/release/graspforge]
         [--python PYTHON] [--grasps 12] [--objects NAME,...] [-- SYNTH_ARGS...]
 
-On the YCB banana, mustard bottle, tomato soup can and power drill (../shared) and
-three household shapes not in the repository (tests/tools/shapes.py's mug, bottle and
-box), at synth's defaults (plus SYNTH_ARGS) with --grasps N (12):
+On the six YCB meshes of ../shared (banana, mustard bottle, tomato soup can, power
+drill, scissors, cracker box) and three household shapes not in the repository
+(tests/tools/shapes.py's mug, bottle and box), at synth's defaults (plus SYNTH_ARGS)
+with --grasps N (12):
 
 - postures: `export --format mano` of every grasp, all objects together, against the
-  367 human grasps of YCB-Affordance by tests/tools/check_natural.py (nearest-human
-  median, joint profile, precision, recall; the per-joint table);
+  376 captured human grasps of DexYCB (the reference for human-likeness) and, as a
+  second reference of another style, the 367 GraspIt!-annotated grasps of
+  YCB-Affordance, by tests/tools/check_natural.py (nearest-human median, joint
+  profile, precision, recall, straight fingers; the per-joint table);
 - hold: `quality --hold-scenes` and tests/tools/check_hold.py (MuJoCo, CoACD) on the
   same grasps: the share where the two verdicts agree and the share that holds in both;
 - honest contact: the records with every wrist moved 30 cm along +x, through
@@ -27,8 +30,10 @@ import argparse, json, os, subprocess, sys, time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 SHARED = os.path.join(os.path.dirname(ROOT), "shared")
-REFERENCE = os.path.join(SHARED, "data", "ycb_affordance_mano", "mano_pose_367.csv")
-YCB = ["banana.obj", "mustard_bottle.obj", "tomato_soup_can.obj", "power_drill.glb"]
+REFERENCE = os.path.join(SHARED, "data", "dexycb_mano", "dexycb_train_376.csv")
+ANNOTATED = os.path.join(SHARED, "data", "ycb_affordance_mano", "mano_pose_367.csv")
+YCB = ["banana.obj", "mustard_bottle.obj", "tomato_soup_can.obj", "power_drill.glb", "scissors.obj",
+       "cracker_box.stl"]
 SHAPES = ["mug.obj", "bottle.obj", "box.obj"]
 
 
@@ -109,9 +114,14 @@ def main():
                           "--json", natural_json], check=True, capture_output=True, text=True)
     print(nat.stdout)
     natural = json.load(open(natural_json))
+    annotated_json = os.path.join(out, "natural_annotated.json")
+    subprocess.run([a.python, os.path.join(HERE, "check_natural.py"), ours, ANNOTATED,
+                    "--json", annotated_json], check=True, capture_output=True, text=True)
+    annotated = json.load(open(annotated_json))
     summary = {"objects": [os.path.basename(m) for m in meshes], "grasps": len(csv_rows),
                "synth_s": round(synth_s, 1), "synth_args": extra,
-               "natural": {k: natural[k] for k in natural if k != "per_grasp"},
+               "natural": {k: natural[k] for k in natural if k != "nn_deg"},
+               "natural_annotated": {k: annotated[k] for k in ("nn_deg_median", "profile_deg", "precision")},
                "moved_30cm": {"grasps": moved_total, "in_contact": moved_contact, "hold": moved_hold}}
     valid = fc = total = 0
     for c in checks:

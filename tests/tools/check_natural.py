@@ -16,7 +16,17 @@ joint order, relative to the flat hand). Measures, as issue 25 defines them:
   posture); recall: the share of the reference inside some posture of OURS's 3-NN
   ball (Kynkaanniemi et al. 2019);
 - joint profile: the mean over the 15 joints of |mean rotation angle of OURS - mean
-  rotation angle of the reference| (degrees; independent of axis conventions).
+  rotation angle of the reference| (degrees; independent of axis conventions);
+- straight fingers: the share of fingers (index, middle, ring, little) of OURS whose
+  MCP, PIP and DIP rotation angles add up to under 30 degrees (captured hands almost
+  never hold a finger straight in a grasp), and the same share of the reference.
+
+The reference for human-likeness is the captured one, DexYCB
+(`../shared/data/dexycb_mano/dexycb_train_376.csv`); YCB-Affordance's grasps
+(`../shared/data/ycb_affordance_mano/mano_pose_367.csv`) were posed by people in
+GraspIt!, not captured, and are a second reference of that annotation style.
+`--mirror` reads OURS as left-hand MANO poses and mirrors them onto the right hand
+(axis-angle (x, -y, -z)) before comparing with a right-hand reference.
 
 `--exclude-objects` drops reference rows whose `object` column contains any of the
 given substrings (to measure a reference's own objects against the others').
@@ -28,7 +38,7 @@ import numpy as np
 JOINTS = 15
 
 
-def read(path, exclude=(), only=()):
+def read(path, exclude=(), only=(), mirror=False):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
@@ -43,7 +53,22 @@ def read(path, exclude=(), only=()):
             continue
         out.append([float(r[c]) for c in cols])
         names.append(obj)
-    return np.asarray(out, float).reshape(-1, JOINTS, 3), names
+    out = np.asarray(out, float).reshape(-1, JOINTS, 3)
+    if mirror:
+        out = out * np.array([1.0, -1.0, -1.0])
+    return out, names
+
+
+# MANO's joint order: index 0-2, middle 3-5, pinky 6-8, ring 9-11, thumb 12-14.
+FINGERS = [(0, 1, 2), (3, 4, 5), (6, 7, 8), (9, 10, 11)]
+STRAIGHT_DEG = 30.0
+
+
+def straight_share(poses):
+    """The share of fingers whose MCP + PIP + DIP rotation angles are under 30 deg."""
+    ang = np.degrees(np.linalg.norm(poses, axis=2))
+    total = np.stack([ang[:, list(f)].sum(axis=1) for f in FINGERS], axis=1)
+    return float(np.mean(total < STRAIGHT_DEG))
 
 
 def rotations(v):
@@ -92,6 +117,8 @@ def measure(ours, ref):
         "precision": precision,
         "recall": recall,
         "profile_deg": float(np.mean(np.abs(ang_o - ang_r))),
+        "straight_fingers": straight_share(ours),
+        "reference_straight_fingers": straight_share(ref),
         "mean_angle_deg": ang_o.round(1).tolist(),
         "reference_mean_angle_deg": ang_r.round(1).tolist(),
         "nn_deg": nn.round(2).tolist(),
@@ -104,18 +131,20 @@ def main():
     ap.add_argument("reference")
     ap.add_argument("--exclude-objects", default="")
     ap.add_argument("--only-objects", default="", help="take OURS from these objects of a reference-layout file")
+    ap.add_argument("--mirror", action="store_true", help="OURS are left-hand poses: mirror them onto the right")
     ap.add_argument("--json")
     a = ap.parse_args()
     exclude = [e for e in a.exclude_objects.split(",") if e]
     only = [e for e in a.only_objects.split(",") if e]
-    ours, _ = read(a.ours, only=only)
+    ours, _ = read(a.ours, only=only, mirror=a.mirror)
     ref, _ = read(a.reference, exclude=exclude)
     m = measure(ours, ref)
     names = ["index1", "index2", "index3", "middle1", "middle2", "middle3", "pinky1", "pinky2", "pinky3",
              "ring1", "ring2", "ring3", "thumb1", "thumb2", "thumb3"]
     print(f"postures {m['postures']} against {m['reference']}: NN median {m['nn_deg_median']:.1f} deg "
           f"(mean {m['nn_deg_mean']:.1f}), precision {m['precision']:.2f}, recall {m['recall']:.2f}, "
-          f"profile {m['profile_deg']:.1f} deg")
+          f"profile {m['profile_deg']:.1f} deg, straight fingers {100 * m['straight_fingers']:.1f}% "
+          f"(reference {100 * m['reference_straight_fingers']:.1f}%)")
     print("joint      ours  human")
     for n, o, h in zip(names, m["mean_angle_deg"], m["reference_mean_angle_deg"]):
         print(f"{n:9s} {o:5.1f}  {h:5.1f}")
