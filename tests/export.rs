@@ -236,7 +236,7 @@ fn every_hand_round_trips_through_bvh_and_mano() {
 #[test]
 fn mano_export_refuses_a_set_of_both_sides() {
     let dir = tempdir("mano-both");
-    let out = synth_command(1, 100, &dir).output().unwrap();
+    let out = synth_command(1, 300, &dir).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let records = graspforge::io::read_records(&dir.join("grasps.jsonl")).unwrap();
     let mut left = records[0].1.clone();

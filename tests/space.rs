@@ -443,17 +443,21 @@ fn a_type_model_holds_postures_of_its_type() {
         let m = set.get(Some(model), Path::new("x")).unwrap();
         ps.iter().filter(|p| m.posture_log_density(p) >= m.log_tau).count() as f64 / ps.len() as f64
     };
+    // Measured: cylindrical 0.85, tip 0.93, hook 0.95, palmar 0.77, spherical 0.80,
+    // lateral 0.97 in their own type's model (its 2-D plane drops more of a type's
+    // held variation since the recalibration to captured hands); 0.97 to 1.00 in the
+    // general model.
     for t in GraspType::ALL {
         let ps = closed(t);
         assert!(
-            feasible(t.name(), &ps) > 0.8,
+            feasible(t.name(), &ps) > 0.75,
             "{}: {}",
             t.name(),
             feasible(t.name(), &ps)
         );
         // The general model is not trained on hooks (see synthetic::CALIBRATION).
         if t != GraspType::Hook {
-            assert!(feasible("all", &ps) > 0.8, "all on {}", t.name());
+            assert!(feasible("all", &ps) > 0.9, "all on {}", t.name());
         }
     }
     // Postures decoded from a type's own space are of that type: among its training

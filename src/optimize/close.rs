@@ -460,8 +460,9 @@ impl Closer<'_> {
 
     /// Brings each finger that touched nothing to rest curled as its neighbours are
     /// (the mean flexion of the touching fingers beside it, else of every touching
-    /// finger), along its synergy, until it touches or would enter the object: captured
-    /// hands almost never hold a finger straight while the others wrap.
+    /// finger), along its synergy, until it touches, would enter the object or would
+    /// leave the model's natural postures: captured hands almost never hold a finger
+    /// straight while the others wrap.
     fn curl_untouched(&self, posture: &mut Posture, m: &Affine3A, touched: &[bool; 5]) {
         for d in 0..4 {
             if touched[d] {
@@ -481,7 +482,10 @@ impl Closer<'_> {
                     break;
                 }
                 let mut next = *posture;
-                if !self.synergy.flex(self.hand, &mut next, d, CURL_STEP_RAD) || self.digit_depth(&next, m, d) > 0.0 {
+                if !self.synergy.flex(self.hand, &mut next, d, CURL_STEP_RAD)
+                    || self.digit_depth(&next, m, d) > 0.0
+                    || !self.natural(posture, &next)
+                {
                     break;
                 }
                 *posture = next;

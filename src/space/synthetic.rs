@@ -184,11 +184,11 @@ fn held(t: GraspType) -> Held {
 /// Measured against DexYCB's 376 captured grasps (`../shared/data/dexycb_mano`, the
 /// reference `quality --reference` and `tests/tools/check_natural.py` check
 /// human-likeness against; their postures are never trained on, and nothing of them
-/// is shipped: these numbers, rounded to 5 degrees or 0.05, are the whole of what
-/// was taken from them, each a mean over all 376 grasps of a joint class, not per
-/// grasp or per object; closing's joint rates in `optimize::close` were chosen the
+/// is shipped: these numbers, rounded, and [`FINGER_REST_DEG`] are the whole of what
+/// was taken from them, each from a mean over all 376 grasps of a joint class, not
+/// per grasp or per object; closing's joint rates in `optimize::close` were chosen the
 /// same way): the captured grasps flex the finger MCPs 13-35 degrees, the PIPs 30-40
-/// and the DIPs 0.45 of the PIP; the thumb's CMC 43 flexed, 18 abducted, -32 twisted;
+/// and the DIPs about 0.35 of the PIP; the thumb's CMC 43 flexed, 18 abducted, -32 twisted;
 /// its MCP sits at (-15, -10, 23) degrees (flexion, abduction, twist about the default
 /// hand's axes) and its IP at (25, 18, -19), whatever the grasp (spread 4-8 degrees).
 /// The previous calibration was fitted to YCB-Affordance's 367 grasps, posed by people
@@ -197,8 +197,8 @@ fn held(t: GraspType) -> Held {
 /// are in `docs/synthesis.md`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Calibration {
-    /// The share of the table's finger MCP flexion kept.
-    pub mcp_share: f32,
+    /// Added to every finger MCP's held flexion of the table (degrees).
+    pub mcp_shift_deg: f32,
     /// The share of the table's PIP flexion kept, per finger (posture order: index,
     /// middle, pinky, ring).
     pub pip_share: [f32; 4],
@@ -217,7 +217,7 @@ pub struct Calibration {
 }
 
 pub const CALIBRATION: Calibration = Calibration {
-    mcp_share: 0.3,
+    mcp_shift_deg: -45.0,
     pip_share: [0.75, 0.8, 0.3, 0.65],
     dip_per_pip: 0.3,
     adduction_share: 0.45,
@@ -249,7 +249,7 @@ pub const OPEN_PIP_DEG: [f32; 2] = [12.0, 22.0];
 
 /// The table as it is: the hook's.
 const UNCALIBRATED: Calibration = Calibration {
-    mcp_share: 1.0,
+    mcp_shift_deg: 0.0,
     pip_share: [1.0; 4],
     dip_per_pip: DIP_PER_PIP,
     adduction_share: 0.0,
@@ -354,7 +354,7 @@ fn trial(t: GraspType, fan: &[f32; 4], rng: &mut impl Rng) -> (Angles, Angles) {
     for f in 0..4 {
         let [large, small] = h.fingers[f];
         let k = (size + 0.3 * normal(rng)).clamp(-0.2, 1.2);
-        let mcp = (large[0] + k * (small[0] - large[0])) * c.mcp_share + 6.0 * normal(rng);
+        let mcp = large[0] + k * (small[0] - large[0]) + c.mcp_shift_deg + 6.0 * normal(rng);
         let pip = ((large[1] + k * (small[1] - large[1])) * c.pip_share[f] + 6.0 * normal(rng)).max(0.0);
         let adduct = convergence(fan[f], mcp) - fan[f] * c.adduction_share;
         let r = if t == GraspType::Hook {
