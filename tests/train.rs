@@ -153,10 +153,28 @@ fn nonsense_training_is_refused_clearly() {
         format!("{}\n{}\n", vec!["0.1"; 45].join(","), vec!["0.1"; 40].join(",")),
     )
     .unwrap();
+    // A value past f32 (read as infinity) and one in degrees, not radians: refused
+    // with the row and the joint named, not read as a posture.
+    let huge = dir.join("huge.csv");
+    let mut row = vec!["0.1"; 45];
+    row[4] = "1e308";
+    std::fs::write(&huge, format!("{}\n{}\n", vec!["0.1"; 45].join(","), row.join(","))).unwrap();
+    let degrees = dir.join("degrees.csv");
+    let mut row = vec!["0.1"; 45];
+    row[42] = "75";
+    std::fs::write(&degrees, format!("{}\n", row.join(","))).unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["--format".into(), "exp-map".into(), bad_row.display().to_string()],
             "line 2",
+        ),
+        (
+            vec!["--format".into(), "exp-map".into(), huge.display().to_string()],
+            "line 2: joint 1 (index_pip)'s rotation is 1.000e308 rad",
+        ),
+        (
+            vec!["--format".into(), "exp-map".into(), degrees.display().to_string()],
+            "line 1: joint 14 (thumb_ip)'s rotation is 7.500e1 rad",
         ),
         (vec!["--format".into(), "exp-map".into()], "no INPUT"),
         (

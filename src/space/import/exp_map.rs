@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use super::{
-    Demonstrations, ImportError, ImportReport, column_index, csv_reader, headers, line_error, number, read_text, rows,
+    Demonstrations, ImportError, ImportReport, check_rotations, column_index, csv_reader, headers, line_error, number,
+    read_text, rows,
 };
 use crate::hand::POSTURE_LEN;
 
@@ -83,23 +84,18 @@ pub fn read(
                 ),
             ));
         }
-        let mut posture = [0.0f32; POSTURE_LEN];
-        let mut k = 0;
-        let mut bad = false;
-        for (i, f) in record.iter().enumerate() {
-            if Some(i) == class || Some(i) == seq {
-                continue;
-            }
-            match number(f) {
-                Some(v) => posture[k] = v as f32,
-                None => bad = true,
-            }
-            k += 1;
-        }
-        if bad {
+        let values: Option<Vec<f64>> = record
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| Some(i) != class && Some(i) != seq)
+            .map(|(_, f)| number(f))
+            .collect();
+        let Some(values) = values else {
             report.skip("a value is empty, not a number, or not finite");
             continue;
-        }
+        };
+        check_rotations(path, line, &values)?;
+        let posture: [f32; POSTURE_LEN] = std::array::from_fn(|k| values[k] as f32);
         let label = class.map(|c| record[c].to_string()).unwrap_or_default();
         let s = match seq {
             Some(c) => match seq_ids.iter().position(|x| x == &record[c]) {

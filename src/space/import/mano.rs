@@ -76,6 +76,7 @@ pub fn read(path: &Path, class_column: Option<&str>, side: Side) -> Result<Demon
             report.skip("a pose value is empty, not a number, or not finite");
             continue;
         };
+        super::check_rotations(path, line, &values)?;
         let mut posture = [0f32; POSTURE_LEN];
         for j in 0..15 {
             let v = from_mano_frame(side, [values[3 * j], values[3 * j + 1], values[3 * j + 2]]);

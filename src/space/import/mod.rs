@@ -190,6 +190,32 @@ pub(crate) fn number(field: &str) -> Option<f64> {
     field.parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
+/// The largest rotation a joint of an imported posture may have: a full turn
+/// (radians). An exponential map past it is no joint's rotation: a file in degrees,
+/// or a value such as `1e308` that is not finite once read as a posture's `f32`.
+pub(crate) const MAX_JOINT_ROTATION_RAD: f64 = std::f64::consts::TAU;
+
+/// Refuses a row whose joint rotation is out of range ([`MAX_JOINT_ROTATION_RAD`]),
+/// naming its line and joint; `values` are the row's 45 numbers, joint by joint.
+pub(crate) fn check_rotations(path: &Path, line: usize, values: &[f64]) -> Result<(), ImportError> {
+    for (j, v) in values.chunks_exact(3).enumerate() {
+        let angle = v[0].hypot(v[1]).hypot(v[2]);
+        let as_f32 = v.iter().all(|&x| (x as f32).is_finite());
+        if !(angle <= MAX_JOINT_ROTATION_RAD && as_f32) {
+            return Err(line_error(
+                path,
+                line,
+                format!(
+                    "joint {j} ({})'s rotation is {angle:.3e} rad, more than a full turn \
+                     ({MAX_JOINT_ROTATION_RAD:.3} rad): postures are exponential maps in radians",
+                    crate::hand::JOINT_NAMES[j]
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The index of a named column, or of a 0-based column number.
 pub(crate) fn column_index(headers: &[String], name: &str) -> Option<usize> {
     headers
