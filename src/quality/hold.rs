@@ -337,15 +337,17 @@ pub struct Run {
     pub end_m: f32,
 }
 
-/// One direction's world (gravity along `gravity`, a unit vector), stepped through
-/// the protocol; with `trace`, the object's centre of mass after every step.
-pub fn simulate(
+/// A squeezing hinge's spring: its joint, and its torque at full squeeze (N·m).
+type Spring = (MultibodyJointHandle, f32);
+
+/// The world of one hold test before any step, without gravity: the object (its
+/// body returned), the palm and every digit that keeps its posture fixed in space,
+/// and each squeezing digit a chain of hinged links with its springs.
+fn build_world(
     object: &PhysicsObject,
     scene: &HoldScene,
-    gravity: Vec3,
     p: &Protocol,
-    mut trace: Option<&mut Vec<Vec3>>,
-) -> Run {
+) -> (PhysicsWorld, RigidBodyHandle, Vec<Spring>) {
     let mut world = PhysicsWorld::default();
     world.gravity = Vector::ZERO;
     world.integration_parameters.dt = p.dt_s;
@@ -378,7 +380,7 @@ pub fn simulate(
     }
     // Each squeezing hinge's spring: (joint, torque where it starts at full squeeze).
     let scale = p.digit_force_n / PROTOCOL.digit_force_n;
-    let mut springs: Vec<(MultibodyJointHandle, f32)> = Vec::new();
+    let mut springs: Vec<Spring> = Vec::new();
     for digit in &scene.digits {
         if !digit.squeeze {
             for l in &digit.links {
@@ -436,6 +438,19 @@ pub fn simulate(
             mb.damping_mut().fill(p.joint_damping_nms);
         }
     }
+    (world, body, springs)
+}
+
+/// One direction's world (gravity along `gravity`, a unit vector), stepped through
+/// the protocol; with `trace`, the object's centre of mass after every step.
+pub fn simulate(
+    object: &PhysicsObject,
+    scene: &HoldScene,
+    gravity: Vec3,
+    p: &Protocol,
+    mut trace: Option<&mut Vec<Vec3>>,
+) -> Run {
+    let (mut world, body, springs) = build_world(object, scene, p);
     let centre = |w: &PhysicsWorld| g(w.bodies[body].center_of_mass());
     let before = centre(&world);
     let squeeze_steps = (p.squeeze_s / p.dt_s).round() as usize;

@@ -188,6 +188,34 @@ pub(super) fn choose(
     }
 }
 
+/// Whether the pool is short of enough to choose from: as many as asked, all
+/// stable, or at least [`MIN_CHOICE`] that meet the requirement (a choice of
+/// `target` holds the kept grasps: the same ranking, more of it). When short, the
+/// choice aimed for and the choice there is.
+fn short_of_choice(pool: &Pool, cfg: &SynthConfig, keep: &[usize], sigmas: &[f64]) -> Option<(usize, usize)> {
+    let target = if keep.iter().all(|&i| stable(pool, i)) {
+        cfg.grasps
+    } else {
+        cfg.grasps.max(MIN_CHOICE)
+    };
+    let choice = if target > cfg.grasps {
+        select(pool, cfg.require, false, sigmas, target).len()
+    } else {
+        keep.len()
+    };
+    (choice < target).then_some((target, choice))
+}
+
+/// The epsilon of each kept grasp that was not measured while choosing.
+fn fill_epsilons(input: &SynthInput, extent: &Extent, pool: &mut Pool, keep: &[usize]) {
+    for &i in keep {
+        let g = &mut pool.rows[i].grasp;
+        if g.epsilon.is_nan() {
+            g.epsilon = grasp_epsilon(input, extent, &g.sensors, &g.posture, &g.wrist);
+        }
+    }
+}
+
 pub fn synthesize(
     input: &SynthInput,
     cfg: &SynthConfig,
@@ -255,34 +283,16 @@ pub fn synthesize(
             &sigmas,
             &mut pool,
         )?;
-        // Enough to choose from: as many as asked, all stable, or at least
-        // MIN_CHOICE that meet the requirement (a choice of `target` holds the kept
-        // grasps: the same ranking, more of it).
-        let target = if keep.iter().all(|&i| stable(&pool, i)) {
-            cfg.grasps
-        } else {
-            cfg.grasps.max(MIN_CHOICE)
-        };
-        let choice = if target > cfg.grasps {
-            select(&pool, cfg.require, false, &sigmas, target).len()
-        } else {
-            keep.len()
-        };
-        if choice >= target {
+        let Some((target, choice)) = short_of_choice(&pool, cfg, &keep, &sigmas) else {
             break;
-        }
+        };
         first += count * per;
         count = next_round_runs(target, choice, first / per);
     }
     if cfg.keep_unsound && keep.len() < cfg.grasps {
         keep = select(&pool, cfg.require, true, &sigmas, cfg.grasps);
     }
-    for &i in &keep {
-        let g = &mut pool.rows[i].grasp;
-        if g.epsilon.is_nan() {
-            g.epsilon = grasp_epsilon(input, &extent, &g.sensors, &g.posture, &g.wrist);
-        }
-    }
+    fill_epsilons(input, &extent, &mut pool, &keep);
     let sound_optima = pool.rows.iter().filter(|r| r.grasp.metric.is_sound()).count();
     // Known to be in force closure (a rig's grasps not settled on the skin are not
     // known to be).
