@@ -181,14 +181,14 @@ fn units_of(o: &Map<String, Value>) -> anyhow::Result<(Units, f64)> {
 
 /// One object's grasps, as `graspforge synth` makes them: `vertices` (metres, or
 /// the `units` option's) and `faces` cleaned as a file's mesh, `options` a JSON
-/// object of [`SYNTH_OPTIONS`] (any left out take `synth`'s defaults). The records
-/// as JSON Lines, and every grasp's sensor centres (G x 18 x 3, the object's frame,
-/// flat).
-pub fn synthesize(vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> anyhow::Result<(String, Vec<f64>)> {
+/// object of [`SYNTH_OPTIONS`] (any left out take `synth`'s defaults).
+pub fn synthesize(vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> anyhow::Result<Synthesized> {
     let o = options_of(options, &[])?;
     let name: String = field(&o, "name", "<arrays>".to_string())?;
     let (units, scale) = units_of(&o)?;
-    let (mesh, _) = mesh::load::from_arrays(&name, vertices, faces, &LoadOptions { units, scale })?;
+    let (mesh, report) = mesh::load::from_arrays(&name, vertices, faces, &LoadOptions { units, scale })?;
+    let units = report.units;
+    let warnings = report.units_note.into_iter().chain(report.warnings).collect();
     let (models, model_name) = models_of(&o)?;
     let settings = settings_of(&o, &models, model_name)?;
     let job = ObjectJob {
@@ -215,7 +215,22 @@ pub fn synthesize(vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> a
         .flat_map(|c| c.to_array())
         .map(f64::from)
         .collect();
-    Ok((text, centres))
+    Ok(Synthesized {
+        records: text,
+        centres,
+        warnings,
+    })
+}
+
+/// What [`synthesize`] gives.
+pub struct Synthesized {
+    /// The records, JSON Lines.
+    pub records: String,
+    /// Every grasp's sensor centres (G x 18 x 3, the object's frame, flat).
+    pub centres: Vec<f64>,
+    /// What loading the arrays warned of (an object out of hand scale) and what
+    /// `units="auto"` read them in.
+    pub warnings: Vec<String>,
 }
 
 /// Grasp records from JSON Lines text (blank lines skipped), each checked; a bad
@@ -468,7 +483,7 @@ pub fn library_object(input: &str, out: &str, options: &str, id: &str) -> anyhow
         field(&o, "scenes", true)?,
         field(&o, "thumbnails", false)?,
     )?;
-    let mut v = serde_json::to_value(done)?;
+    let mut v = serde_json::to_value(&done)?;
     v["id"] = id.into();
     v["note"] = done.shortfall_note(id, &settings).into();
     Ok(v.to_string())

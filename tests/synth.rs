@@ -646,3 +646,52 @@ fn a_grasp_type_is_scored_on_its_own_pairs() {
         assert!((a - b).abs() < 1e-3, "{a} vs {b}");
     }
 }
+
+/// A box of 50 x 50 x 120 mm written in millimetres: every command warns that it is
+/// out of hand scale and names `--units mm`; a search that finds nothing on it says
+/// so rather than asking for a larger budget; `--units auto` reads it in millimetres,
+/// says so, and grasps it (the records name the unit it was read in).
+#[test]
+fn a_file_in_millimetres_is_warned_of_and_read_by_units_auto() {
+    let dir = tempdir("millimetres");
+    let mesh = common::cuboid(Vec3::new(25.0, 25.0, 60.0));
+    let mut obj = String::new();
+    for p in &mesh.positions {
+        obj.push_str(&format!("v {} {} {}\n", p.x, p.y, p.z));
+    }
+    for t in &mesh.triangles {
+        obj.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+    }
+    let file = dir.join("box_mm.obj");
+    std::fs::write(&file, obj).unwrap();
+    let warning = "the object is 120.0 m across read in metres (x 1), a hand 0.19 m long";
+    let out = bin().arg("inspect").arg(&file).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && err.contains(warning) && err.contains("pass --units mm"),
+        "{err}"
+    );
+    let out = synth_command(4, 100, &dir.join("m")).arg(&file).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && err.contains(warning), "{err}");
+    assert!(
+        err.contains("out of hand scale") && !err.contains("a larger --budget"),
+        "{err}"
+    );
+    let out = synth_command(4, 600, &dir.join("auto"))
+        .args(["--units", "auto", "--require", "force-closure"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("--units auto: read in millimetres (0.120 m across"),
+        "{err}"
+    );
+    assert!(!err.contains("out of hand scale"), "{err}");
+    let text = std::fs::read_to_string(dir.join("auto/grasps.jsonl")).unwrap();
+    let records: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(records.len(), 4, "{err}");
+    assert!(records.iter().all(|r| r["object"]["units"] == "mm"), "{text}");
+}

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 import stat
 import tempfile
 from pathlib import Path
@@ -93,8 +94,16 @@ def load_mesh(path: Union[str, Path], units: str = "m", scale: float = 1.0) -> T
     """A mesh file (OBJ, PLY, STL, glTF/GLB) as graspforge reads it: vertices
     (N, 3) float64 in metres and faces (M, 3) int64, welded and cleaned as every
     command cleans it (``units``: mm, cm, m or in; ``scale`` multiplies)."""
-    v, f, _warnings = _native.load_mesh(str(path), units, float(scale))
+    v, f, load_warnings = _native.load_mesh(str(path), units, float(scale))
+    _warn(load_warnings)
     return v.reshape(-1, 3), f.reshape(-1, 3)
+
+
+def _warn(messages: List[str]) -> None:
+    """Loading's warnings (an object out of hand scale: pass ``units="mm"`` for
+    ``--units mm``) as Python warnings, from the caller's line."""
+    for m in messages:
+        warnings.warn(m, UserWarning, stacklevel=3)
 
 
 def synthesize(
@@ -116,7 +125,11 @@ def synthesize(
     ``model``: a grasp-space model file (default: the embedded models);
     ``synth_options``: any of :data:`SYNTH_OPTIONS` (``budget=600``,
     ``optimizer="dhc"``, ``backend="auto"``, ``require``: ``"hold"`` for fewer than 32
-    grasps, else ``"force-closure"``, as ``graspforge synth``, ...).
+    grasps, else ``"force-closure"``, as ``graspforge synth``, ...; ``units``: the
+    arrays' unit, ``"m"``, ``"mm"``, ``"cm"``, ``"in"`` or ``"auto"``, which reads
+    millimetres or centimetres when metres would put the object out of hand scale).
+    An object out of hand scale (its largest side over 3 m or under 5 mm) is warned
+    of (a ``UserWarning`` naming its size and the unit that fixes it).
 
     Returns a dict of NumPy arrays, one row per grasp (G may be fewer than asked
     when fewer meet ``require``): ``posture`` (G, 45) exponential maps in MANO's
@@ -137,7 +150,8 @@ def synthesize(
         options["hand"] = str(hand)
     if model is not None:
         options["model"] = str(model)
-    text, centres = _native.synthesize(v, f, json.dumps(options))
+    text, centres, load_warnings = _native.synthesize(v, f, json.dumps(options))
+    _warn(load_warnings)
     records: List[Dict[str, Any]] = [json.loads(line) for line in text.splitlines() if line.strip()]
     g = len(records)
     return {

@@ -53,20 +53,20 @@ fn load_mesh<'py>(
     Ok((PyArray1::from_vec(py, v), PyArray1::from_vec(py, f), warnings))
 }
 
-/// The grasps of one object: the records (JSON Lines) and the sensor centres of
-/// every grasp (G x 18 x 3, flat).
+/// The grasps of one object: the records (JSON Lines), the sensor centres of every
+/// grasp (G x 18 x 3, flat) and loading's warnings.
 #[pyfunction]
 fn synthesize<'py>(
     py: Python<'py>,
     vertices: PyReadonlyArray2<'py, f64>,
     faces: PyReadonlyArray2<'py, i64>,
     options: &str,
-) -> PyResult<(String, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<(String, Bound<'py, PyArray1<f64>>, Vec<String>)> {
     let v = rows(&vertices, "vertices")?;
     let f = rows(&faces, "faces")?;
     let options = options.to_string();
-    let (records, centres) = py.detach(move || api::synthesize(&v, &f, &options)).map_err(error)?;
-    Ok((records, PyArray1::from_vec(py, centres)))
+    let s = py.detach(move || api::synthesize(&v, &f, &options)).map_err(error)?;
+    Ok((s.records, PyArray1::from_vec(py, s.centres), s.warnings))
 }
 
 /// One of the library's calls on records and a mesh, the lock released.

@@ -89,6 +89,19 @@ def test_hand_describes_the_default_hands_and_files():
     assert rig.side == "left"
 
 
+def test_an_object_in_millimetres_is_warned_of_and_read_in_its_unit():
+    # A 32 x 32 x 80 mm box written in millimetres: read as metres it is 80 m across.
+    v, f = box_mesh([16.0, 16.0, 40.0])
+    with pytest.warns(UserWarning, match=r"80\.0 m across .* a hand 0\.19 m long.*--units mm"):
+        g = graspforge.synthesize(v, f, grasps=2, budget=200, require="sound", backend="cpu")
+    assert len(g["records"]) == 0
+    # units="auto" reads it in millimetres and says so; the records name that unit.
+    with pytest.warns(UserWarning, match="--units auto: read in millimetres"):
+        g = graspforge.synthesize(v, f, grasps=2, budget=600, units="auto", backend="cpu")
+    assert len(g["records"]) == 2
+    assert all(r["object"]["units"] == "mm" for r in g["records"])
+
+
 def test_a_left_hand_synthesizes_mirrored_grasps():
     v, f = box_mesh([0.03, 0.02, 0.05])
     g = graspforge.synthesize(v, f, grasps=2, budget=600, hand="default-left", backend="cpu")

@@ -22,6 +22,16 @@ where
     clap::builder::PossibleValuesParser::new(all.iter().map(|&v| name(v))).try_map(|s| s.parse::<T>())
 }
 
+/// Loading's warnings and `--units auto`'s note on stderr, each naming the mesh.
+pub fn print_load_report(name: &str, report: &graspforge::mesh::LoadReport) {
+    if let Some(n) = &report.units_note {
+        eprintln!("note: {name}: {n}");
+    }
+    for w in &report.warnings {
+        eprintln!("warning: {name}: {w}");
+    }
+}
+
 /// How to read a mesh file: shared by every command that reads one.
 #[derive(Args, Clone, Debug)]
 pub struct MeshArgs {
@@ -58,9 +68,7 @@ impl MeshArgs {
             Some(p) => graspforge::mesh::load(p, &self.options())?,
             None => graspforge::mesh::load_demo(&self.options())?,
         };
-        for w in &loaded.1.warnings {
-            eprintln!("warning: {}: {w}", self.name());
-        }
+        print_load_report(&self.name(), &loaded.1);
         Ok(loaded)
     }
 
@@ -147,9 +155,7 @@ impl MeshArgs {
             );
         };
         let (mesh, report) = graspforge::mesh::load_bytes(&found, &bytes, &options)?;
-        for w in &report.warnings {
-            eprintln!("warning: {}: {w}", found.display());
-        }
+        print_load_report(&found.display().to_string(), &report);
         Ok((mesh, found.display().to_string()))
     }
 }

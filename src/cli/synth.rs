@@ -14,7 +14,7 @@ use graspforge::library::object::{
 };
 use graspforge::mesh::AreaOfInterest;
 use graspforge::optimize::params::Fixed;
-use graspforge::optimize::synth::{MIN_CHOICE, Require, SynthResult};
+use graspforge::optimize::synth::{MIN_CHOICE, Require};
 
 #[derive(Args)]
 pub struct SynthArgs {
@@ -135,6 +135,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
     );
     let outcome = synthesize_object(&job, &settings, |done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
+    super::args::print_load_report(&args.mesh.name(), &outcome.load);
     let out = args.output.join("grasps.jsonl");
     write_records_atomically(&out, &outcome.records)?;
     if !args.outputs.no_scenes {
@@ -157,7 +158,7 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             hand.side.name()
         );
     }
-    warn_shortfall(&args, &settings, &outcome.result);
+    warn_shortfall(&args, &settings, &outcome);
     if args.outputs.json {
         println!("{}", serde_json::to_string(&summary)?);
         return Ok(ExitCode::SUCCESS);
@@ -248,7 +249,8 @@ fn summary<'a>(
 }
 
 /// A warning when fewer grasps than asked for meet the requirement.
-fn warn_shortfall(args: &SynthArgs, settings: &Settings, result: &SynthResult) {
+fn warn_shortfall(args: &SynthArgs, settings: &Settings, outcome: &ObjectOutcome) {
+    let result = &outcome.result;
     let met = result.meeting(settings.synth.require, &settings.metric);
     if met >= args.grasps {
         return;
@@ -272,6 +274,12 @@ fn warn_shortfall(args: &SynthArgs, settings: &Settings, result: &SynthResult) {
         },
         if args.synthesis.keep_unsound {
             format!("; {} that fall short kept", result.grasps.len() - met)
+        } else if let Some(size) = outcome.out_of_scale_m {
+            let [small, large] = graspforge::mesh::HAND_SCALE_M;
+            format!(
+                "; the object is {size:.3} m across, out of hand scale ({small} to {large} m) for a hand {} m long: read it in its unit (--units mm, cm or auto)",
+                graspforge::mesh::HAND_LENGTH_M
+            )
         } else {
             "; a larger --budget finds more, --keep-unsound keeps the others".to_string()
         }

@@ -286,6 +286,9 @@ pub fn run(
             Ok(o) => {
                 summary.synthesized += 1;
                 made += o.grasps;
+                for n in &o.load_notes {
+                    bar.suspend(|| eprintln!("note: {}: {n}", e.id));
+                }
                 if let Some(note) = o.shortfall_note(&e.id, settings) {
                     bar.suspend(|| eprintln!("{note}"));
                 }
@@ -347,12 +350,14 @@ pub fn begin(entries: &[Entry], out: &Path, settings: &Settings, resume: bool) -
 }
 
 /// What [`run_object`] made of one object.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct ObjectDone {
     pub grasps: usize,
     /// The grasps asked for, and the rounds of search run.
     pub asked: usize,
     pub rounds: usize,
+    /// Loading's warnings (an object out of hand scale) and `units=auto`'s note.
+    pub load_notes: Vec<String>,
 }
 
 impl ObjectDone {
@@ -425,6 +430,7 @@ pub fn run_object(
             grasps: records.len(),
             asked: s.synth.grasps,
             rounds: o.result.rounds,
+            load_notes: o.load.units_note.iter().chain(&o.load.warnings).cloned().collect(),
         })
     };
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(one)).unwrap_or_else(|panic| {

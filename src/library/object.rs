@@ -10,7 +10,7 @@ use sha2::{Digest, Sha256};
 
 use crate::hand::Hand;
 use crate::io::records::{GraspRecord, SCHEMA_VERSION};
-use crate::mesh::{self, AreaOfInterest, LoadOptions, Surface, Units, proxy};
+use crate::mesh::{self, AreaOfInterest, LoadOptions, LoadReport, Surface, Units, proxy};
 use crate::metric::MetricConfig;
 use crate::optimize::synth::{SynthConfig, SynthInput, SynthResult, synthesize};
 use crate::space::ModelSet;
@@ -223,6 +223,13 @@ pub struct ObjectOutcome {
     /// With [`Settings::quality`], each grasp's measures (also in its record's
     /// `quality`).
     pub quality: Option<Vec<crate::quality::Quality>>,
+    /// What loading the object reported: its warnings (an object out of hand scale,
+    /// a missing material file) and what `--units auto` read it in.
+    pub load: LoadReport,
+    /// The object is out of hand scale ([`crate::mesh::load::HAND_SCALE_M`]): its
+    /// largest side (metres). A shortfall then says so rather than asking for a
+    /// larger budget.
+    pub out_of_scale_m: Option<f64>,
 }
 
 impl ObjectOutcome {
@@ -248,6 +255,9 @@ pub fn synthesize_object(
     let space = model.space.as_ref();
     let rig = crate::hand::gltf_hand::rig_of(hand_spec);
     let (mesh, report, bytes) = load_source(job)?;
+    let size = mesh.bounds().map_or(0.0, |(lo, hi)| (hi - lo).max_element() as f64);
+    let [small, large] = crate::mesh::load::HAND_SCALE_M;
+    let out_of_scale_m = (!(small..=large).contains(&size)).then_some(size);
     let hash = format!("{:x}", Sha256::digest(&bytes));
     let triangles = mesh.triangles.len();
     let approach_mesh = match &job.aoi {
@@ -300,10 +310,10 @@ pub fn synthesize_object(
         object: serde_json::json!({
             "path": job.name(),
             "sha256": hash,
-            "units": job.units,
+            "units": report.units,
             "scale": job.scale,
             "triangles": triangles,
-            "format": report,
+            "format": report.format,
         }),
         aoi: job.aoi,
     };
@@ -331,11 +341,13 @@ pub fn synthesize_object(
         quality,
         triangles,
         proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),
+        load: report,
+        out_of_scale_m,
     })
 }
 
-/// The object's mesh (metres), its format, and the bytes its hash is of.
-fn load_source(job: &ObjectJob) -> anyhow::Result<(crate::mesh::Mesh, &'static str, Vec<u8>)> {
+/// The object's mesh (metres), what loading reported, and the bytes its hash is of.
+fn load_source(job: &ObjectJob) -> anyhow::Result<(crate::mesh::Mesh, LoadReport, Vec<u8>)> {
     let options = LoadOptions {
         units: job.units,
         scale: job.scale,
@@ -344,11 +356,11 @@ fn load_source(job: &ObjectJob) -> anyhow::Result<(crate::mesh::Mesh, &'static s
         Source::File(p) => {
             let (mesh, report) = mesh::load(p, &options)?;
             let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?;
-            (mesh, report.format, bytes)
+            (mesh, report, bytes)
         }
         Source::Demo => {
             let (mesh, report) = mesh::load_demo(&options)?;
-            (mesh, report.format, mesh::DEMO_OBJECT.1.to_vec())
+            (mesh, report, mesh::DEMO_OBJECT.1.to_vec())
         }
         // Given arrays are cleaned and scaled already; they are hashed as the
         // cleaned mesh's positions and triangles.
@@ -356,7 +368,18 @@ fn load_source(job: &ObjectJob) -> anyhow::Result<(crate::mesh::Mesh, &'static s
             let mesh = given.as_ref().clone();
             let mut bytes: Vec<u8> = bytemuck::cast_slice(&mesh.positions).to_vec();
             bytes.extend_from_slice(bytemuck::cast_slice(&mesh.triangles));
-            (mesh, "arrays", bytes)
+            // Loading's warnings were the caller's to give (`mesh::load::from_arrays`).
+            let report = LoadReport {
+                format: "arrays",
+                units: job.units,
+                input_triangles: mesh.triangles.len(),
+                degenerate_removed: 0,
+                duplicate_vertices_merged: 0,
+                warnings: Vec::new(),
+                units_note: None,
+                load_seconds: 0.0,
+            };
+            (mesh, report, bytes)
         }
     })
 }

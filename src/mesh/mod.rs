@@ -28,7 +28,7 @@ pub use aoi::AreaOfInterest;
 pub use bvh::{Bvh, BvhNode};
 pub use closest_point::ClosestPoint;
 pub use display::{DisplayMesh, vertex_normals};
-pub use load::{DEMO_OBJECT, LoadOptions, LoadReport, Units, load, load_bytes, load_demo};
+pub use load::{DEMO_OBJECT, HAND_LENGTH_M, HAND_SCALE_M, LoadOptions, LoadReport, Units, load, load_bytes, load_demo};
 pub use surface::Surface;
 pub use triangle::Feature;
 

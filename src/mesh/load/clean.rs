@@ -6,7 +6,7 @@ use std::collections::HashMap;
 
 use glam::Vec3;
 
-use super::options::LoadOptions;
+use super::options::{HAND_LENGTH_M, HAND_SCALE_M, LoadOptions, Units};
 use super::raw::RawMesh;
 use crate::mesh::triangle::is_degenerate;
 use crate::mesh::{Mesh, MeshErrorKind};
@@ -79,26 +79,80 @@ pub(crate) fn finish(raw: RawMesh, factor: f64) -> Result<Finished, MeshErrorKin
     })
 }
 
-/// Warnings for sizes that suggest the wrong `--units`: a graspable object is
-/// between a few millimetres and a few metres across.
+/// The largest side of the box around the triangles' corners (file units), or
+/// `None` when no corner is finite.
+pub(crate) fn raw_size(raw: &RawMesh) -> Option<f64> {
+    let mut lo = glam::DVec3::splat(f64::INFINITY);
+    let mut hi = -lo;
+    for &i in raw.triangles.iter().flatten() {
+        if let Some(p) = raw.positions.get(i as usize).filter(|p| p.is_finite()) {
+            lo = lo.min(p.as_dvec3());
+            hi = hi.max(p.as_dvec3());
+        }
+    }
+    (lo.x <= hi.x).then(|| (hi - lo).max_element())
+}
+
+/// The options to read `raw` with: `--units auto` resolved from its size (metres
+/// unless that is out of hand scale and millimetres or centimetres are not), and the
+/// note saying what auto chose when it was not metres.
+pub(crate) fn resolve(raw: &RawMesh, options: &LoadOptions) -> (LoadOptions, Option<String>) {
+    if options.units != Units::Auto {
+        return (*options, None);
+    }
+    let size = raw_size(raw).unwrap_or(0.0);
+    let [lo, hi] = HAND_SCALE_M;
+    let in_metres = size * options.scale;
+    let units = if (lo..=hi).contains(&in_metres) {
+        Units::M
+    } else {
+        Units::for_size(size, options.scale).unwrap_or(Units::M)
+    };
+    let resolved = LoadOptions { units, ..*options };
+    let note = (units != Units::M).then(|| {
+        format!(
+            "--units auto: read in {} ({:.3} m across; in metres it would be {})",
+            units.word(),
+            size * resolved.factor(),
+            metres(in_metres)
+        )
+    });
+    (resolved, note)
+}
+
+/// A length for a message: metres, or millimetres under a centimetre.
+fn metres(m: f64) -> String {
+    if m < 0.01 {
+        format!("{:.2} mm", m * 1e3)
+    } else {
+        format!("{m:.1} m")
+    }
+}
+
+/// The warning for an object out of hand scale ([`HAND_SCALE_M`]): its size, the
+/// hand's, and the unit that would read it within hand scale.
 pub(crate) fn unit_warnings(mesh: &Mesh, options: &LoadOptions) -> Vec<String> {
     let Some((lo, hi)) = mesh.bounds() else {
         return Vec::new();
     };
     let size = (hi - lo).max_element() as f64;
-    if size > 10.0 {
-        vec![format!(
-            "the object is {size:.1} m across (read as {:?} x {}); if the file is in millimetres or centimetres pass --units mm or --units cm",
-            options.units, options.scale
-        )]
-    } else if size < 0.005 {
-        vec![format!(
-            "the object is only {:.2} mm across (read as {:?} x {}); pass --units or --scale if the file is in larger units",
-            size * 1e3,
-            options.units,
-            options.scale
-        )]
-    } else {
-        Vec::new()
+    let [small, large] = HAND_SCALE_M;
+    if (small..=large).contains(&size) {
+        return Vec::new();
     }
+    let fix = match Units::for_size(size / options.factor(), options.scale) {
+        Some(u) if u != options.units => format!(
+            "if the file is in {} pass --units {} (or --units auto)",
+            u.word(),
+            u.name()
+        ),
+        _ => "pass --units or --scale to read it at hand scale".to_string(),
+    };
+    vec![format!(
+        "the object is {} across read in {} (x {}), a hand {HAND_LENGTH_M} m long: out of hand scale ({} to {large} m); {fix}",
+        metres(size),
+        options.units.word(),
+        options.scale,
+        metres(small),
+    )]
 }

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::time::Instant;
 
 pub use gltf::check_primitive as check_gltf_primitive;
-pub use options::{LoadOptions, LoadReport, Units};
+pub use options::{HAND_LENGTH_M, HAND_SCALE_M, LoadOptions, LoadReport, Units};
 
 use super::{Mesh, MeshError, MeshErrorKind};
 
@@ -106,16 +106,19 @@ pub fn from_arrays(
         raw.triangles.push(t.map(|i| i as u64));
     }
     let input_triangles = raw.triangles.len();
-    let finished = clean::finish(raw, factor).map_err(err)?;
-    let warnings = clean::unit_warnings(&finished.mesh, options);
+    let (options, note) = clean::resolve(&raw, options);
+    let finished = clean::finish(raw, options.factor()).map_err(err)?;
+    let warnings = clean::unit_warnings(&finished.mesh, &options);
     Ok((
         finished.mesh,
         LoadReport {
             format: "arrays",
+            units: options.units,
             input_triangles,
             degenerate_removed: finished.degenerate_removed,
             duplicate_vertices_merged: finished.duplicates_merged,
             warnings,
+            units_note: note,
             load_seconds: start.elapsed().as_secs_f64(),
         },
     ))
@@ -150,16 +153,19 @@ pub fn load_bytes(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<(M
     .map_err(err)?;
     let input_triangles = raw.triangles.len();
     let mut warnings = raw.warnings.clone();
-    let finished = clean::finish(raw, factor).map_err(err)?;
-    warnings.extend(clean::unit_warnings(&finished.mesh, options));
+    let (options, note) = clean::resolve(&raw, options);
+    let finished = clean::finish(raw, options.factor()).map_err(err)?;
+    warnings.extend(clean::unit_warnings(&finished.mesh, &options));
     Ok((
         finished.mesh,
         LoadReport {
             format,
+            units: options.units,
             input_triangles,
             degenerate_removed: finished.degenerate_removed,
             duplicate_vertices_merged: finished.duplicates_merged,
             warnings,
+            units_note: note,
             load_seconds: start.elapsed().as_secs_f64(),
         },
     ))
