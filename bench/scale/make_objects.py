@@ -5,12 +5,20 @@ interleaved so that every hundred consecutive objects hold the same mix:
 
     python bench/scale/make_objects.py 1000 /tmp/scale/objects [--shared ../shared]
 
-Needs numpy, trimesh, manifold3d (unions) and fast-simplification (decimation).
+Needs numpy, trimesh, manifold3d (unions), fast-simplification (decimation) and
+Pillow (trimesh reads the shared meshes' textures with it):
+`pip install numpy trimesh manifold3d fast-simplification pillow`.
 Objects are 4 to 20 cm across, in metres, named obj-NNNN-<kind>.<ext>.
 """
 
 import argparse
+import importlib.util
+import sys
 from pathlib import Path
+
+for _module, _package in (("numpy", "numpy"), ("trimesh", "trimesh"), ("manifold3d", "manifold3d"), ("fast_simplification", "fast-simplification"), ("PIL", "pillow")):
+    if importlib.util.find_spec(_module) is None:
+        sys.exit(f"make_objects.py needs {_package}: pip install numpy trimesh manifold3d fast-simplification pillow")
 
 import numpy as np
 import trimesh
