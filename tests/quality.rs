@@ -328,7 +328,12 @@ fn squeezing_digits_hold_a_cube_by_friction_and_far_digits_let_it_fall() {
     assert!(!weak.hold, "{weak:?}");
     // Digits 8 cm away (beyond their reach) curl onto nothing: the cube falls the whole way along y and
     // down (along x it lands on a digit, and upwards the curled digits catch it).
-    let far = hold_scene(&object, &pinch(h, 0.08));
+    // Run to the end (no early exit), the fall is free fall's.
+    let whole = Protocol {
+        rest_speed_m_s: 0.0,
+        ..PROTOCOL
+    };
+    let far = hold_scene_with(&object, &pinch(h, 0.08), &whole);
     assert!(!far.hold, "{far:?}");
     let fall = 0.5 * PROTOCOL.gravity_m_s2 * PROTOCOL.hold_s * PROTOCOL.hold_s;
     for k in [2, 3, 5] {
@@ -339,7 +344,46 @@ fn squeezing_digits_hold_a_cube_by_friction_and_far_digits_let_it_fall() {
         );
     }
     // The same input, the same numbers.
-    assert_eq!(hold_scene(&object, &pinch(h, 0.08)), far);
+    assert_eq!(hold_scene_with(&object, &pinch(h, 0.08), &whole), far);
+    // The protocol's early exits give every verdict of the whole runs: a direction
+    // stops once the object has moved pass_m (failed) or rests (held, where it
+    // rests); the verdict alone stops at the first direction that fails.
+    let quick = hold_scene(&object, &pinch(h, 0.08));
+    for k in [2, 3, 5] {
+        let d = quick.displacement_m[k];
+        assert!(d >= PROTOCOL.pass_m && d < 0.2 * fall, "direction {k}: {d} m");
+    }
+    for (scene, protocol) in [
+        (pinch(h, 0.0005), PROTOCOL),
+        (pinch(h, 0.0005), slippery),
+        (
+            pinch(h, 0.0005),
+            Protocol {
+                digit_force_n: 0.03,
+                ..PROTOCOL
+            },
+        ),
+        (pinch(h, 0.08), PROTOCOL),
+    ] {
+        let a = hold_scene_with(&object, &scene, &protocol);
+        let b = hold_scene_with(
+            &object,
+            &scene,
+            &Protocol {
+                rest_speed_m_s: 0.0,
+                ..protocol
+            },
+        );
+        assert_eq!(a.hold, b.hold, "{a:?} {b:?}");
+        for (x, y) in a.displacement_m.iter().zip(&b.displacement_m) {
+            assert!(
+                x >= &protocol.pass_m && y >= &protocol.pass_m || (x - y).abs() < 0.002,
+                "{a:?} {b:?}"
+            );
+        }
+    }
+    assert!(graspforge::quality::hold::holds_scene(&object, &pinch(h, 0.0005)));
+    assert!(!graspforge::quality::hold::holds_scene(&object, &pinch(h, 0.08)));
 }
 
 /// The squeeze is a grip, not a push: when one digit presses three times as hard as

@@ -143,7 +143,7 @@ pub fn hold_scene(
 
 /// Whether a grasp holds in the physics test ([`hold`]), its contacts read afresh.
 pub fn holds(object: &Object, hand: &Hand, posture: &Posture, wrist: &WristPose, config: &MetricConfig) -> bool {
-    hold::hold_scene(&object.physics, &hold_scene(object, hand, posture, wrist, config)).hold
+    hold::holds_scene(&object.physics, &hold_scene(object, hand, posture, wrist, config))
 }
 
 /// The measures of one grasp of `hand` on `object`. `config` gives the contact

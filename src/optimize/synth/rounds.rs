@@ -20,7 +20,7 @@ use crate::optimize::skin::SkinProbe;
 
 /// The runs of the next round: enough, at the yield so far, for the shortfall.
 pub(super) fn next_round_runs(asked: usize, found: usize, runs_so_far: usize) -> usize {
-    let per_run = (found as f64 / runs_so_far.max(1) as f64).max(0.1);
+    let per_run = (found as f64 / runs_so_far.max(1) as f64).max(0.05);
     let missing = asked.saturating_sub(found) as f64;
     ((1.25 * missing / per_run).ceil() as usize).clamp(1, 2 * asked)
 }
@@ -189,11 +189,12 @@ pub(super) fn choose(
 }
 
 /// Whether the pool is short of enough to choose from: as many as asked, all
-/// stable, or at least [`MIN_CHOICE`] that meet the requirement (a choice of
-/// `target` holds the kept grasps: the same ranking, more of it). When short, the
-/// choice aimed for and the choice there is.
+/// stable or held in the physics test (`--require hold`: every kept grasp has held
+/// there, a stronger check than its epsilon), or at least [`MIN_CHOICE`] that meet
+/// the requirement (a choice of `target` holds the kept grasps: the same ranking,
+/// more of it). When short, the choice aimed for and the choice there is.
 fn short_of_choice(pool: &Pool, cfg: &SynthConfig, keep: &[usize], sigmas: &[f64]) -> Option<(usize, usize)> {
-    let target = if keep.iter().all(|&i| stable(pool, i)) {
+    let target = if cfg.require == Require::Hold || keep.iter().all(|&i| stable(pool, i)) {
         cfg.grasps
     } else {
         cfg.grasps.max(MIN_CHOICE)

@@ -42,7 +42,7 @@ impl Require {
 
     /// The requirement when none is asked for: [`Require::Hold`] for a request of
     /// fewer than [`MIN_CHOICE`] grasps (a few grasps for a scene, each worth a physics
-    /// test: about 0.4 s of CPU a grasp tested), [`Require::ForceClosure`] for more (a
+    /// test: about 0.15 s of CPU a grasp tested), [`Require::ForceClosure`] for more (a
     /// library's bulk, at the search's full speed).
     pub fn default_for(grasps: usize) -> Require {
         if grasps < MIN_CHOICE {
@@ -75,8 +75,9 @@ pub struct SynthConfig {
     pub grasps: usize,
     /// Evaluations per optimizer run. A round runs `runs_per_grasp` per grasp asked
     /// for; while fewer grasps than that meet the requirement (or, for a request of
-    /// fewer than [`MIN_CHOICE`], while fewer than that many do and some chosen grasp
-    /// is not stable), another round runs (at most [`MAX_ROUNDS`]).
+    /// fewer than [`MIN_CHOICE`] that does not require the hold test, while fewer than
+    /// that many do and some chosen grasp is not stable), another round runs (at most
+    /// [`MAX_ROUNDS`]).
     pub budget: usize,
     /// Independent runs per grasp asked for (at least 1): more runs, better optima,
     /// larger evaluator batches. With more than one, the optima closed are the best
@@ -263,7 +264,8 @@ pub const UNSTABLE: f64 = 5e2;
 /// A request for fewer grasps than this is chosen from at least this many that meet
 /// the requirement (more rounds search until there are, or until every grasp chosen
 /// is stable), so that the stable ones can lead; a larger request is chosen from what
-/// its own rounds find. A rig's grasps not yet settled on its skin, and with
+/// its own rounds find, and so is one that requires the hold test (every grasp kept
+/// has held in the physics test: no wider choice is needed for robust ones to lead). A rig's grasps not yet settled on its skin, and with
 /// `--require hold` grasps not yet tested, count as meeting it (only those about to
 /// be kept are settled and tested).
 pub const MIN_CHOICE: usize = 32;
