@@ -27,11 +27,12 @@ fn thumbnails_are_deterministic_and_show_hand_and_object() {
     let wrist = WristPose::facing(hand.palm().0, Vec3::NEG_Z, Vec3::new(0.05, 0.0, 0.1), Vec3::NEG_X, 0.4);
     let surface = posed_hand(&hand, &posture, &wrist);
     let mut a = Thumbnailer::with_context(ctx(), &bottle, 256).unwrap();
-    let first = a.render(&surface, &wrist, Side::Right).unwrap();
-    let again = a.render(&surface, &wrist, Side::Right).unwrap();
+    let view = Thumbnailer::back_view(&wrist, Side::Right);
+    let first = a.render(&surface, &wrist, view).unwrap();
+    let again = a.render(&surface, &wrist, view).unwrap();
     let fresh = Thumbnailer::with_context(ctx(), &bottle, 256)
         .unwrap()
-        .render(&surface, &wrist, Side::Right)
+        .render(&surface, &wrist, view)
         .unwrap();
     assert_eq!(first.dimensions(), (256, 256));
     assert_eq!(first.as_raw(), again.as_raw(), "the same input renders the same pixels");
@@ -89,7 +90,7 @@ fn a_gltf_hand_is_skinned_on_the_gpu() {
             &g.skin.joint_matrices(&g.hand, p, &wrist),
             &bounds,
             &wrist,
-            Side::Right,
+            Thumbnailer::back_view(&wrist, Side::Right),
         )
         .unwrap()
     };

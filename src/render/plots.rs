@@ -172,7 +172,7 @@ pub fn posture_grid(
                 r.render(
                     &crate::hand::shape::posed_hand(hand, &posture, &wrist),
                     &wrist,
-                    hand.side,
+                    crate::render::thumbnail::Thumbnailer::back_view(&wrist, hand.side),
                 )
                 .ok()
             });

@@ -12,7 +12,12 @@ use crate::gpu::{GpuContext, GpuError};
 use crate::hand::{Hand, Side, WristPose};
 use crate::mesh::DisplayMesh;
 use crate::mesh::Mesh;
+use rapier3d::parry::math::Vector;
+use rapier3d::parry::query::{PointQuery, Ray, RayCast};
+use rapier3d::parry::shape::{FeatureId, TriMesh};
 
+/// How many directions around the hand a thumbnail's view is chosen from.
+pub const VIEWS: usize = 48;
 /// Default thumbnail size in pixels.
 pub const DEFAULT_SIZE: u32 = 256;
 /// Objects with more triangles are drawn from a simplified copy of this many: at
@@ -73,6 +78,8 @@ pub struct Thumbnailer {
     object_indices: wgpu::Buffer,
     object_count: u32,
     object_bounds: (Vec3, Vec3),
+    /// The drawn object, for which contacts a view sees ([`Thumbnailer::view`]).
+    occluder: Option<TriMesh>,
 }
 
 impl Thumbnailer {
@@ -174,6 +181,11 @@ impl Thumbnailer {
             object_indices,
             object_count: indices.len() as u32,
             object_bounds,
+            occluder: TriMesh::new(
+                object.positions.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect(),
+                object.triangles.clone(),
+            )
+            .ok(),
         })
     }
 
@@ -181,10 +193,94 @@ impl Thumbnailer {
         format!("{} ({:?})", self.ctx.info.name, self.ctx.info.backend)
     }
 
+    /// The view of a hand alone (no object, no contacts): from the back of the hand,
+    /// the thumb side and a little from the wrist.
+    pub fn back_view(wrist: &WristPose, side: Side) -> Vec3 {
+        let thumb_side = match side {
+            Side::Right => Vec3::Y,
+            Side::Left => Vec3::NEG_Y,
+        };
+        wrist
+            .matrix()
+            .transform_vector3(Vec3::Z + 0.8 * thumb_side - 0.3 * Vec3::X)
+            .normalize_or(Vec3::Z)
+    }
+
+    /// Where `hand`'s sensors touch the drawn object (within 3 mm): each contact's
+    /// point on the object and the object's outward normal there.
+    pub fn contacts(&self, hand: &Hand, posture: &crate::hand::Posture, wrist: &WristPose) -> Vec<(Vec3, Vec3)> {
+        let Some(m) = &self.occluder else {
+            return Vec::new();
+        };
+        hand.sensor_centers(posture, wrist)
+            .into_iter()
+            .zip(&hand.sensors)
+            .filter_map(|(c, sensor)| {
+                let (proj, feature) = m.project_local_point_and_get_feature(Vector::new(c.x, c.y, c.z));
+                let p = Vec3::new(proj.point.x, proj.point.y, proj.point.z);
+                let face = match feature {
+                    FeatureId::Face(i) => m.triangle(i).normal().map(|n| Vec3::new(n.x, n.y, n.z)),
+                    _ => None,
+                };
+                let n = face.unwrap_or_else(|| (c - p).normalize_or_zero());
+                ((c - p).length() - sensor.radius < 0.003 && n != Vec3::ZERO).then_some((p, n))
+            })
+            .collect()
+    }
+
+    /// Where a thumbnail looks from (a unit vector from the hand towards the camera):
+    /// of [`VIEWS`] directions around the hand, those on the palm's side (more than
+    /// 17 degrees above the palm's plane: from the back the hand hides its own
+    /// contacts), the one that sees the most of the
+    /// `contacts` (points on the object and its outward normals there): a contact is
+    /// seen when it faces the camera (within 75 degrees) and nothing of the object
+    /// lies between it and the camera; ties go to the view nearest the palm side
+    /// (the palm, the thumb side, a little from the fingertips: where a grasp's
+    /// contacts are). Without contacts, that palm-side view.
+    pub fn view(&self, contacts: &[(Vec3, Vec3)], wrist: &WristPose, side: Side) -> Vec3 {
+        let r = wrist.matrix();
+        let thumb_side = match side {
+            Side::Right => Vec3::Y,
+            Side::Left => Vec3::NEG_Y,
+        };
+        let preferred = r
+            .transform_vector3(Vec3::NEG_Z + 0.8 * thumb_side + 0.3 * Vec3::X)
+            .normalize_or(Vec3::Z);
+        // The palm side only: from the back the hand hides its own contacts.
+        let palm = r.transform_vector3(Vec3::NEG_Z).normalize_or(Vec3::Z);
+        let seen = |d: Vec3| -> usize {
+            contacts
+                .iter()
+                .filter(|(p, n)| {
+                    n.dot(d) > 0.26
+                        && self.occluder.as_ref().is_none_or(|m| {
+                            let o = *p + 0.002 * *n;
+                            let ray = Ray::new(Vector::new(o.x, o.y, o.z), Vector::new(d.x, d.y, d.z));
+                            m.cast_local_ray(&ray, 10.0, false).is_none()
+                        })
+                })
+                .count()
+        };
+        let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
+        (0..VIEWS)
+            .map(|k| {
+                // A Fibonacci sphere of directions, turned with the hand.
+                let z = 1.0 - 2.0 * (k as f32 + 0.5) / VIEWS as f32;
+                let (s, c) = (golden * k as f32).sin_cos();
+                let q = (1.0 - z * z).sqrt();
+                r.transform_vector3(Vec3::new(q * c, q * s, z)).normalize_or(Vec3::Z)
+            })
+            .filter(|d| d.dot(palm) > 0.3)
+            .chain(std::iter::once(preferred))
+            .map(|d| (seen(d), d.dot(preferred), d))
+            .max_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
+            .map_or(preferred, |(_, _, d)| d)
+    }
+
     /// The camera for a hand: it frames the hand and the object's part near it, seen
-    /// from the back of the hand, the thumb side and a little from the wrist (so that a
-    /// left hand's picture is the mirror image of a right hand's).
-    fn camera(&self, hand: &DisplayMesh, wrist: &WristPose, side: Side) -> ThumbnailCamera {
+    /// from `dir` (see [`Thumbnailer::view`]; a left hand's picture is the mirror
+    /// image of a right hand's).
+    fn camera(&self, hand: &DisplayMesh, wrist: &WristPose, dir: Vec3) -> ThumbnailCamera {
         let (mut lo, mut hi) = hand.positions.iter().fold(
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(a, b), p| (a.min(*p), b.max(*p)),
@@ -199,17 +295,7 @@ impl Thumbnailer {
         }
         let centre = 0.5 * (lo + hi);
         let radius = (0.5 * (hi - lo).length()).max(0.02);
-        let r = wrist.matrix();
-        let thumb_side = match side {
-            Side::Right => Vec3::Y,
-            Side::Left => Vec3::NEG_Y,
-        };
-        let (dorsal, radial, distal) = (
-            r.transform_vector3(Vec3::Z),
-            r.transform_vector3(thumb_side),
-            r.transform_vector3(Vec3::X),
-        );
-        let dir = (dorsal + 0.8 * radial - 0.3 * distal).normalize_or(Vec3::Z);
+        let distal = wrist.matrix().transform_vector3(Vec3::X);
         let fov = 35f32.to_radians();
         let distance = radius / (0.5 * fov).sin() * 1.05;
         let eye = centre + dir * distance;
@@ -243,7 +329,7 @@ impl Thumbnailer {
         matrices: &[glam::Mat4],
         bounds: &[Vec3],
         wrist: &WristPose,
-        side: Side,
+        view: Vec3,
     ) -> Result<RgbImage, GpuError> {
         if matrices.len() > 32 {
             return Err(GpuError::Validation(format!(
@@ -259,7 +345,7 @@ impl Thumbnailer {
             positions: bounds.to_vec(),
             ..Default::default()
         };
-        let camera = self.camera(&frame, wrist, side);
+        let camera = self.camera(&frame, wrist, view);
         self.ctx
             .queue
             .write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
@@ -333,9 +419,9 @@ impl Thumbnailer {
     }
 
     /// One thumbnail: the object and the posed hand.
-    pub fn render(&mut self, hand: &DisplayMesh, wrist: &WristPose, side: Side) -> Result<RgbImage, GpuError> {
+    pub fn render(&mut self, hand: &DisplayMesh, wrist: &WristPose, view: Vec3) -> Result<RgbImage, GpuError> {
         let device = &self.ctx.device;
-        let camera = self.camera(hand, wrist, side);
+        let camera = self.camera(hand, wrist, view);
         self.ctx
             .queue
             .write_buffer(&self.camera, 0, bytemuck::bytes_of(&camera));
@@ -518,6 +604,7 @@ pub fn grasp_thumbnail(
     posture: &crate::hand::Posture,
     wrist: &crate::hand::WristPose,
 ) -> Result<RgbImage, GpuError> {
+    let view = t.view(&t.contacts(hand, posture, wrist), wrist, hand.side);
     Ok(match skin {
         Some(s) => {
             let pose = hand.forward(posture);
@@ -529,8 +616,8 @@ pub fn grasp_thumbnail(
                 .chain(std::iter::once(&glam::Vec3::ZERO))
                 .map(|p| m.transform_point3(*p))
                 .collect();
-            t.render_skinned(s, &s.joint_matrices(hand, posture, wrist), &bounds, wrist, hand.side)?
+            t.render_skinned(s, &s.joint_matrices(hand, posture, wrist), &bounds, wrist, view)?
         }
-        None => t.render(&crate::hand::shape::posed_hand(hand, posture, wrist), wrist, hand.side)?,
+        None => t.render(&crate::hand::shape::posed_hand(hand, posture, wrist), wrist, view)?,
     })
 }
