@@ -188,7 +188,7 @@ pub fn synthesize(vertices: &[[f64; 3]], faces: &[[i64; 3]], options: &str) -> a
     let (units, scale) = units_of(&o)?;
     let (mesh, report) = mesh::load::from_arrays(&name, vertices, faces, &LoadOptions { units, scale })?;
     let units = report.units;
-    let warnings = report.units_note.into_iter().chain(report.warnings).collect();
+    let warnings = report.messages().cloned().collect();
     let (models, model_name) = models_of(&o)?;
     let settings = settings_of(&o, &models, model_name)?;
     let job = ObjectJob {

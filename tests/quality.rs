@@ -477,6 +477,15 @@ fn the_quality_experiment_writes_its_table() {
     assert!(rows[0]["sim_displacement_m"]["mean"].as_f64().unwrap() >= 0.0);
 }
 
+/// A right-hand MANO CSV of ../shared (its path) and every posture in it.
+fn right_hand_postures(rel: &str) -> (std::path::PathBuf, Vec<Posture>) {
+    let csv = shared(rel);
+    let all = graspforge::space::import::mano::read(&csv, None, graspforge::hand::Side::Right)
+        .unwrap()
+        .postures;
+    (csv, all)
+}
+
 /// A MANO CSV's postures of the six YCB objects graspforge's tests use, and the rest.
 fn six_objects_and_the_rest(csv: &Path, all: &[Posture]) -> (Vec<Posture>, Vec<Posture>) {
     let text = std::fs::read_to_string(csv).unwrap();
@@ -504,10 +513,7 @@ fn six_objects_and_the_rest(csv: &Path, all: &[Posture]) -> (Vec<Posture>, Vec<P
 #[test]
 fn naturalness_against_human_grasps_matches_its_independent_figures() {
     use graspforge::quality::natural::{Reference, naturalness};
-    let csv = shared("data/ycb_affordance_mano/mano_pose_367.csv");
-    let all = graspforge::space::import::mano::read(&csv, None, graspforge::hand::Side::Right)
-        .unwrap()
-        .postures;
+    let (csv, all) = right_hand_postures("data/ycb_affordance_mano/mano_pose_367.csv");
     let reference = Reference::load(&csv).unwrap();
     assert_eq!(reference.len(), 367);
     let itself = naturalness(&reference, &all);
@@ -534,10 +540,7 @@ fn naturalness_against_human_grasps_matches_its_independent_figures() {
 #[test]
 fn naturalness_against_captured_grasps_matches_its_independent_figures() {
     use graspforge::quality::natural::{Reference, naturalness};
-    let csv = shared("data/dexycb_mano/dexycb_train_376.csv");
-    let all = graspforge::space::import::mano::read(&csv, None, graspforge::hand::Side::Right)
-        .unwrap()
-        .postures;
+    let (csv, all) = right_hand_postures("data/dexycb_mano/dexycb_train_376.csv");
     assert_eq!(all.len(), 376);
     let (mine, others) = six_objects_and_the_rest(&csv, &all);
     assert_eq!((mine.len(), others.len()), (107, 269));

@@ -274,7 +274,7 @@ fn warn_shortfall(args: &SynthArgs, settings: &Settings, outcome: &ObjectOutcome
         },
         if args.synthesis.keep_unsound {
             format!("; {} that fall short kept", result.grasps.len() - met)
-        } else if let Some(size) = outcome.out_of_scale_m {
+        } else if let Some(size) = graspforge::mesh::load::out_of_hand_scale(&outcome.mesh) {
             let [small, large] = graspforge::mesh::HAND_SCALE_M;
             format!(
                 "; the object is {size:.3} m across, out of hand scale ({small} to {large} m) for a hand {} m long: read it in its unit (--units mm, cm or auto)",

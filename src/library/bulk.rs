@@ -430,7 +430,7 @@ pub fn run_object(
             grasps: records.len(),
             asked: s.synth.grasps,
             rounds: o.result.rounds,
-            load_notes: o.load.units_note.iter().chain(&o.load.warnings).cloned().collect(),
+            load_notes: o.load.messages().cloned().collect(),
         })
     };
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(one)).unwrap_or_else(|panic| {

@@ -226,10 +226,6 @@ pub struct ObjectOutcome {
     /// What loading the object reported: its warnings (an object out of hand scale,
     /// a missing material file) and what `--units auto` read it in.
     pub load: LoadReport,
-    /// The object is out of hand scale ([`crate::mesh::load::HAND_SCALE_M`]): its
-    /// largest side (metres). A shortfall then says so rather than asking for a
-    /// larger budget.
-    pub out_of_scale_m: Option<f64>,
 }
 
 impl ObjectOutcome {
@@ -255,9 +251,6 @@ pub fn synthesize_object(
     let space = model.space.as_ref();
     let rig = crate::hand::gltf_hand::rig_of(hand_spec);
     let (mesh, report, bytes) = load_source(job)?;
-    let size = mesh.bounds().map_or(0.0, |(lo, hi)| (hi - lo).max_element() as f64);
-    let [small, large] = crate::mesh::load::HAND_SCALE_M;
-    let out_of_scale_m = (!(small..=large).contains(&size)).then_some(size);
     let hash = format!("{:x}", Sha256::digest(&bytes));
     let triangles = mesh.triangles.len();
     let approach_mesh = match &job.aoi {
@@ -342,7 +335,6 @@ pub fn synthesize_object(
         triangles,
         proxy_triangles: proxy.as_ref().map(|p| p.0.mesh.triangles.len()),
         load: report,
-        out_of_scale_m,
     })
 }
 

@@ -404,6 +404,7 @@ fn disturb(
     let hold_steps = (p.hold_s / p.dt_s).round() as usize;
     let after = (p.rest_after_s / p.dt_s).round() as usize;
     let window = ((p.rest_window_s / p.dt_s).round() as usize).max(1);
+    let early = p.rest_speed_m_s > 0.0;
     let mut slow = 0usize;
     let mut moved = 0.0;
     for k in 0..hold_steps {
@@ -411,7 +412,7 @@ fn disturb(
         world.step();
         let b = &world.bodies[body];
         moved = (g(b.center_of_mass()) - settled).length();
-        if p.rest_speed_m_s <= 0.0 {
+        if !early {
             continue;
         }
         if moved >= p.pass_m {

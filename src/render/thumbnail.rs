@@ -18,6 +18,14 @@ use rapier3d::parry::shape::{FeatureId, TriMesh};
 
 /// How many directions around the hand a thumbnail's view is chosen from.
 pub const VIEWS: usize = 48;
+/// Towards the thumb in the hand frame (+y on a right hand, -y on a left one).
+fn thumb_side(side: Side) -> Vec3 {
+    match side {
+        Side::Right => Vec3::Y,
+        Side::Left => Vec3::NEG_Y,
+    }
+}
+
 /// Default thumbnail size in pixels.
 pub const DEFAULT_SIZE: u32 = 256;
 /// Objects with more triangles are drawn from a simplified copy of this many: at
@@ -196,10 +204,7 @@ impl Thumbnailer {
     /// The view of a hand alone (no object, no contacts): from the back of the hand,
     /// the thumb side and a little from the wrist.
     pub fn back_view(wrist: &WristPose, side: Side) -> Vec3 {
-        let thumb_side = match side {
-            Side::Right => Vec3::Y,
-            Side::Left => Vec3::NEG_Y,
-        };
+        let thumb_side = thumb_side(side);
         wrist
             .matrix()
             .transform_vector3(Vec3::Z + 0.8 * thumb_side - 0.3 * Vec3::X)
@@ -239,10 +244,7 @@ impl Thumbnailer {
     /// contacts are). Without contacts, that palm-side view.
     pub fn view(&self, contacts: &[(Vec3, Vec3)], wrist: &WristPose, side: Side) -> Vec3 {
         let r = wrist.matrix();
-        let thumb_side = match side {
-            Side::Right => Vec3::Y,
-            Side::Left => Vec3::NEG_Y,
-        };
+        let thumb_side = thumb_side(side);
         let preferred = r
             .transform_vector3(Vec3::NEG_Z + 0.8 * thumb_side + 0.3 * Vec3::X)
             .normalize_or(Vec3::Z);

@@ -129,17 +129,22 @@ fn metres(m: f64) -> String {
     }
 }
 
+/// The largest side of `mesh` (metres) when it is out of hand scale
+/// ([`HAND_SCALE_M`]); `None` for an object a hand can grasp (or an empty mesh).
+pub fn out_of_hand_scale(mesh: &Mesh) -> Option<f64> {
+    let (lo, hi) = mesh.bounds()?;
+    let size = (hi - lo).max_element() as f64;
+    let [small, large] = HAND_SCALE_M;
+    (!(small..=large).contains(&size)).then_some(size)
+}
+
 /// The warning for an object out of hand scale ([`HAND_SCALE_M`]): its size, the
 /// hand's, and the unit that would read it within hand scale.
 pub(crate) fn unit_warnings(mesh: &Mesh, options: &LoadOptions) -> Vec<String> {
-    let Some((lo, hi)) = mesh.bounds() else {
+    let Some(size) = out_of_hand_scale(mesh) else {
         return Vec::new();
     };
-    let size = (hi - lo).max_element() as f64;
     let [small, large] = HAND_SCALE_M;
-    if (small..=large).contains(&size) {
-        return Vec::new();
-    }
     let fix = match Units::for_size(size / options.factor(), options.scale) {
         Some(u) if u != options.units => format!(
             "if the file is in {} pass --units {} (or --units auto)",

@@ -11,6 +11,7 @@ mod stl;
 use std::path::Path;
 use std::time::Instant;
 
+pub use clean::out_of_hand_scale;
 pub use gltf::check_primitive as check_gltf_primitive;
 pub use options::{HAND_LENGTH_M, HAND_SCALE_M, LoadOptions, LoadReport, Units};
 

@@ -133,6 +133,13 @@ pub struct LoadReport {
     pub load_seconds: f64,
 }
 
+impl LoadReport {
+    /// `--units auto`'s note, then the warnings: everything loading has to say.
+    pub fn messages(&self) -> impl Iterator<Item = &String> {
+        self.units_note.iter().chain(&self.warnings)
+    }
+}
+
 impl std::fmt::Display for Units {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         f.write_str(self.name())
