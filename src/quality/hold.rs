@@ -506,7 +506,11 @@ fn build_world(
             }
             continue;
         }
-        let mut parent = palm;
+        // Each squeezing digit is a multibody of its own, rooted on a fixed body where
+        // the palm is: with the palm fixed the digits' motions are independent, so
+        // one multibody for the whole hand would solve the same dynamics with a
+        // mass matrix five times as large (and each contact with every hinge).
+        let mut parent = world.insert_body(RigidBodyBuilder::fixed());
         let mut parent_origin = Vec3::ZERO;
         for l in &digit.links {
             let centre = Vec3::from(l.joint.centre);
