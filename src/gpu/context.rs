@@ -148,20 +148,31 @@ impl GpuContext {
     /// MAP_READ buffer the work copied into) to the host.
     pub fn map_read(&self, staging: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, GpuError> {
         let slice = staging.slice(..size);
-        let status = Arc::new(std::sync::Mutex::new(None));
-        let s = status.clone();
-        slice.map_async(wgpu::MapMode::Read, move |r| *s.lock().unwrap() = Some(r));
-        let waited = self.wait();
-        let mapped = status.lock().unwrap().take();
-        let data = match (waited, mapped) {
-            (Err(e), _) => Err(e),
-            (Ok(()), Some(Ok(()))) => slice
+        let (send, receive) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = send.send(r);
+        });
+        // The callback runs in whichever thread's poll sees the copy done: with
+        // several threads on the device (a library's objects side by side) that can be
+        // another's, a moment after this one's poll returns, so this polls again
+        // until it has run (for ten seconds at most).
+        let begun = std::time::Instant::now();
+        let mapped = loop {
+            if let Err(e) = self.wait() {
+                break Err(e);
+            }
+            match receive.recv_timeout(std::time::Duration::from_millis(5)) {
+                Ok(r) => break r.map_err(|e| GpuError::Readback(e.to_string())),
+                Err(_) if begun.elapsed() < std::time::Duration::from_secs(10) => continue,
+                Err(_) => break Err(GpuError::Readback("the map callback never ran".into())),
+            }
+        };
+        let data = mapped.and_then(|()| {
+            slice
                 .get_mapped_range()
                 .map(|range| range.to_vec())
-                .map_err(|e| GpuError::Readback(e.to_string())),
-            (Ok(()), Some(Err(e))) => Err(GpuError::Readback(e.to_string())),
-            (Ok(()), None) => Err(GpuError::Readback("the map callback never ran".into())),
-        };
+                .map_err(|e| GpuError::Readback(e.to_string()))
+        });
         // Unmapped whatever happened, so that a persistent buffer can be copied into
         // again.
         staging.unmap();

@@ -1,4 +1,4 @@
-//! Bulk grasp libraries: many objects, one after another, crash-safe and shardable.
+//! Bulk grasp libraries: many objects, side by side, crash-safe and shardable.
 //!
 //! Layout of an output folder:
 //! - `objects/<slug>/grasps.jsonl`: one object's records, written to a temporary file,
@@ -8,7 +8,7 @@
 //! - `objects/<slug>/done.json`: the completion manifest, written the same way after
 //!   the records (object id, grasp count, the records' SHA-256). An object counts as
 //!   done only when both exist and agree, so `kill -9` at any moment loses at most
-//!   the object in flight and `--resume` never duplicates one;
+//!   the objects in flight (one a core) and `--resume` never duplicates one;
 //! - `failures.jsonl`: objects that failed in the last run, with their reason;
 //! - `library.jsonl` and `postures.npy`, `wrists.npy`, `metrics.npy`: every done
 //!   object's records, in object order, rewritten at the end of a run;
@@ -254,7 +254,10 @@ fn run_settings(settings: &Settings) -> serde_json::Value {
 }
 
 /// Runs a library over `entries` into `out`: [`begin`], [`run_object`] for every
-/// object not yet done, [`conclude`].
+/// object not yet done, [`conclude`]. Objects run side by side, one a worker and as
+/// many workers as rayon has threads (each object's own parallel work then runs on its
+/// worker's share of them), so that a library of small objects keeps every core busy;
+/// notes and the summary follow the objects' order, not the order they finish in.
 pub fn run(
     entries: &[Entry],
     out: &Path,
@@ -275,38 +278,90 @@ pub fn run(
             .expect("a valid template")
             .progress_chars("=> "),
     );
+    let todo: Vec<&Entry> = entries.iter().filter(|e| !is_done(out, &e.id)).collect();
+    summary.already_done = entries.len() - todo.len();
+    bar.inc(summary.already_done as u64);
     let mut made = 0usize;
-    for e in entries {
-        if is_done(out, &e.id) {
-            summary.already_done += 1;
+    side_by_side(
+        &todo,
+        |e| run_object(e, out, settings, scenes, thumbnails),
+        |e, outcome| {
+            match outcome {
+                Ok(o) => {
+                    summary.synthesized += 1;
+                    made += o.grasps;
+                    for n in &o.load_notes {
+                        bar.suspend(|| eprintln!("note: {}: {n}", e.id));
+                    }
+                    if let Some(note) = o.shortfall_note(&e.id, settings) {
+                        bar.suspend(|| eprintln!("{note}"));
+                    }
+                }
+                Err(err) => {
+                    bar.suspend(|| eprintln!("warning: {}: skipped: {err:#}", e.id));
+                    summary.failed += 1;
+                    summary.failures.push((e.id.clone(), format!("{err:#}")));
+                }
+            }
             bar.inc(1);
-            continue;
-        }
-        match run_object(e, out, settings, scenes, thumbnails) {
-            Ok(o) => {
-                summary.synthesized += 1;
-                made += o.grasps;
-                for n in &o.load_notes {
-                    bar.suspend(|| eprintln!("note: {}: {n}", e.id));
-                }
-                if let Some(note) = o.shortfall_note(&e.id, settings) {
-                    bar.suspend(|| eprintln!("{note}"));
-                }
-            }
-            Err(err) => {
-                bar.suspend(|| eprintln!("warning: {}: skipped: {err:#}", e.id));
-                summary.failed += 1;
-                summary.failures.push((e.id.clone(), format!("{err:#}")));
-            }
-        }
-        bar.inc(1);
-        bar.set_message(format!("{:.1} grasps/s", made as f64 / start.elapsed().as_secs_f64()));
-    }
+            bar.set_message(format!("{:.1} grasps/s", made as f64 / start.elapsed().as_secs_f64()));
+        },
+    );
     bar.finish_and_clear();
     summary.seconds = start.elapsed().as_secs_f64();
     summary.grasps_per_s = made as f64 / summary.seconds;
     conclude(entries, out, settings, &mut summary)?;
     Ok(summary)
+}
+
+/// Runs `work` on every item, as many at once as rayon has threads (fewer when there
+/// are fewer items), each on its own thread with a pool of its share of the threads,
+/// and hands each outcome to `done` on the calling thread in the items' order.
+fn side_by_side<T: Sync, R: Send>(items: &[T], work: impl Fn(&T) -> R + Sync, mut done: impl FnMut(&T, R)) {
+    let threads = rayon::current_num_threads().max(1);
+    let workers = threads.min(items.len());
+    if workers == 0 {
+        return;
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let (send, receive) = std::sync::mpsc::channel::<(usize, R)>();
+    std::thread::scope(|scope| {
+        for w in 0..workers {
+            let send = send.clone();
+            let (next, work) = (&next, &work);
+            // The threads split as evenly as they go.
+            let share = threads / workers + usize::from(w < threads % workers);
+            scope.spawn(move || {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(share).build();
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if i >= items.len() {
+                        break;
+                    }
+                    let r = match &pool {
+                        Ok(pool) => pool.install(|| work(&items[i])),
+                        Err(_) => work(&items[i]),
+                    };
+                    if send.send((i, r)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(send);
+        // Outcomes in the items' order: each waits for those before it.
+        let mut waiting: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
+        let mut first = 0;
+        for (i, r) in receive {
+            waiting[i] = Some(r);
+            while first < items.len()
+                && let Some(r) = waiting[first].take()
+            {
+                done(&items[first], r);
+                first += 1;
+            }
+        }
+    });
 }
 
 /// Readies `out` for a run over `entries`: refuses a folder that holds a library
@@ -656,4 +711,43 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
         (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
     )?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::side_by_side;
+
+    #[test]
+    fn side_by_side_hands_every_outcome_back_once_in_order() {
+        // Items that finish out of order (the later ones sooner), on pools of every
+        // size from one thread to more threads than items.
+        let items: Vec<u64> = (0..9).collect();
+        for threads in [1, 2, 3, 16] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let mut seen = Vec::new();
+            pool.install(|| {
+                side_by_side(
+                    &items,
+                    |&i| {
+                        std::thread::sleep(std::time::Duration::from_millis(2 * (9 - i)));
+                        // Each item's own parallel work runs on its worker's pool.
+                        (i, rayon::current_num_threads())
+                    },
+                    |&i, (j, share)| seen.push((i, j, share)),
+                );
+            });
+            assert_eq!(
+                seen.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>(),
+                items.iter().map(|&i| (i, i)).collect::<Vec<_>>(),
+                "{threads} threads"
+            );
+            assert!(
+                seen.iter().all(|s| s.2 >= 1 && s.2 <= threads.max(1)),
+                "{threads} threads: {seen:?}"
+            );
+        }
+        let mut none = 0;
+        side_by_side(&[] as &[u64], |_| (), |_, _| none += 1);
+        assert_eq!(none, 0);
+    }
 }
