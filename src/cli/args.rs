@@ -239,7 +239,7 @@ pub struct SynthesisArgs {
     /// What a grasp must be to be kept: sound (no penetration, 3 contacts from 2
     /// groups, a natural posture), or sound and in force closure (Ferrari-Canny
     /// epsilon > 0 at the hand's contacts: its sensors' and its touching capsules' and palm's; more rounds of search find them), or
-    /// that and holding in the physics test (hold; about 0.15 s of CPU a grasp tested).
+    /// that and holding in the physics test (hold; about 0.1 s of CPU a grasp tested).
     /// Default: hold for a request of fewer than 32 grasps (per object), force-closure
     /// for more.
     #[arg(long, value_parser = one_of(&Require::ALL, Require::name))]
@@ -251,7 +251,7 @@ pub struct SynthesisArgs {
     pub keep_unsound: bool,
     /// Measure every grasp as the field does (penetration depth and volume, contact,
     /// epsilon, the physics hold test; see `graspforge quality`) into its record's
-    /// "quality": about 0.15 s of CPU a grasp more (the hold test most of it).
+    /// "quality": about 0.1 s of CPU a grasp more (the hold test most of it).
     #[arg(long)]
     pub quality: bool,
     #[command(flatten)]

@@ -6,8 +6,8 @@ once, with independent tools where there are any:
         [--python PYTHON] [--grasps 12] [--objects NAME,...] [-- SYNTH_ARGS...]
 
 On the six YCB meshes of ../shared (banana, mustard bottle, tomato soup can, power
-drill, scissors, cracker box) and three household shapes not in the repository
-(tests/tools/shapes.py's mug, bottle and box), at synth's defaults (plus SYNTH_ARGS)
+drill, scissors, cracker box) and four household shapes not in the repository
+(tests/tools/shapes.py's mug, bottle, box and torus), at synth's defaults (plus SYNTH_ARGS)
 with --grasps N (12):
 
 - postures: `export --format mano` of every grasp, all objects together, against the
@@ -34,7 +34,7 @@ REFERENCE = os.path.join(SHARED, "data", "dexycb_mano", "dexycb_train_376.csv")
 ANNOTATED = os.path.join(SHARED, "data", "ycb_affordance_mano", "mano_pose_367.csv")
 YCB = ["banana.obj", "mustard_bottle.obj", "tomato_soup_can.obj", "power_drill.glb", "scissors.obj",
        "cracker_box.stl"]
-SHAPES = ["mug.obj", "bottle.obj", "box.obj"]
+SHAPES = ["mug.obj", "bottle.obj", "box.obj", "torus.obj"]
 
 
 def run(cmd, **kw):

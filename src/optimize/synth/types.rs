@@ -42,7 +42,7 @@ impl Require {
 
     /// The requirement when none is asked for: [`Require::Hold`] for a request of
     /// fewer than [`MIN_CHOICE`] grasps (a few grasps for a scene, each worth a physics
-    /// test: about 0.15 s of CPU a grasp tested), [`Require::ForceClosure`] for more (a
+    /// test: about 0.1 s of CPU a grasp tested), [`Require::ForceClosure`] for more (a
     /// library's bulk, at the search's full speed).
     pub fn default_for(grasps: usize) -> Require {
         if grasps < MIN_CHOICE {
