@@ -106,23 +106,7 @@ pub fn from_arrays(
         }
         raw.triangles.push(t.map(|i| i as u64));
     }
-    let input_triangles = raw.triangles.len();
-    let (options, note) = clean::resolve(&raw, options);
-    let finished = clean::finish(raw, options.factor()).map_err(err)?;
-    let warnings = clean::unit_warnings(&finished.mesh, &options);
-    Ok((
-        finished.mesh,
-        LoadReport {
-            format: "arrays",
-            units: options.units,
-            input_triangles,
-            degenerate_removed: finished.degenerate_removed,
-            duplicate_vertices_merged: finished.duplicates_merged,
-            warnings,
-            units_note: note,
-            load_seconds: start.elapsed().as_secs_f64(),
-        },
-    ))
+    report(raw, options, "arrays", start).map_err(err)
 }
 
 /// Parses mesh `bytes` whose format is chosen from `path`'s extension; `path` also
@@ -152,10 +136,21 @@ pub fn load_bytes(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<(M
         _ => gltf::parse(path, bytes),
     }
     .map_err(err)?;
+    report(raw, options, format, start).map_err(err)
+}
+
+/// A parsed mesh cleaned ([`clean::finish`], in the unit `options` resolve to for it)
+/// and what loading it reported: the parser's warnings and the unit's, since `start`.
+fn report(
+    raw: raw::RawMesh,
+    options: &LoadOptions,
+    format: &'static str,
+    start: Instant,
+) -> Result<(Mesh, LoadReport), MeshErrorKind> {
     let input_triangles = raw.triangles.len();
     let mut warnings = raw.warnings.clone();
     let (options, note) = clean::resolve(&raw, options);
-    let finished = clean::finish(raw, options.factor()).map_err(err)?;
+    let finished = clean::finish(raw, options.factor())?;
     warnings.extend(clean::unit_warnings(&finished.mesh, &options));
     Ok((
         finished.mesh,
