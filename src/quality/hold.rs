@@ -89,10 +89,12 @@ pub struct Protocol {
     /// this (m/s) over the last [`Protocol::rest_window_s`], and would stay within
     /// half of `pass_m` at this speed for the rest of [`Protocol::hold_s`], it is at
     /// rest and holds (its displacement is where it rests). 0: every direction runs
-    /// to the end. On 144 grasps of six objects (24 each, `--require force-closure`,
-    /// 100 holding) the verdicts are those of the whole runs, every one; a direction
-    /// that holds rests within 0.4 mm (median; 1.1 mm at the 95th percentile) of where
-    /// the whole run ends; `quality` runs 2.6 times as fast.
+    /// to the end. On 219 grasps (`tests/tools/believable.py`'s 120 on ten objects
+    /// and 100 of bunny_146148, 144 holding) the verdicts are those of whole runs
+    /// (no rest before the end of [`Protocol::hold_s`]), every one; a direction that
+    /// holds rests within 0.46 mm (median; 1.4 mm at the 95th percentile) of where the
+    /// whole run ends. (With 0.2 s, the value before, on 144 grasps of six objects: the
+    /// verdicts of the whole runs too, 2.6 times as fast as they.)
     #[serde(default)]
     pub rest_speed_m_s: f32,
     #[serde(default)]
@@ -120,7 +122,7 @@ pub const PROTOCOL: Protocol = Protocol {
     contact_time_constant_s: 0.002,
     contact_damping_ratio: 1.0,
     rest_speed_m_s: 0.002,
-    rest_after_s: 0.2,
+    rest_after_s: 0.1,
     rest_window_s: 0.05,
 };
 
