@@ -11,11 +11,17 @@
 //! pose (the WebXR hand rests slightly curled; other rigs rest as a fist or a claw).
 //! The flat hand has the file's bones and palm: each finger's three phalanges lie
 //! straight along its metacarpal (from the `*-metacarpal` joint, or the wrist when
-//! there is none, to the MCP joint), and the thumb keeps its metacarpal as it rests
-//! (its CMC joint is where it is) while each of its two phalanges leaves the segment
-//! before it as the default hand's does at zero, in that segment's anatomical frame
-//! (the default thumb's proximal phalanx bends about 10 degrees from its metacarpal;
-//! its distal phalanx goes straight on). Every segment is turned from rest to flat by the shortest
+//! there is none, to the MCP joint); the thumb's metacarpal runs from its CMC joint
+//! (where it is) as the default hand's does at zero, and each of its two phalanges
+//! leaves the segment before it as the default hand's does at zero, in that segment's
+//! anatomical frame (the default thumb's proximal phalanx bends about 10 degrees from
+//! its metacarpal; its distal phalanx goes straight on). So the thumb's zero is the
+//! default hand's and MANO's flat thumb on every rig, not the rig's rest. With the
+//! rest as the thumb's zero, the WebXR right.glb's grasps held the thumb's CMC 14
+//! degrees less opposed than the default hand's (MANO's x rotation 21.7 against
+//! 35.5 degrees, mean) and lay 11.8 degrees from DexYCB's captured grasps; with the
+//! flat thumb 31.4 and 10.6 (the default hand's 9.6 on the same four objects; see
+//! `docs/hand.md`). Every segment is turned from rest to flat by the shortest
 //! rotation, about its own joint. The hand is built on the flat skeleton (axes,
 //! ranges of motion, sensors and collision geometry are the flat hand's); the skin
 //! keeps its bind pose and each segment's rest-to-flat motion, so skinning is exact;
@@ -592,8 +598,9 @@ fn flatten(
     let frame = |a: &super::JointAxes| Mat3::from_cols(a.flexion, a.abduction, a.twist);
     for d in 0..5 {
         let (start, metacarpal) = if d == 4 {
-            // The thumb: its metacarpal (CMC to MCP) stays; the phalanges follow it.
-            (1, rest.joints[13] - rest.joints[12])
+            // The thumb: its metacarpal (CMC to MCP) turned to run as the default
+            // hand's does at zero; the phalanges follow it.
+            (0, reference.joints[13].rest - reference.joints[12].rest)
         } else {
             (0, rest.joints[3 * d] - metacarpals[d])
         };
@@ -606,7 +613,9 @@ fn flatten(
         }
         for k in start..3 {
             let j = 3 * d + k;
-            let along = if d == 4 {
+            let along = if d == 4 && k == 0 {
+                metacarpal
+            } else if d == 4 {
                 // Each thumb phalanx leaves the segment before it as the default
                 // hand's does at zero, in that segment's anatomical frame.
                 let previous = reference.joints[j - 1].axes;
