@@ -597,25 +597,28 @@ fn flatten(
     let reference = Hand::default_right();
     let frame = |a: &super::JointAxes| Mat3::from_cols(a.flexion, a.abduction, a.twist);
     for d in 0..5 {
-        let (start, metacarpal) = if d == 4 {
-            // The thumb: its metacarpal (CMC to MCP) turned to run as the default
-            // hand's does at zero; the phalanges follow it.
-            (0, reference.joints[13].rest - reference.joints[12].rest)
+        // The digit's own metacarpal (the thumb's: CMC to MCP) must have a length.
+        let own = if d == 4 {
+            rest.joints[13] - rest.joints[12]
         } else {
-            (0, rest.joints[3 * d] - metacarpals[d])
+            rest.joints[3 * d] - metacarpals[d]
         };
-        let metacarpal = metacarpal.normalize_or_zero();
-        if metacarpal == Vec3::ZERO {
+        if own.normalize_or_zero() == Vec3::ZERO {
             return Err(invalid(
                 path,
                 format!("the {} digit's metacarpal has no length", Digit::ALL[d].name()),
             ));
         }
-        for k in start..3 {
+        // A finger's phalanges run along its metacarpal; the thumb's metacarpal runs
+        // as the default hand's does at zero.
+        let metacarpal = if d == 4 {
+            (reference.joints[13].rest - reference.joints[12].rest).normalize()
+        } else {
+            own.normalize()
+        };
+        for k in 0..3 {
             let j = 3 * d + k;
-            let along = if d == 4 && k == 0 {
-                metacarpal
-            } else if d == 4 {
+            let along = if d == 4 && k > 0 {
                 // Each thumb phalanx leaves the segment before it as the default
                 // hand's does at zero, in that segment's anatomical frame.
                 let previous = reference.joints[j - 1].axes;
