@@ -541,3 +541,32 @@ fn a_rigs_palm_slab_holds_the_skin_its_palm_carries() {
         );
     }
 }
+
+#[test]
+fn the_rigged_default_hand_reads_back_as_the_default_hand() {
+    // `graspforge hand default-right -o hand.glb`: a WebXR-named rig whose skin is the
+    // hand's collision geometry; read as a glTF hand it is the default hand again (its
+    // frame refitted to the joints by the loader: within 4 mm, about a degree).
+    let dir = common::tempdir("rigged-default");
+    for (id, side) in [("default-right", "right"), ("default-left", "left")] {
+        let path = dir.join(format!("{id}.glb"));
+        let out = common::bin().args(["hand", id, "-o"]).arg(&path).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let rig = GltfHand::load(&path, None).unwrap();
+        let default = Hand::resolve(id, None).unwrap();
+        assert_eq!(rig.hand.side.name(), side);
+        for (a, b) in rig.hand.joints.iter().zip(&default.joints) {
+            let d = (a.rest - b.rest).length();
+            assert!(
+                d < 0.004,
+                "{id} {}: {:.1} mm from the default hand's",
+                a.name,
+                1000.0 * d
+            );
+        }
+        for (a, b) in rig.hand.sensors.iter().zip(&default.sensors) {
+            let d = (a.radius - b.radius).abs();
+            assert!(d < 0.0015, "{id} sensor {}: radius {:.1} mm off", a.name, 1000.0 * d);
+        }
+    }
+}

@@ -6,6 +6,7 @@ mod common;
 
 mod any_hand;
 mod blender;
+mod blender_addon;
 mod charts;
 mod cli;
 mod close;

@@ -22,7 +22,8 @@ pub struct HandArgs {
     /// With --length: which hand.
     #[arg(long, value_enum, default_value_t = SideArg::Right)]
     side: SideArg,
-    /// Write the hand file here instead of printing a summary.
+    /// Write the hand file here instead of printing a summary (a `.glb`: the hand
+    /// rigged, its skeleton named as WebXR's and its collision geometry as its skin).
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Print the hand file (JSON) instead of a summary.
@@ -45,6 +46,14 @@ pub fn run(args: HandArgs) -> anyhow::Result<ExitCode> {
         None => Hand::resolve(&args.hand, None)?,
     };
     if let Some(path) = &args.output {
+        let glb = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+        if glb {
+            // A rigged glTF hand (WebXR joint names), for DCC tools and `--hand`.
+            graspforge::io::write_atomically(path, &graspforge::io::hand_glb::rigged_hand(&hand))
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            eprintln!("wrote {} ({}, rigged: WebXR joint names)", path.display(), hand.id);
+            return Ok(ExitCode::SUCCESS);
+        }
         std::fs::write(path, hand.to_json()).with_context(|| format!("cannot write {}", path.display()))?;
         eprintln!("wrote {} ({})", path.display(), hand.id);
         return Ok(ExitCode::SUCCESS);

@@ -49,6 +49,11 @@ pub struct SynthArgs {
     output: PathBuf,
     #[command(flatten)]
     outputs: OutputArgs,
+    /// Report progress as JSON lines on stderr (`{"progress":0.42}`, at most ten a
+    /// second, then `{"progress":1.0}`) instead of a bar: for programs that run
+    /// graspforge, such as the Blender add-on.
+    #[arg(long)]
+    progress_json: bool,
 }
 
 fn parse_vec3(s: &str) -> Result<Vec3, String> {
@@ -133,7 +138,19 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
         .expect("a valid template")
         .progress_chars("=> "),
     );
-    let outcome = synthesize_object(&job, &settings, |done, _| bar.set_position(done as u64))?;
+    if args.progress_json {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let mut last = std::time::Instant::now();
+    let outcome = synthesize_object(&job, &settings, |done, total| {
+        bar.set_position(done as u64);
+        if args.progress_json && last.elapsed().as_secs_f32() >= 0.1 {
+            last = std::time::Instant::now();
+            // The search's share; closing, checking and writing take the last tenth.
+            let f = 0.9 * done as f64 / total.max(1) as f64;
+            eprintln!("{{\"progress\":{:.3}}}", f.min(0.9));
+        }
+    })?;
     bar.finish_and_clear();
     super::args::print_load_report(&args.mesh.name(), &outcome.load);
     let out = args.output.join("grasps.jsonl");
@@ -147,6 +164,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             &outcome,
             graspforge::render::thumbnail::DEFAULT_SIZE,
         )?;
+    }
+    if args.progress_json {
+        eprintln!("{{\"progress\":1.0}}");
     }
     let summary = summary(&args, &settings, &outcome, &out, model_name.clone());
     let hand = &outcome.hand;

@@ -6,6 +6,7 @@ pub mod atomic;
 pub mod bvh;
 pub mod export;
 pub mod gltf;
+pub mod hand_glb;
 pub mod mano;
 pub mod npy;
 pub mod records;

@@ -1,0 +1,251 @@
+"""Synthesize (a modal operator: graspforge runs in the background, Esc cancels),
+Apply and Cancel."""
+
+import os
+import shutil
+import time
+
+import bpy
+from mathutils import Matrix, Vector
+
+from . import job, pose, rig, scene_glb
+
+# A prop larger or smaller than this is not one a hand holds (or not in metres).
+MAX_PROP_M = 5.0
+MIN_PROP_M = 0.005
+ERRORS = (rig.RigError, job.JobError, scene_glb.GlbError)
+
+
+def prop_of(context, settings):
+    """The prop (the setting, else the active object), checked: a mesh of a size a
+    hand can hold, as Blender shows it (modifiers and world transform applied)."""
+    prop = settings.prop or context.active_object
+    if prop is None:
+        raise rig.RigError("choose a mesh object as the prop")
+    if prop.type != "MESH":
+        raise rig.RigError(f"'{prop.name}' is a {prop.type.lower()}, not a mesh: choose a mesh object as the prop")
+    evaluated = prop.evaluated_get(context.evaluated_depsgraph_get())
+    corners = [prop.matrix_world @ Vector(c) for c in evaluated.bound_box]
+    size = max(max(c[i] for c in corners) - min(c[i] for c in corners) for i in range(3))
+    if size > MAX_PROP_M:
+        raise rig.RigError(
+            f"'{prop.name}' is {size:.1f} m across: graspforge grasps props a hand holds (up to {MAX_PROP_M:.0f} m); "
+            "scale it to its real size in metres"
+        )
+    if size < MIN_PROP_M:
+        raise rig.RigError(f"'{prop.name}' is {size * 1000:.1f} mm across, too small for a hand; scale it to metres")
+    return prop
+
+
+def _redraw(context):
+    for window in context.window_manager.windows:
+        for area in window.screen.areas:
+            area.tag_redraw()
+
+
+def _numpy_bool():
+    """Blender 3.4's glTF importer still uses numpy.bool, gone from numpy 1.24 (as
+    Debian's Blender has it): the alias it needs, where it is missing."""
+    import numpy
+
+    if not hasattr(numpy, "bool"):
+        numpy.bool = bool
+
+
+def default_hand(context, path, side):
+    """graspforge's default hand as an armature in the scene (imported once, from
+    the rigged hand graspforge wrote to `path`)."""
+    for o in context.scene.objects:
+        if o.type == "ARMATURE" and o.get("graspforge_default_hand") == side:
+            return o, False
+    _numpy_bool()
+    before = set(bpy.data.objects)
+    bpy.ops.import_scene.gltf(filepath=path)
+    new = [o for o in bpy.data.objects if o not in before]
+    arm = next((o for o in new if o.type == "ARMATURE"), None)
+    if arm is None:
+        raise job.JobError("graspforge's default hand did not import as an armature")
+    arm.name = f"graspforge default hand ({side.lower()})"
+    arm["graspforge_default_hand"] = side
+    arm["graspforge_rest_world"] = [v for row in arm.matrix_world for v in row]
+    return arm, True
+
+
+class GRASPFORGE_OT_synthesize(bpy.types.Operator):
+    """Synthesize grasps of the prop with the hand, in the background (Esc cancels):
+    one Action per grasp on the armature"""
+
+    bl_idname = "graspforge.synthesize"
+    bl_label = "Synthesize"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return not context.scene.graspforge.running
+
+    def invoke(self, context, event):
+        try:
+            self._start(context)
+        except ERRORS as e:
+            self.report({"ERROR"}, f"graspforge: {e}")
+            return {"CANCELLED"}
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.1, window=context.window)
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context):
+        # Without a window (scripts, `blender -b`): the same run, waited for.
+        try:
+            self._start(context)
+        except ERRORS as e:
+            self.report({"ERROR"}, f"graspforge: {e}")
+            return {"CANCELLED"}
+        self._timer = None
+        while not self._job.poll():
+            time.sleep(0.05)
+        return self._finish(context)
+
+    def _start(self, context):
+        s = context.scene.graspforge
+        prefs = context.preferences.addons[__package__].preferences
+        binary = job.find_binary(prefs.binary)
+        prop = prop_of(context, s)
+        side = s.side.lower()
+        folder = job.new_folder()
+        try:
+            hand_path = os.path.join(folder, f"hand-{side}.glb")
+            self._armature, self._names, self._rest_world = None, None, None
+            if s.hand_source == "DEFAULT":
+                job.run_quick(binary, ["hand", f"default-{side}", "-o", hand_path])
+            else:
+                if s.armature is None:
+                    raise rig.RigError("choose the hand's armature, or the default hand")
+                self._names, _ = rig.export_hand(context, s.armature, s.side, hand_path)
+                self._armature, self._rest_world = s.armature, s.armature.matrix_world.copy()
+            prop_path = os.path.join(folder, "prop.glb")
+            rig.export_prop(context, prop, prop_path)
+            self._hand_rest = scene_glb.rest(hand_path)
+            self._job = job.Synthesis(binary, folder, prop_path, hand_path, s.grasps, s.grasp_type, s.seed)
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        self._prop, self._hand_path = prop, hand_path
+        s.running, s.cancel_requested, s.progress = True, False, 0.0
+        if context.workspace is not None:
+            context.workspace.status_text_set(f"graspforge: grasping {prop.name}, Esc cancels")
+
+    def modal(self, context, event):
+        s = context.scene.graspforge
+        if event.type == "ESC" or s.cancel_requested:
+            self._end(context)
+            self.report({"WARNING"}, "graspforge: cancelled, nothing changed")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        done = self._job.poll()
+        s.progress = 100.0 * self._job.progress
+        _redraw(context)
+        if not done:
+            return {"PASS_THROUGH"}
+        return self._finish(context)
+
+    def _end(self, context):
+        s = context.scene.graspforge
+        if self._timer is not None:
+            context.window_manager.event_timer_remove(self._timer)
+            self._timer = None
+        self._job.close()
+        s.running, s.cancel_requested = False, False
+        if context.workspace is not None:
+            context.workspace.status_text_set(None)
+        _redraw(context)
+
+    def _finish(self, context):
+        s, scene = context.scene.graspforge, context.scene
+        made, imported = [], None
+        try:
+            summary, scenes, records = self._job.result()
+            arm, names, rest_world = self._armature, self._names, self._rest_world
+            if arm is None:
+                arm, new = default_hand(context, self._hand_path, s.side)
+                imported = arm if new else None
+                names = rig.hand_bones(arm, s.side)[1]
+                rest_world = Matrix([list(arm["graspforge_rest_world"])[r * 4 : r * 4 + 4] for r in range(4)])
+            base = arm.animation_data.action if arm.animation_data else None
+            fps = scene.render.fps / scene.render.fps_base
+            for k, path in enumerate(scenes):
+                label = f"{self._prop.name} grasp {k + 1:02d}"
+                closing = scene_glb.closing(path)
+                made.append(
+                    pose.make_action(arm, names, self._hand_rest, rest_world, closing, self._prop, label, scene.frame_current, fps)
+                )
+        except ERRORS as e:
+            for a in made:
+                bpy.data.actions.remove(a)
+            if imported is not None:
+                for o in [c for c in imported.children] + [imported]:
+                    bpy.data.objects.remove(o)
+            self._end(context)
+            self.report({"ERROR"}, f"graspforge: {e}")
+            return {"CANCELLED"}
+        self._end(context)
+        s.results.clear()
+        for action, r in zip(made, records):
+            item = s.results.add()
+            item.name, item.action = action.name, action
+            item.metric = float(r.get("metric", {}).get("total", 0.0))
+            item.holds = bool(r.get("quality", {}).get("hold", s.grasps < 32))
+        s.result_armature, s.result_prop, s.base_action = arm, self._prop, base
+        s.result_index = 0
+        self.report(
+            {"INFO"},
+            f"graspforge: {len(made)} grasps of {self._prop.name} on {arm.name} in {summary.get('seconds', 0):.1f} s",
+        )
+        return {"FINISHED"}
+
+
+class GRASPFORGE_OT_apply(bpy.types.Operator):
+    """Key the chosen grasp's pose (wrist included) at the current frame in the
+    armature's own action"""
+
+    bl_idname = "graspforge.apply"
+    bl_label = "Apply"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        s = context.scene.graspforge
+        return not s.running and 0 <= s.result_index < len(s.results) and s.result_armature is not None
+
+    def execute(self, context):
+        s = context.scene.graspforge
+        item, arm, prop = s.results[s.result_index], s.result_armature, s.result_prop
+        if item.action is None or prop is None:
+            self.report({"ERROR"}, "graspforge: the grasp's action or prop is gone; synthesize again")
+            return {"CANCELLED"}
+        ad = arm.animation_data_create()
+        if s.base_action is None:
+            s.base_action = bpy.data.actions.new(f"{arm.name} pose")
+        ad.action = s.base_action
+        bases, placed = pose.final_bases(arm, item.action, prop)
+        pose.key_pose(arm, bases, placed, context.scene.frame_current)
+        if s.parent_to_prop and arm.parent != prop:
+            arm.parent = prop
+            arm.matrix_parent_inverse = prop.matrix_world.inverted()
+        self.report({"INFO"}, f"graspforge: {item.name} keyed on {arm.name} at frame {context.scene.frame_current}")
+        return {"FINISHED"}
+
+
+class GRASPFORGE_OT_cancel(bpy.types.Operator):
+    """Stop the synthesis running (nothing is changed)"""
+
+    bl_idname = "graspforge.cancel"
+    bl_label = "Cancel"
+
+    def execute(self, context):
+        context.scene.graspforge.cancel_requested = True
+        return {"FINISHED"}
+
+
+CLASSES = (GRASPFORGE_OT_synthesize, GRASPFORGE_OT_apply, GRASPFORGE_OT_cancel)
