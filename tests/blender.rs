@@ -51,14 +51,7 @@ fn blender_imports_a_rigged_scene_with_its_armature_and_closing_action() {
         .arg(dir.join("z-up/grasp-0001.glb"))
         .output()
         .unwrap_or_else(|e| panic!("Blender is needed (.ci/install-deps installs it): {e}"));
-    let text = String::from_utf8_lossy(&b.stdout);
-    let line = text.lines().find_map(|l| l.strip_prefix("RESULT ")).unwrap_or_else(|| {
-        panic!(
-            "Blender printed no result: {text}\n{}",
-            String::from_utf8_lossy(&b.stderr)
-        )
-    });
-    let r: serde_json::Value = serde_json::from_str(line).unwrap();
+    let r = common::result_line("Blender", &b);
     let objects: Vec<(String, String)> = serde_json::from_value(r["objects"].clone()).unwrap();
     let has = |name: &str, kind: &str| objects.iter().any(|(n, k)| n == name && k == kind);
     assert!(has("object", "MESH"), "{r}");

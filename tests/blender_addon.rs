@@ -11,13 +11,7 @@ use common::{shared, tempdir};
 use serde_json::Value;
 
 fn run_blender(dir: &std::path::Path) -> Value {
-    let shapes = dir.join("shapes");
-    let s = std::process::Command::new("python3")
-        .arg("tests/tools/shapes.py")
-        .arg(&shapes)
-        .output()
-        .unwrap();
-    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    let shapes = common::household_shapes(&dir.join("shapes"));
     let zip = dir.join("graspforge_blender.zip");
     let z = std::process::Command::new("python3")
         .args(["-m", "zipfile", "-c"])
@@ -44,14 +38,7 @@ fn run_blender(dir: &std::path::Path) -> Value {
         .env("BLENDER_USER_CONFIG", dir.join("user-config"))
         .output()
         .unwrap_or_else(|e| panic!("xvfb-run and Blender are needed (.ci/install-deps installs them): {e}"));
-    let text = String::from_utf8_lossy(&b.stdout);
-    let line = text.lines().find_map(|l| l.strip_prefix("RESULT ")).unwrap_or_else(|| {
-        panic!(
-            "Blender printed no result: {text}\n{}",
-            String::from_utf8_lossy(&b.stderr)
-        )
-    });
-    serde_json::from_str(line).unwrap()
+    common::result_line("Blender", &b)
 }
 
 fn strings(v: &Value) -> Vec<String> {

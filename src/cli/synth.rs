@@ -54,6 +54,10 @@ pub struct SynthArgs {
     /// graspforge, such as the Blender add-on.
     #[arg(long)]
     progress_json: bool,
+    /// Also write report/index.html: the grasps' table, thumbnails and an interactive
+    /// 3D view of each scene, opened from disk in a browser.
+    #[arg(long)]
+    report: bool,
 }
 
 fn parse_vec3(s: &str) -> Result<Vec3, String> {
@@ -164,6 +168,9 @@ pub fn run(args: SynthArgs) -> anyhow::Result<ExitCode> {
             &outcome,
             graspforge::render::thumbnail::DEFAULT_SIZE,
         )?;
+    }
+    if args.report {
+        graspforge::library::report::write_run(&args.output, &args.mesh.name())?;
     }
     if args.progress_json {
         eprintln!("{{\"progress\":1.0}}");

@@ -1,12 +1,24 @@
-//! `report/index.html`: a library to look through in a browser, static and
-//! self-contained (no script, nothing fetched), built with maud (markup checked at
-//! compile time, every value escaped):
+//! `report/index.html`: a library to look through in a browser, self-contained and
+//! opened from disk (nothing fetched from a network), built with maud (markup checked
+//! at compile time, every value escaped):
 //!
 //! - the summary: objects, grasps, failures with their reasons, the quartiles of M and
 //!   of the quality measures, and charts of their distributions (`report/*.png`);
 //! - a section per object: its contact sheet and a table of its grasps (thumbnail, M
 //!   and its components, epsilon, the quality measures when measured), each with its
-//!   scene (`.glb`) and its record line.
+//!   scene (`.glb`), its record line and an interactive 3D view of that scene.
+//!
+//! The 3D views are `<model-viewer>` elements (Google's model-viewer 4.4.0, on
+//! three.js, vendored in `assets/report/` with its licences and copied beside the
+//! page): orbit and zoom with the mouse, and the closing played where the scene has
+//! one (a glTF hand's rig). A view opens when it is scrolled to (or its button is
+//! pressed) and closes again when it is far off screen, so a page of a thousand
+//! grasps opens as fast as one of ten; model-viewer draws every view on one shared
+//! WebGL context, under the browsers' limit of about 16. A browser does not let a
+//! page opened from disk fetch the `.glb` beside it, so each scene is also written
+//! as a script (`report/views/.../grasp-NN.js`, the scene's bytes in base64, a third
+//! larger than the scene) that the page adds when the view opens: the report needs
+//! no web server. A view's script is written again only when its scene is newer.
 //!
 //! Paths are relative, so the folder can be moved or served as it is.
 
@@ -23,13 +35,29 @@ use crate::render::charts::{Spec, chart};
 const CSS: &str = "body{font-family:sans-serif;margin:2em;max-width:80em;color:#222}\
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:.3em .6em;text-align:right}\
 th{background:#f3f3f3}td.l,th.l{text-align:left}img.sheet{max-width:100%;border:1px solid #ccc}\
-img.thumb{width:96px;height:96px}figure{display:inline-block;margin:.5em}pre{white-space:pre-wrap;\
+img.thumb{width:96px;height:96px}div.stage{width:260px;height:200px;background:#f4f4f4;display:flex;\
+align-items:center;justify-content:center}div.stage model-viewer{width:260px;height:200px}figure{display:inline-block;margin:.5em}pre{white-space:pre-wrap;\
 word-break:break-all;font-size:.8em;text-align:left;max-width:40em}nav a{margin-right:1em}";
+
+/// The vendored viewer (see the module notes) and its licences, copied beside the page.
+const MODEL_VIEWER_FILE: &str = "model-viewer-umd.min.js";
+const MODEL_VIEWER: &[u8] = include_bytes!("../../assets/report/model-viewer-umd.min.js");
+const MODEL_VIEWER_LICENSE_FILE: &str = "LICENSE-model-viewer.txt";
+const MODEL_VIEWER_LICENSE: &[u8] = include_bytes!("../../assets/report/LICENSE-model-viewer.txt");
+
+/// The views: a view opens (its scene script added, the bytes made a blob URL for a
+/// `<model-viewer>`) when it comes within 400 px of the screen and the switch is on,
+/// or when its button is pressed; it closes (element, blob and script gone) when it
+/// is farther off. `data-state` says where each is: loading, shown or error.
+const VIEWS_JS: &str = include_str!("../../assets/report/views.js");
 
 /// One object's part of the report.
 struct ObjectPart {
     id: String,
     slug: String,
+    /// Its folder in the output, from the output's root: `objects/<slug>/`, or empty
+    /// for a `synth` run's own output.
+    dir: String,
     /// Line number, the line and its record.
     records: Vec<(usize, String, GraspRecord)>,
 }
@@ -122,28 +150,123 @@ pub fn write(out: &Path, objects: &[(String, String)], summary: &Summary) -> any
     let shown = charts(&dir, &all)?;
     let quality = all.iter().any(|r| r.extra.contains_key("quality"));
     let exists = |rel: &str| out.join(rel).is_file();
-    let page: Markup = html! {
+    let page = page("graspforge library report", &parts, |parts| {
+        html! {
+            nav {
+                a href="#summary" { "Summary" }
+                @for p in parts { a href={ "#" (p.slug) } { (p.id) } }
+            }
+            (summary_section(summary, &shown))
+            @for p in parts {
+                (object_section(p, quality, &exists))
+            }
+        }
+    });
+    write_page(out, &dir, &parts, page)
+}
+
+/// Writes `out/report/index.html` for a `synth` run's output folder: its grasps
+/// (`grasps.jsonl`, `scenes/`, `thumbnails/`) as one object's section, named `id`.
+pub fn write_run(out: &Path, id: &str) -> anyhow::Result<()> {
+    let dir = out.join("report");
+    std::fs::create_dir_all(&dir)?;
+    let records = read_records(&out.join("grasps.jsonl")).unwrap_or_default();
+    let quality = records.iter().any(|(_, _, r)| r.extra.contains_key("quality"));
+    let parts = vec![ObjectPart {
+        id: id.to_string(),
+        slug: "grasp".to_string(),
+        dir: String::new(),
+        records,
+    }];
+    let exists = |rel: &str| out.join(rel).is_file();
+    let page = page(&format!("graspforge: {id}"), &parts, |parts| {
+        html! { @for p in parts { (object_section(p, quality, &exists)) } }
+    });
+    write_page(out, &dir, &parts, page)
+}
+
+/// A page: its title, the 3D views' switch, `body` and the views' script.
+fn page(title: &str, parts: &[ObjectPart], body: impl Fn(&[ObjectPart]) -> Markup) -> Markup {
+    html! {
         (DOCTYPE)
         html lang="en" {
             head {
                 meta charset="utf-8";
-                title { "graspforge library report" }
+                title { (title) }
                 style { (PreEscaped(CSS)) }
+                script src=(MODEL_VIEWER_FILE) {}
             }
             body {
-                h1 { "graspforge library report" }
-                nav {
-                    a href="#summary" { "Summary" }
-                    @for p in &parts { a href={ "#" (p.slug) } { (p.id) } }
+                h1 { (title) }
+                p.views {
+                    label { input #auto3d type="checkbox" checked; " open each grasp's 3D view when it is scrolled to" }
+                    " (drag to turn, scroll to zoom; model-viewer 4.4.0, "
+                    a href=(MODEL_VIEWER_LICENSE_FILE) { "licences" } ")"
                 }
-                (summary_section(summary, &shown))
-                @for p in &parts {
-                    (object_section(p, quality, &exists))
-                }
+                (body(parts))
+                script { (PreEscaped(VIEWS_JS)) }
             }
         }
-    };
+    }
+}
+
+/// The page, the viewer beside it and each scene's view script.
+fn write_page(out: &Path, dir: &Path, parts: &[ObjectPart], page: Markup) -> anyhow::Result<()> {
+    for (name, bytes) in [
+        (MODEL_VIEWER_FILE, MODEL_VIEWER),
+        (MODEL_VIEWER_LICENSE_FILE, MODEL_VIEWER_LICENSE),
+    ] {
+        let path = dir.join(name);
+        if std::fs::metadata(&path).map(|m| m.len()).ok() != Some(bytes.len() as u64) {
+            write_atomically(&path, bytes)?;
+        }
+    }
+    write_views(out, dir, parts)?;
     write_atomically(&dir.join("index.html"), page.into_string().as_bytes())
+}
+
+/// Where a grasp's view script is, from the page.
+fn view_path(p: &ObjectPart, rank: usize) -> String {
+    if p.dir.is_empty() {
+        format!("views/grasp-{rank:02}.js")
+    } else {
+        format!("views/{}/grasp-{rank:02}.js", p.slug)
+    }
+}
+
+/// Each scene's view script (its bytes in base64, handed to `graspforgeScene`),
+/// written again only when the scene is newer than it.
+fn write_views(out: &Path, dir: &Path, parts: &[ObjectPart]) -> anyhow::Result<()> {
+    use rayon::prelude::*;
+    let jobs: Vec<(std::path::PathBuf, std::path::PathBuf, String)> = parts
+        .iter()
+        .flat_map(|p| {
+            p.records.iter().map(move |(line_no, _, r)| {
+                let rank = rank_of(*line_no, r);
+                let scene = out.join(format!("{}scenes/grasp-{rank:02}.glb", p.dir));
+                (scene, dir.join(view_path(p, rank)), format!("{}-{rank}", p.slug))
+            })
+        })
+        .filter(|(scene, _, _)| scene.is_file())
+        .collect();
+    jobs.par_iter().try_for_each(|(scene, view, id)| -> anyhow::Result<()> {
+        let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+        if let (Some(v), Some(s)) = (modified(view), modified(scene))
+            && v >= s
+        {
+            return Ok(());
+        }
+        let bytes = std::fs::read(scene)?;
+        let text = format!(
+            "graspforgeScene({},\"{}\");\n",
+            serde_json::to_string(id)?,
+            base64::encode(&bytes)
+        );
+        if let Some(parent) = view.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        write_atomically(view, text.as_bytes())
+    })
 }
 
 /// Each done object's records, numbered as its file's lines are.
@@ -151,24 +274,35 @@ fn read_parts(out: &Path, objects: &[(String, String)]) -> Vec<ObjectPart> {
     let mut parts = Vec::new();
     for (id, s) in objects {
         let s = s.clone();
-        let path = out.join("objects").join(&s).join("grasps.jsonl");
-        let Ok(text) = std::fs::read_to_string(&path) else {
+        let Some(records) = read_records(&out.join("objects").join(&s).join("grasps.jsonl")) else {
             continue;
         };
-        // Numbered as the file's lines are (a blank or unreadable one keeps its number).
-        let records = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-            .filter_map(|(n, l)| GraspRecord::parse(l).ok().map(|r| (n + 1, l.to_string(), r)))
-            .collect();
         parts.push(ObjectPart {
             id: id.clone(),
+            dir: format!("objects/{s}/"),
             slug: s,
             records,
         });
     }
     parts
+}
+
+/// A grasps file's records, numbered as its lines are (a blank or unreadable one
+/// keeps its number); None when it cannot be read.
+fn read_records(path: &Path) -> Option<Vec<(usize, String, GraspRecord)>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    Some(
+        text.lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+            .filter_map(|(n, l)| GraspRecord::parse(l).ok().map(|r| (n + 1, l.to_string(), r)))
+            .collect(),
+    )
+}
+
+/// A record's rank (its line number when it has none).
+fn rank_of(line_no: usize, r: &GraspRecord) -> usize {
+    field(r, &["rank"]).map_or(line_no, |x| x as usize)
 }
 
 /// The measures the records have, with their quartiles; each one's histogram written
@@ -246,8 +380,8 @@ fn object_section(p: &ObjectPart, quality: bool, exists: &dyn Fn(&str) -> bool) 
     html! {
         h2 id=(p.slug) { (p.id) }
         p { (p.records.len()) " grasps; records in "
-            a href={ "../objects/" (p.slug) "/grasps.jsonl" } { "grasps.jsonl" } }
-        @let sheet = format!("objects/{}/thumbnails/contact-sheet.png", p.slug);
+            a href={ "../" (p.dir) "grasps.jsonl" } { "grasps.jsonl" } }
+        @let sheet = format!("{}thumbnails/contact-sheet.png", p.dir);
         @if exists(&sheet) {
             img.sheet src={ "../" (sheet) } alt={ "contact sheet of " (p.id) };
         }
@@ -256,12 +390,12 @@ fn object_section(p: &ObjectPart, quality: bool, exists: &dyn Fn(&str) -> bool) 
                 th { "rank" } th { "grasp" } th { "M" } th { "distance (cm)" } th { "angle (rad)" }
                 th { "penetration" } th { "contacts" } th { "groups" } th { "epsilon" } th { "force closure" }
                 @if quality { th { "depth (mm)" } th { "volume (cm³)" } th { "sim (cm)" } th { "holds" } }
-                th { "scene" } th.l { "record" }
+                th { "scene" } th { "3D" } th.l { "record" }
             }
             @for (line_no, line, r) in &p.records {
-                @let rank = field(r, &["rank"]).map_or(*line_no, |x| x as usize);
-                @let thumb = format!("objects/{}/thumbnails/grasp-{rank:02}.png", p.slug);
-                @let scene = format!("objects/{}/scenes/grasp-{rank:02}.glb", p.slug);
+                @let rank = rank_of(*line_no, r);
+                @let thumb = format!("{}thumbnails/grasp-{rank:02}.png", p.dir);
+                @let scene = format!("{}scenes/grasp-{rank:02}.glb", p.dir);
                 tr id={ (p.slug) "-" (rank) } {
                     td { (rank) }
                     td { @if exists(&thumb) { img.thumb src={ "../" (thumb) } alt={ "grasp " (rank) " of " (p.id) }; } }
@@ -280,6 +414,14 @@ fn object_section(p: &ObjectPart, quality: bool, exists: &dyn Fn(&str) -> bool) 
                         td { (yes(flag(r, &["quality", "hold"]))) }
                     }
                     td { @if exists(&scene) { a href={ "../" (scene) } { "grasp-" (format!("{rank:02}")) ".glb" } } @else { "—" } }
+                    td {
+                        @if exists(&scene) {
+                            div.view data-scene=(view_path(p, rank)) data-id={ (p.slug) "-" (rank) } {
+                                div.stage { button.open type="button" { "3D" } }
+                                button.play type="button" hidden { "play the closing" }
+                            }
+                        } @else { "—" }
+                    }
                     td.l {
                         details {
                             summary { "line " (line_no) }

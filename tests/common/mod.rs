@@ -149,3 +149,28 @@ pub fn gltf_copy_of(glb: &Path, dir: &Path) -> PathBuf {
     std::fs::write(&path, serde_json::to_vec_pretty(&doc).unwrap()).unwrap();
     path
 }
+
+/// The `RESULT {json}` line a tool script printed (Blender's, Node's), parsed; a
+/// panic with what it printed when there is none.
+pub fn result_line(tool: &str, out: &std::process::Output) -> serde_json::Value {
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find_map(|l| l.strip_prefix("RESULT ")).unwrap_or_else(|| {
+        panic!(
+            "{tool} printed no result: {text}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        )
+    });
+    serde_json::from_str(line).unwrap()
+}
+
+/// tests/tools/shapes.py's household shapes (mug.obj, bottle.obj, ...) written into
+/// `dir`, which is returned.
+pub fn household_shapes(dir: &Path) -> PathBuf {
+    let s = Command::new("python3")
+        .arg("tests/tools/shapes.py")
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(s.status.success(), "{}", String::from_utf8_lossy(&s.stderr));
+    dir.to_path_buf()
+}
