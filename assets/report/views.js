@@ -22,14 +22,31 @@
     s.onerror = function () {
       v.dataset.state = "error";
       console.error("graspforge report: " + v.dataset.scene + " is missing");
+      settled(v);
     };
     document.head.appendChild(s);
   }
+  // One view loads at a time, in the order they were asked for: the one in front of
+  // the reader shows first rather than all of them late.
+  var queue = [], busy = null;
+  function next() {
+    busy = null;
+    while (queue.length && !busy) {
+      var v = queue.shift();
+      if (v.dataset.state === "queued") { busy = v; load(v); }
+    }
+  }
   function open(v) {
     if (v.dataset.state) return;
+    v.dataset.state = "queued";
+    queue.push(v);
+    if (!busy) next();
+  }
+  function settled(v) { if (busy === v) next(); }
+  function load(v) {
     v.dataset.state = "loading";
     scene(v, function (url) {
-      if (v.dataset.state !== "loading") return;
+      if (v.dataset.state !== "loading") return settled(v);
       var mv = document.createElement("model-viewer");
       mv.setAttribute("camera-controls", "");
       mv.setAttribute("interaction-prompt", "none");
@@ -40,8 +57,9 @@
       mv.addEventListener("load", function () {
         v.dataset.state = "shown";
         v.querySelector(".play").hidden = !(mv.availableAnimations && mv.availableAnimations.length);
+        settled(v);
       });
-      mv.addEventListener("error", function () { v.dataset.state = "error"; });
+      mv.addEventListener("error", function () { v.dataset.state = "error"; settled(v); });
       mv.src = url;
       var stage = v.querySelector(".stage");
       stage.querySelector(".open").hidden = true;
@@ -56,6 +74,7 @@
     var s = document.querySelector('script[data-view="' + id + '"]');
     if (s) s.remove();
     delete v.dataset.state;
+    settled(v);
     v.querySelector(".play").hidden = true;
     v.querySelector(".open").hidden = false;
   }
@@ -64,6 +83,7 @@
     entries.forEach(function (e) {
       if (e.isIntersecting) { if (auto.checked) open(e.target); }
       else if (e.target.dataset.state === "shown") close(e.target);
+      else if (e.target.dataset.state === "queued") delete e.target.dataset.state;
     });
   }, { rootMargin: "400px 0px" });
   document.querySelectorAll("div.view").forEach(function (v) {

@@ -47,8 +47,9 @@ const MODEL_VIEWER_LICENSE: &[u8] = include_bytes!("../../assets/report/LICENSE-
 
 /// The views: a view opens (its scene script added, the bytes made a blob URL for a
 /// `<model-viewer>`) when it comes within 400 px of the screen and the switch is on,
-/// or when its button is pressed; it closes (element, blob and script gone) when it
-/// is farther off. `data-state` says where each is: loading, shown or error.
+/// or when its button is pressed, one at a time in that order; it closes (element,
+/// blob and script gone) when it is farther off. `data-state` says where each is:
+/// queued, loading, shown or error.
 const VIEWS_JS: &str = include_str!("../../assets/report/views.js");
 
 /// One object's part of the report.
