@@ -6,11 +6,41 @@
   window.graspforgeScene = function (id, b64) {
     var s = atob(b64), a = new Uint8Array(s.length);
     for (var i = 0; i < s.length; i++) a[i] = s.charCodeAt(i);
-    urls[id] = URL.createObjectURL(new Blob([a], { type: "model/gltf-binary" }));
+    var still = unskinned(a);
+    urls[id] = {
+      scene: URL.createObjectURL(new Blob([a], { type: "model/gltf-binary" })),
+      still: still && URL.createObjectURL(new Blob([still], { type: "model/gltf-binary" })),
+    };
     var w = waiting[id] || [];
     delete waiting[id];
     w.forEach(function (f) { f(urls[id]); });
   };
+  // A default-hand scene says its mesh without the skin is the grasp itself: shown
+  // so until its closing is played, as skinned meshes are slow to show the first
+  // time on a software renderer. Null for any other scene.
+  function unskinned(a) {
+    var view = new DataView(a.buffer), n = view.getUint32(12, true);
+    var doc = JSON.parse(new TextDecoder().decode(a.subarray(20, 20 + n)));
+    var skin = (doc.skins || [])[0];
+    if (!(skin && skin.extras && skin.extras.graspforge_rest_is_the_grasp)) return null;
+    delete doc.skins;
+    delete doc.animations;
+    doc.nodes.forEach(function (node) { delete node.skin; });
+    doc.meshes.forEach(function (m) {
+      m.primitives.forEach(function (p) { delete p.attributes.JOINTS_0; delete p.attributes.WEIGHTS_0; });
+    });
+    var text = new TextEncoder().encode(JSON.stringify(doc));
+    var pad = (4 - (text.length % 4)) % 4, rest = a.subarray(20 + n);
+    var out = new Uint8Array(20 + text.length + pad + rest.length);
+    out.set(a.subarray(0, 20));
+    out.set(text, 20);
+    out.fill(32, 20 + text.length, 20 + text.length + pad);
+    out.set(rest, 20 + text.length + pad);
+    var head = new DataView(out.buffer);
+    head.setUint32(8, out.length, true);
+    head.setUint32(12, text.length + pad, true);
+    return out;
+  }
   function scene(v, done) {
     var id = v.dataset.id;
     if (urls[id]) return done(urls[id]);
@@ -45,18 +75,31 @@
   function settled(v) { if (busy === v) next(); }
   function load(v) {
     v.dataset.state = "loading";
-    scene(v, function (url) {
+    scene(v, function (u) {
       if (v.dataset.state !== "loading") return settled(v);
+      var url = u.still || u.scene;
+      v.dataset.closing = u.still ? "separate" : "";
       var mv = document.createElement("model-viewer");
       mv.setAttribute("camera-controls", "");
       mv.setAttribute("interaction-prompt", "none");
       mv.setAttribute("environment-image", "neutral");
       mv.setAttribute("exposure", "0.6");
-      mv.setAttribute("shadow-intensity", "0.6");
+      mv.setAttribute("shadow-intensity", "0");
       mv.setAttribute("alt", "grasp " + v.dataset.id);
+      // Shown once the model is both read and drawn (model-viewer's load and
+      // model-visibility events, in either order).
+      var read = false, seen = false;
+      function shown() { if (read && seen) v.dataset.state = "shown"; }
+      mv.addEventListener("model-visibility", function (e) {
+        if (e.detail && e.detail.visible) { seen = true; shown(); }
+      });
       mv.addEventListener("load", function () {
-        v.dataset.state = "shown";
-        v.querySelector(".play").hidden = !(mv.availableAnimations && mv.availableAnimations.length);
+        read = true;
+        if (v.dataset.state !== "shown") v.dataset.state = "loaded";
+        shown();
+        var animated = mv.availableAnimations && mv.availableAnimations.length;
+        v.querySelector(".play").hidden = !(animated || v.dataset.closing === "separate");
+        if (animated && v.dataset.playWhenLoaded) { delete v.dataset.playWhenLoaded; play(mv); }
         settled(v);
       });
       mv.addEventListener("error", function () { v.dataset.state = "error"; settled(v); });
@@ -70,7 +113,11 @@
     var mv = v.querySelector("model-viewer");
     if (mv) mv.remove();
     var id = v.dataset.id;
-    if (urls[id]) { URL.revokeObjectURL(urls[id]); delete urls[id]; }
+    if (urls[id]) {
+      URL.revokeObjectURL(urls[id].scene);
+      if (urls[id].still) URL.revokeObjectURL(urls[id].still);
+      delete urls[id];
+    }
     var s = document.querySelector('script[data-view="' + id + '"]');
     if (s) s.remove();
     delete v.dataset.state;
@@ -78,6 +125,7 @@
     v.querySelector(".play").hidden = true;
     v.querySelector(".open").hidden = false;
   }
+  function play(mv) { mv.currentTime = 0; mv.play({ repetitions: 1 }); }
   var auto = document.getElementById("auto3d");
   var io = new IntersectionObserver(function (entries) {
     entries.forEach(function (e) {
@@ -91,7 +139,13 @@
     v.querySelector(".open").addEventListener("click", function () { open(v); });
     v.querySelector(".play").addEventListener("click", function () {
       var mv = v.querySelector("model-viewer");
-      if (mv) { mv.currentTime = 0; mv.play({ repetitions: 1 }); }
+      if (!mv) return;
+      if (v.dataset.closing === "separate") {
+        // The scene itself, skinned and animated, then played once it is shown.
+        v.dataset.closing = "";
+        v.dataset.playWhenLoaded = "1";
+        mv.src = urls[v.dataset.id].scene;
+      } else play(mv);
     });
   });
 })();

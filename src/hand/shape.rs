@@ -110,18 +110,26 @@ pub fn rounded_slab(corners: &[Vec3; 4], r: f32, arc: u32, rows: u32) -> Display
     m
 }
 
-/// The posed hand, in the object's frame.
-pub fn posed_hand(hand: &Hand, posture: &Posture, wrist: &WristPose) -> DisplayMesh {
-    let pose = hand.forward(posture);
+/// The hand drawn at `pose`, in the hand frame, and the part each vertex belongs to:
+/// 0 the palm (which does not move with the posture), `j + 1` joint j's segment (a
+/// capsule each).
+pub fn drawn_hand(hand: &Hand, pose: &super::Pose) -> (DisplayMesh, Vec<u16>) {
     let mut m = DisplayMesh::default();
-    // The collision geometry, drawn: the palm in the hand frame (it does not move
-    // with the posture), then a capsule per segment.
+    let mut part = Vec::new();
     let palm = &hand.collision.palm;
     m.append(rounded_slab(&palm.corners, palm.radius, 4, 8));
+    part.resize(m.positions.len(), 0);
     for c in &hand.collision.capsules {
-        let [a, b] = super::collision::segment_of(&pose, c.joint);
+        let [a, b] = super::collision::segment_of(pose, c.joint);
         m.append(capsule(a, b, c.radius, 12, 3));
+        part.resize(m.positions.len(), (c.joint + 1) as u16);
     }
+    (m, part)
+}
+
+/// The posed hand, in the object's frame.
+pub fn posed_hand(hand: &Hand, posture: &Posture, wrist: &WristPose) -> DisplayMesh {
+    let (mut m, _) = drawn_hand(hand, &hand.forward(posture));
     let t = wrist.matrix();
     for p in &mut m.positions {
         *p = t.transform_point3(*p);

@@ -9,10 +9,9 @@ use std::path::Path;
 use anyhow::Context;
 
 use super::GraspRecord;
-use super::gltf::{SceneObject, SensorMark, write_glb};
+use super::gltf::{Closing, SceneObject, SensorMark, write_glb};
 use super::write_atomically;
 use crate::hand::gltf_hand::Rig;
-use crate::hand::shape::posed_hand;
 use crate::hand::{Hand, POSTURE_LEN, Side};
 use crate::mesh::Mesh;
 
@@ -94,11 +93,12 @@ pub fn export(
             continue;
         }
         let h = &hands.hands[&r.hand];
-        let hand = posed_hand(h, &r.posture(), &r.wrist);
+        let (hand, closing) = Closing::of(h, &r.posture(), &r.wrist);
         write_glb(
             &path,
             &object,
             &[hand],
+            Some(&closing),
             &SensorMark::of(h, &r.posture(), &r.wrist),
             up_z,
         )?;

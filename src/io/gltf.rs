@@ -27,9 +27,20 @@ impl Builder {
         }
         let offset = self.base + self.bin.len();
         self.bin.extend_from_slice(bytes);
-        self.views
-            .push(serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len(), "target": target}));
+        let mut view = serde_json::json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()});
+        if target != 0 {
+            view["target"] = target.into();
+        }
+        self.views.push(view);
         self.views.len() - 1
+    }
+
+    /// An accessor of `bytes` (`target` 0: none, as animation data and inverse bind
+    /// matrices have) described by `accessor` (component type, count, type, ...).
+    fn accessor(&mut self, bytes: &[u8], target: u32, mut accessor: serde_json::Value) -> usize {
+        accessor["bufferView"] = self.push(bytes, target).into();
+        self.accessors.push(accessor);
+        self.accessors.len() - 1
     }
 
     fn vec3s(&mut self, v: &[Vec3], with_bounds: bool) -> usize {
@@ -99,6 +110,60 @@ impl SensorMark {
     }
 }
 
+/// Keyframes of a scene's closing animation (the default hand's and a rig's), and
+/// its length in seconds.
+pub const KEYFRAMES: usize = 16;
+pub const SECONDS: f32 = 0.5;
+
+/// A hand's closing in a scene: the drawn hand skinned to its parts (0 the palm, j + 1
+/// joint j's segment), each part's placement in the object's frame at each key, from
+/// the flat hand (zero posture) to the grasp in [`SECONDS`], the wrist
+/// still. The last key is the grasp: the parts' nodes rest there and each inverse
+/// bind matrix undoes it, so the skin at rest is the drawn posed hand itself, vertex
+/// for vertex, and a viewer that plays the animation closes the hand onto the grasp.
+pub struct Closing {
+    pub part: Vec<u16>,
+    pub names: Vec<String>,
+    pub keys: Vec<Vec<glam::Mat4>>,
+}
+
+impl Closing {
+    /// The posed hand (object frame) and its closing.
+    pub fn of(
+        hand: &crate::hand::Hand,
+        posture: &crate::hand::Posture,
+        wrist: &crate::hand::WristPose,
+    ) -> (DisplayMesh, Closing) {
+        use glam::Mat4;
+        let w = Mat4::from(wrist.matrix());
+        let (mut mesh, part) = crate::hand::shape::drawn_hand(hand, &hand.forward(posture));
+        for p in &mut mesh.positions {
+            *p = w.transform_point3(*p);
+        }
+        for n in &mut mesh.normals {
+            *n = w.transform_vector3(*n).normalize_or_zero();
+        }
+        let n = KEYFRAMES;
+        let keys =
+            (0..n)
+                .map(|k| {
+                    let t = k as f32 / (n - 1) as f32;
+                    let p: crate::hand::Posture = std::array::from_fn(|i| t * posture[i]);
+                    let pose = hand.forward(&p);
+                    std::iter::once(w)
+                        .chain((0..crate::hand::JOINT_COUNT).map(|j| {
+                            w * Mat4::from_translation(pose.positions[j]) * Mat4::from_mat3(pose.rotations[j])
+                        }))
+                        .collect()
+                })
+                .collect();
+        let names = std::iter::once("palm".to_string())
+            .chain(hand.joints.iter().map(|j| j.name.to_string()))
+            .collect();
+        (mesh, Closing { part, names, keys })
+    }
+}
+
 /// The object of a set of scenes, encoded once (positions, vertex normals,
 /// triangles): every scene of an object's grasps shares it.
 #[derive(Clone)]
@@ -126,7 +191,7 @@ impl SceneObject {
 
 /// The .glb bytes of one scene: the object, the hands and their sensors.
 pub fn glb(object: &SceneObject, hands: &[DisplayMesh], sensors: &[SensorMark], up_z: bool) -> Vec<u8> {
-    let (json, bin) = scene(object, hands, sensors, up_z);
+    let (json, bin) = scene(object, hands, None, sensors, up_z);
     container_parts(&json, &[&object.0.bin, &bin]).concat()
 }
 
@@ -135,6 +200,7 @@ pub fn glb(object: &SceneObject, hands: &[DisplayMesh], sensors: &[SensorMark], 
 fn scene(
     object: &SceneObject,
     hands: &[DisplayMesh],
+    closing: Option<&Closing>,
     sensors: &[SensorMark],
     up_z: bool,
 ) -> (serde_json::Value, Vec<u8>) {
@@ -148,10 +214,20 @@ fn scene(
     let object_mesh = 0;
     let mut children = vec![0usize];
     let mut nodes = vec![serde_json::json!({"name": "object", "mesh": object_mesh})];
+    let mut roots = Vec::new();
+    let mut extra = serde_json::Map::new();
     for (k, h) in hands.iter().enumerate() {
         let m = b.mesh(&format!("hand {}", k + 1), &h.positions, &h.normals, &h.triangles, 1);
         nodes.push(serde_json::json!({"name": format!("hand {}", k + 1), "mesh": m}));
-        children.push(nodes.len() - 1);
+        match closing.filter(|_| k == 0) {
+            // A skinned mesh's node stays at the scene's root (its joints place it).
+            Some(c) => {
+                roots.push(nodes.len() - 1);
+                let mesh_node = nodes.len() - 1;
+                extra = animate(&mut b, &mut nodes, &mut children, mesh_node, c);
+            }
+            None => children.push(nodes.len() - 1),
+        }
     }
     for s in sensors {
         nodes.push(serde_json::json!({
@@ -168,13 +244,14 @@ fn scene(
         root["rotation"] = serde_json::json!([-h, 0.0, 0.0, h]);
     }
     nodes.push(root);
+    roots.insert(0, nodes.len() - 1);
     while (b.base + b.bin.len()) % 4 != 0 {
         b.bin.push(0);
     }
-    let json = serde_json::json!({
+    let mut json = serde_json::json!({
         "asset": {"version": "2.0", "generator": format!("graspforge {}", crate::PROGRAM_VERSION)},
         "scene": 0,
-        "scenes": [{"nodes": [nodes.len() - 1]}],
+        "scenes": [{"nodes": roots}],
         "nodes": nodes,
         "meshes": b.meshes,
         "materials": [
@@ -185,7 +262,103 @@ fn scene(
         "bufferViews": b.views,
         "buffers": [{"byteLength": b.base + b.bin.len()}],
     });
+    json.as_object_mut().expect("an object").extend(extra);
     (json, b.bin)
+}
+
+/// Skins the hand mesh of node `mesh_node` to a node per part (added to `nodes`
+/// under the scene's root, `children`) and animates them over `c`'s keys; the
+/// document's `skins` and `animations`.
+fn animate(
+    b: &mut Builder,
+    nodes: &mut Vec<serde_json::Value>,
+    children: &mut Vec<usize>,
+    mesh_node: usize,
+    c: &Closing,
+) -> serde_json::Map<String, serde_json::Value> {
+    let n = c.part.len();
+    let mesh = nodes[mesh_node]["mesh"].as_u64().expect("a mesh") as usize;
+    let joints: Vec<u16> = c.part.iter().flat_map(|&j| [j, 0, 0, 0]).collect();
+    let joints = b.accessor(
+        bytemuck::cast_slice(&joints),
+        34962,
+        serde_json::json!({"componentType": 5123, "count": n, "type": "VEC4"}),
+    );
+    let weights: Vec<f32> = c.part.iter().flat_map(|_| [1.0f32, 0.0, 0.0, 0.0]).collect();
+    let weights = b.accessor(
+        bytemuck::cast_slice(&weights),
+        34962,
+        serde_json::json!({"componentType": 5126, "count": n, "type": "VEC4"}),
+    );
+    let attributes = &mut b.meshes[mesh]["primitives"][0]["attributes"];
+    attributes["JOINTS_0"] = joints.into();
+    attributes["WEIGHTS_0"] = weights.into();
+    let grasp = c.keys.last().expect("a closing has keys");
+    let first = nodes.len();
+    for (name, m) in c.names.iter().zip(grasp) {
+        let (_, r, t) = m.to_scale_rotation_translation();
+        nodes.push(serde_json::json!({"name": format!("hand 1 {name}"), "rotation": r.normalize().to_array(), "translation": t.to_array()}));
+        children.push(nodes.len() - 1);
+    }
+    let parts = c.names.len();
+    nodes[mesh_node]["skin"] = 0.into();
+    // An affine inverse: the last row exactly (0, 0, 0, 1), as glTF requires.
+    let ibm: Vec<f32> = grasp
+        .iter()
+        .flat_map(|m| glam::Mat4::from(glam::Affine3A::from_mat4(*m).inverse()).to_cols_array())
+        .collect();
+    let ibm = b.accessor(
+        bytemuck::cast_slice(&ibm),
+        0,
+        serde_json::json!({"componentType": 5126, "count": parts, "type": "MAT4"}),
+    );
+    let last = c.keys.len() - 1;
+    let times: Vec<f32> = (0..c.keys.len())
+        .map(|k| SECONDS * k as f32 / last.max(1) as f32)
+        .collect();
+    let input = b.accessor(
+        bytemuck::cast_slice(&times),
+        0,
+        serde_json::json!({"componentType": 5126, "count": times.len(), "type": "SCALAR", "min": [0.0], "max": [SECONDS]}),
+    );
+    let (mut samplers, mut channels) = (Vec::new(), Vec::new());
+    for s in 0..parts {
+        let mut previous = glam::Quat::IDENTITY;
+        let (mut rotations, mut translations) = (Vec::new(), Vec::new());
+        for key in &c.keys {
+            let (_, mut q, t) = key[s].to_scale_rotation_translation();
+            q = q.normalize();
+            // Each key's quaternion on the side of the one before: the short way round.
+            if q.dot(previous) < 0.0 {
+                q = -q;
+            }
+            previous = q;
+            rotations.extend(q.to_array());
+            translations.extend(t.to_array());
+        }
+        for (path, data, kind) in [("rotation", rotations, "VEC4"), ("translation", translations, "VEC3")] {
+            let output = b.accessor(
+                bytemuck::cast_slice(&data),
+                0,
+                serde_json::json!({"componentType": 5126, "count": c.keys.len(), "type": kind}),
+            );
+            samplers.push(serde_json::json!({"input": input, "output": output, "interpolation": "LINEAR"}));
+            channels
+                .push(serde_json::json!({"sampler": samplers.len() - 1, "target": {"node": first + s, "path": path}}));
+        }
+    }
+    let mut extra = serde_json::Map::new();
+    extra.insert(
+        "skins".into(),
+        // Said for viewers (the report's): without its skin, the mesh is the grasp.
+        serde_json::json!([{"name": "hand 1", "joints": (first..first + parts).collect::<Vec<_>>(), "inverseBindMatrices": ibm,
+            "extras": {"graspforge_rest_is_the_grasp": true}}]),
+    );
+    extra.insert(
+        "animations".into(),
+        serde_json::json!([{"name": "hand 1 close", "samplers": samplers, "channels": channels}]),
+    );
+    extra
 }
 
 /// A binary glTF file: the header, the JSON chunk (padded with spaces) and the BIN
@@ -225,12 +398,13 @@ pub fn write_glb(
     path: &Path,
     object: &SceneObject,
     hands: &[DisplayMesh],
+    closing: Option<&Closing>,
     sensors: &[SensorMark],
     up_z: bool,
 ) -> anyhow::Result<()> {
     // The object's bytes go to the file from the shared encoding, not copied into
     // each scene's (a fresh copy of a large object per scene cost more than writing it).
-    let (json, bin) = scene(object, hands, sensors, up_z);
+    let (json, bin) = scene(object, hands, closing, sensors, up_z);
     let parts = container_parts(&json, &[&object.0.bin, &bin]);
     let parts: Vec<&[u8]> = parts.iter().map(|p| p.as_ref()).collect();
     super::atomic::write_parts_atomically(path, &parts)

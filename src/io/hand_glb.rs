@@ -16,9 +16,8 @@
 use glam::{Mat4, Vec3};
 
 use crate::hand::gltf_hand::{WEBXR_JOINTS, WEBXR_TIPS};
-use crate::hand::shape::{capsule, rounded_slab};
+use crate::hand::shape::drawn_hand;
 use crate::hand::{Hand, JOINT_COUNT};
-use crate::mesh::DisplayMesh;
 
 /// The bytes of a `.glb` of `hand`, rigged (see the module notes). Node 0 is the
 /// wrist (the hand frame); nodes 1..=15 the posture joints in posture order, named
@@ -55,7 +54,8 @@ pub fn rigged_hand(hand: &Hand) -> Vec<u8> {
             .or_insert_with(|| serde_json::json!([]));
         children.as_array_mut().expect("children are a list").push(node.into());
     }
-    let (skin, bound) = drawn_skin(hand, &pose);
+    // The palm bound to the wrist (skin joint 0), each capsule to its joint.
+    let (skin, bound) = drawn_hand(hand, &pose);
     let mut bin = Vec::new();
     let mut views = Vec::new();
     let mut accessors = Vec::new();
@@ -138,20 +138,4 @@ pub fn rigged_hand(hand: &Hand) -> Vec<u8> {
         "buffers": [{"byteLength": bin.len()}],
     });
     super::gltf::container(&json, &bin)
-}
-
-/// The hand's collision geometry drawn at `pose`, and each vertex's skin joint: the
-/// palm bound to the wrist (skin joint 0), each capsule to its joint (1..=15).
-fn drawn_skin(hand: &Hand, pose: &crate::hand::Pose) -> (DisplayMesh, Vec<u16>) {
-    let mut skin = DisplayMesh::default();
-    let mut bound: Vec<u16> = Vec::new();
-    let palm = &hand.collision.palm;
-    skin.append(rounded_slab(&palm.corners, palm.radius, 4, 8));
-    bound.resize(skin.positions.len(), 0);
-    for c in &hand.collision.capsules {
-        let [a, b] = crate::hand::collision::segment_of(pose, c.joint);
-        skin.append(capsule(a, b, c.radius, 12, 3));
-        bound.resize(skin.positions.len(), (c.joint + 1) as u16);
-    }
-    (skin, bound)
 }

@@ -20,9 +20,7 @@ use crate::hand::gltf_hand::{GltfHand, Rig};
 use crate::hand::{Posture, WristPose};
 use crate::mesh::{Mesh, vertex_normals};
 
-/// Keyframes of the closing animation, and its length in seconds.
-pub const KEYFRAMES: usize = 16;
-pub const SECONDS: f32 = 0.5;
+use super::gltf::{KEYFRAMES, SECONDS};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RigError {

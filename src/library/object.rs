@@ -488,11 +488,12 @@ pub fn write_scenes(dir: &Path, outcome: &ObjectOutcome) -> anyhow::Result<()> {
     }
     let object = crate::io::gltf::SceneObject::new(&outcome.mesh);
     outcome.result.grasps.par_iter().enumerate().try_for_each(|(rank, g)| {
-        let hand = crate::hand::shape::posed_hand(&outcome.hand, &g.posture, &g.wrist);
+        let (hand, closing) = crate::io::gltf::Closing::of(&outcome.hand, &g.posture, &g.wrist);
         crate::io::gltf::write_glb(
             &dir.join(format!("grasp-{:02}.glb", rank + 1)),
             &object,
             &[hand],
+            Some(&closing),
             &crate::io::gltf::SensorMark::of(&outcome.hand, &g.posture, &g.wrist),
             false,
         )

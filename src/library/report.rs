@@ -49,7 +49,7 @@ const MODEL_VIEWER_LICENSE: &[u8] = include_bytes!("../../assets/report/LICENSE-
 /// `<model-viewer>`) when it comes within 400 px of the screen and the switch is on,
 /// or when its button is pressed, one at a time in that order; it closes (element,
 /// blob and script gone) when it is farther off. `data-state` says where each is:
-/// queued, loading, shown or error.
+/// queued, loading, loaded (read), shown (read and drawn) or error.
 const VIEWS_JS: &str = include_str!("../../assets/report/views.js");
 
 /// One object's part of the report.

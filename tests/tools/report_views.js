@@ -55,7 +55,7 @@ const { chromium } = require("playwright-core");
     const file = path.join(out, `view-${k + 1}.png`);
     await stage.screenshot({ path: file });
     const closing = await v.$eval(".play", (b) => !b.hidden);
-    const shot = { id: await v.getAttribute("data-id"), state, file, closing };
+    const shot = { id: await v.getAttribute("data-id"), state, file, closing, shownMs: Date.now() - t0 };
     if (play && closing) {
       await v.$eval(".play", (b) => b.click());
       await page.waitForTimeout(1200);
