@@ -1,16 +1,20 @@
 //! The Blender add-on (`blender/graspforge_blender`) as an animator uses it, in
-//! Debian's Blender with a window under Xvfb (`.ci/install-deps` installs both): the
-//! add-on installed from its zip, 4 grasps of a mug synthesized with the WebXR
-//! `right.glb`, graspforge's default hand and a Rigify human metarig's hand skinned
-//! to a mesh; the actions, their skins against the mug at their last frames, Apply,
-//! undo, the refusals and a cancelled run (`tests/tools/blender_addon.py` drives it).
-//! Fails, not skips, without Blender or Xvfb.
+//! Debian's Blender (`.ci/install-deps` installs it and Xvfb): the add-on installed
+//! from its zip, 4 grasps of a mug synthesized with the WebXR `right.glb`,
+//! graspforge's default hand, a Rigify human metarig's hand skinned to a mesh and the
+//! same renamed as Mixamo names its bones; the actions, their skins against the mug
+//! at their last frames, Apply and the refusals, with `blender -b`; the same with a
+//! window under Xvfb, with undo and a cancelled run, which need one
+//! (`tests/tools/blender_addon.py` drives both). Fails, not skips, without Blender or
+//! Xvfb.
 
 use crate::common;
 use common::{shared, tempdir};
 use serde_json::Value;
 
-fn run_blender(dir: &std::path::Path) -> Value {
+/// Runs tests/tools/blender_addon.py in Blender with a window under Xvfb, or with
+/// `blender -b`; its result.
+fn run_blender(dir: &std::path::Path, window: bool) -> Value {
     let shapes = common::household_shapes(&dir.join("shapes"));
     let zip = dir.join("graspforge_blender.zip");
     let z = std::process::Command::new("python3")
@@ -21,14 +25,18 @@ fn run_blender(dir: &std::path::Path) -> Value {
         .output()
         .unwrap();
     assert!(z.status.success(), "{}", String::from_utf8_lossy(&z.stderr));
-    let b = std::process::Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1600x1000x24", "blender", "--factory-startup"])
-        .args([
-            "--enable-event-simulate",
-            "--python",
-            "tests/tools/blender_addon.py",
-            "--",
-        ])
+    let mut c = if window {
+        let mut c = std::process::Command::new("xvfb-run");
+        c.args(["-a", "-s", "-screen 0 1600x1000x24", "blender", "--factory-startup"])
+            .arg("--enable-event-simulate");
+        c
+    } else {
+        let mut c = std::process::Command::new("blender");
+        c.args(["-b", "--factory-startup"]);
+        c
+    };
+    let b = c
+        .args(["--python", "tests/tools/blender_addon.py", "--"])
         .arg(&zip)
         .arg(shapes.join("mug.obj"))
         .arg(shared("hands/webxr-generic-hand/right.glb"))
@@ -41,18 +49,18 @@ fn run_blender(dir: &std::path::Path) -> Value {
     common::result_line("Blender", &b)
 }
 
-fn strings(v: &Value) -> Vec<String> {
-    serde_json::from_value(v.clone()).unwrap()
-}
-
-#[test]
-fn the_blender_add_on_grasps_a_mug_with_three_rigs_applies_undoes_and_cancels() {
-    let dir = tempdir("blender-addon");
-    let r = run_blender(&dir);
+/// What both runs check: for each rig, 4 actions whose skins touch the mug at their
+/// last frames, at most 2 mm inside; Apply's keys; the refusals.
+fn assert_grasps_and_apply(r: &Value) {
     assert_eq!(r["errors"], serde_json::json!([]), "{r}");
-    for case in ["webxr", "default", "rigify"] {
+    for case in ["webxr", "default", "rigify", "mixamo"] {
         let c = &r["cases"][case];
-        assert_eq!(c["started"], "{'RUNNING_MODAL'}", "{case}: {c}");
+        let started = if r["window"] == true {
+            "{'RUNNING_MODAL'}"
+        } else {
+            "{'FINISHED'}"
+        };
+        assert_eq!(c["started"], started, "{case}: {c}");
         // Four actions on the armature, one per grasp, and the list of them.
         assert_eq!(strings(&c["actions"]).len(), 4, "{case}: {c}");
         assert_eq!(c["results"], 4, "{case}: {c}");
@@ -73,12 +81,6 @@ fn the_blender_add_on_grasps_a_mug_with_three_rigs_applies_undoes_and_cancels() 
         assert!(c["apply_keys"].as_u64().unwrap() >= 16, "{case}: {c}");
         assert!(c["apply_action"].as_str().unwrap().ends_with(" pose"), "{case}: {c}");
         assert!(c["apply_penetration_mm"].as_f64().unwrap() <= 2.0, "{case}: {c}");
-        // Undo takes the keys away, then the grasps.
-        assert_eq!(c["undo_apply_keys"], 0, "{case}: {c}");
-        assert_eq!(c["undo_apply_armature"], true, "{case}: {c}");
-        assert_eq!(strings(&c["undo_apply_actions"]).len(), 4, "{case}: {c}");
-        assert_eq!(strings(&c["undo_synth_actions"]), Vec::<String>::new(), "{case}: {c}");
-        assert_eq!(c["undo_results"], 0, "{case}: {c}");
     }
     let w = &r["cases"]["webxr"];
     assert_eq!(w["parented"], true, "{w}");
@@ -97,6 +99,36 @@ fn the_blender_add_on_grasps_a_mug_with_three_rigs_applies_undoes_and_cancels() 
         assert!(!line.contains('\n') && !line.contains("Traceback"), "{what}: {line}");
     }
     assert_eq!(rejected["unchanged"], true, "{rejected}");
+}
+
+#[test]
+fn the_blender_add_on_works_in_blender_b_with_four_rigs() {
+    let dir = tempdir("blender-addon-b");
+    let r = run_blender(&dir, false);
+    assert_eq!(r["window"], false, "{r}");
+    assert_grasps_and_apply(&r);
+}
+
+fn strings(v: &Value) -> Vec<String> {
+    serde_json::from_value(v.clone()).unwrap()
+}
+
+#[test]
+fn the_blender_add_on_grasps_a_mug_with_four_rigs_applies_undoes_and_cancels() {
+    let dir = tempdir("blender-addon");
+    let r = run_blender(&dir, true);
+    assert_eq!(r["window"], true, "{r}");
+    assert_grasps_and_apply(&r);
+    for case in ["webxr", "default", "rigify", "mixamo"] {
+        let c = &r["cases"][case];
+        // Undo takes the keys away, then the grasps.
+        assert_eq!(c["undo_apply_keys"], 0, "{case}: {c}");
+        assert_eq!(c["undo_apply_armature"], true, "{case}: {c}");
+        assert_eq!(strings(&c["undo_apply_actions"]).len(), 4, "{case}: {c}");
+        assert_eq!(strings(&c["undo_synth_actions"]), Vec::<String>::new(), "{case}: {c}");
+        assert_eq!(c["undo_results"], 0, "{case}: {c}");
+    }
+    let w = &r["cases"]["webxr"];
     // Cancelled mid-run (Esc, the progress bar moving): no action made.
     let cancel = &w["cancel"];
     assert_eq!(w["cancel_started"], "{'RUNNING_MODAL'}", "{w}");

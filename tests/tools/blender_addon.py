@@ -5,8 +5,11 @@ timers with simulated events (`--enable-event-simulate`):
     xvfb-run blender --factory-startup --enable-event-simulate \
         --python tests/tools/blender_addon.py -- ADDON_ZIP MUG_OBJ WEBXR_GLB OUT_DIR
 
+or with `blender -b` (no window) the same but Esc, undo and the screenshot (there the
+operators run as a script runs them: Synthesize waits for graspforge to finish).
+
 For each hand (the WebXR right.glb, graspforge's default hand, a Rigify human
-metarig's right hand skinned to a mesh built here): Synthesize 4 grasps of the mug,
+metarig's right hand skinned to a mesh built here, the same with Mixamo's names): Synthesize 4 grasps of the mug,
 then check that 4 actions exist on the armature; that at each action's last frame
 the evaluated (skinned) mesh keeps its skin within 2 mm outside the prop; that Apply
 keys the pose at the current frame; that undo takes the keys away again and then the
@@ -27,10 +30,15 @@ import bpy
 from mathutils import Matrix, Vector
 
 ADDON_ZIP, MUG, WEBXR, OUT = sys.argv[sys.argv.index("--") + 1 :][:4]
-result = {"cases": {}, "errors": [], "reports": []}
+result = {"cases": {}, "errors": [], "reports": [], "window": not bpy.app.background}
+# With `blender -b` (no window): the operators run as scripts run them (Synthesize
+# waits for graspforge), and what needs a window (Esc, undo, screenshots) is left out.
+WINDOW = not bpy.app.background
 
 
 def window_context():
+    if not WINDOW:
+        return {}
     win = bpy.context.window_manager.windows[0]
     area = next(a for a in win.screen.areas if a.type == "VIEW_3D")
     region = next(r for r in area.regions if r.type == "WINDOW")
@@ -117,6 +125,23 @@ def rigify_hand():
     return arm
 
 
+def mixamo_hand():
+    """The Rigify hand with its bones renamed as Mixamo names them
+    (`mixamorig:RightHand`, `mixamorig:RightHandIndex1`, ...; no tips, and the palm
+    bones, which Mixamo lacks, left as they are)."""
+    arm = rigify_hand()
+    rename = {"hand.R": "mixamorig:RightHand"}
+    for f in ("index", "middle", "ring", "pinky"):
+        for k in (1, 2, 3):
+            rename[f"f_{f}.0{k}.R"] = f"mixamorig:RightHand{f.capitalize()}{k}"
+    for k in (1, 2, 3):
+        rename[f"thumb.0{k}.R"] = f"mixamorig:RightHandThumb{k}"
+    for old, new in rename.items():
+        arm.data.bones[old].name = new
+    arm.name = "mixamo rig"
+    return arm
+
+
 def penetration_mm(prop, arm):
     """The deepest vertex of the armature's evaluated skins inside the prop (mm)."""
     return skin_against(prop, arm)[0]
@@ -177,7 +202,7 @@ def rejected(case):
     kept = (s.prop, s.armature)
     for what, prop, armature in (("camera", cam, kept[1]), ("bare", kept[0], bare), ("big", big, kept[1])):
         s.prop, s.armature = prop, armature
-        out[what] = str(op("graspforge.synthesize", "INVOKE_DEFAULT"))
+        out[what] = str(op("graspforge.synthesize", "INVOKE_DEFAULT" if WINDOW else "EXEC_DEFAULT"))
     s.prop, s.armature = kept
     for o in (cam, bare, big):
         bpy.data.objects.remove(o)
@@ -187,7 +212,7 @@ def rejected(case):
 
 def steps():
     """The test, as a generator: each `yield` lets Blender run (timers, redraws)."""
-    for case in os.environ.get("CASES", "webxr,default,rigify").split(","):
+    for case in os.environ.get("CASES", "webxr,default,rigify,mixamo").split(","):
         # Undo rebuilds the scene's data: nothing from before it is used after it.
         s = bpy.context.scene.graspforge
         clear_scene()
@@ -197,11 +222,14 @@ def steps():
             s.hand_source = "DEFAULT"
         else:
             s.hand_source = "ARMATURE"
-            s.armature = import_webxr() if case == "webxr" else rigify_hand()
+            s.armature = {"webxr": import_webxr, "rigify": rigify_hand, "mixamo": mixamo_hand}[case]()
         r = {}
         # The scene as a user's would be: its making an undo step.
-        op("ed.undo_push", message=f"{case} scene")
-        if case == "webxr":
+        if WINDOW:
+            op("ed.undo_push", message=f"{case} scene")
+        if case == "webxr" and not WINDOW:
+            r["rejected"] = rejected(case)
+        if case == "webxr" and WINDOW:
             r["rejected"] = rejected(case)
             # Cancel mid-run: 16 grasps, Esc once the progress bar has moved.
             s.grasps = 16
@@ -220,7 +248,7 @@ def steps():
             r["cancel"] = {"progress_seen": seen, "running_after": s.running, "actions": graspforge_actions()}
             s.grasps = 4
         base = graspforge_actions()
-        r["started"] = str(op("graspforge.synthesize", "INVOKE_DEFAULT"))
+        r["started"] = str(op("graspforge.synthesize", "INVOKE_DEFAULT" if WINDOW else "EXEC_DEFAULT"))
         while s.running:
             yield 0.1
         arm = s.result_armature
@@ -240,12 +268,15 @@ def steps():
         s.result_index = 1
         s.parent_to_prop = case == "webxr"
         bpy.context.scene.frame_set(100)
-        r["apply"] = str(op("graspforge.apply", "INVOKE_DEFAULT"))
+        r["apply"] = str(op("graspforge.apply", "INVOKE_DEFAULT" if WINDOW else "EXEC_DEFAULT"))
         yield 0.1
         r["apply_keys"] = keys_at(arm.animation_data.action, 100)
         r["apply_action"] = arm.animation_data.action.name if arm.animation_data.action else None
         r["apply_penetration_mm"] = round(penetration_mm(prop, arm), 3)
         r["parented"] = arm.parent == prop
+        if not WINDOW:
+            result["cases"][case] = r
+            continue
         if case == "webxr":
             screenshot(arm, prop, os.path.join(OUT, "blender-addon-panel.png"))
             yield 1.0
@@ -300,12 +331,23 @@ def main():
         bpy.context.preferences.view.show_splash = False
         with bpy.context.temp_override(**window_context()):
             bpy.ops.preferences.addon_install(filepath=ADDON_ZIP, overwrite=True)
+        if not WINDOW:
+            # The Rigify metarig's operator needs the add-on before its first use.
+            addon_utils.enable("rigify", default_set=True)
         addon_utils.enable("graspforge_blender", default_set=True)
     except Exception:
         result["errors"].append(traceback.format_exc())
         finish()
         return
     gen = steps()
+    if not WINDOW:
+        try:
+            for _ in gen:
+                pass
+        except Exception:
+            result["errors"].append(traceback.format_exc())
+        print("RESULT " + json.dumps(result), flush=True)
+        return
 
     def tick():
         try:
