@@ -100,6 +100,55 @@ fn export_writes_a_scene_per_record() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read_dir(dir.join("exported")).unwrap().count(), 3);
+    let out = bin()
+        .arg("export")
+        .arg(dir.join("grasps.jsonl"))
+        .args(["--up-z", "-o"])
+        .arg(dir.join("up-z"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The default hand's scenes carry its closing: a skin and an animation, clean by
+    // the Khronos validator; posed by skinning at rest, the skin is the mesh itself
+    // (what a tool that ignores skins reads), and --up-z turns both alike.
+    for k in 1..=3 {
+        let scene = dir.join(format!("scenes/grasp-{k:02}.glb"));
+        let exported = dir.join(format!("exported/grasp-{k:04}.glb"));
+        let turned = dir.join(format!("up-z/grasp-{k:04}.glb"));
+        let up = glam::Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        for (path, turn) in [
+            (&scene, glam::Quat::IDENTITY),
+            (&exported, glam::Quat::IDENTITY),
+            (&turned, up),
+        ] {
+            assert_validator_clean(path);
+            let (skin, _) = skinned_scene(path);
+            let raw = raw_hand(path);
+            let (flat, _) = skinned_scene(&scene);
+            assert_eq!(skin.len(), raw.len());
+            for ((s, r), f) in skin.iter().zip(&raw).zip(&flat) {
+                assert!(
+                    (*s - *r).length() < 1e-5,
+                    "{}: skin at rest {s} against mesh {r}",
+                    path.display()
+                );
+                assert!(
+                    (*s - turn * *f).length() < 1e-5,
+                    "{}: {s} against {f} turned",
+                    path.display()
+                );
+            }
+        }
+    }
+}
+
+/// The positions of a scene's `hand 1` mesh, as written (no skinning).
+fn raw_hand(path: &std::path::Path) -> Vec<Vec3> {
+    let (doc, buffers, _) = gltf::import(path).unwrap();
+    let node = doc.nodes().find(|n| n.name() == Some("hand 1")).expect("a hand 1 node");
+    let prim = node.mesh().unwrap().primitives().next().unwrap();
+    let reader = prim.reader(|b| Some(&buffers[b.index()].0[..]));
+    reader.read_positions().unwrap().map(Vec3::from).collect()
 }
 
 /// Every hand's grasps leave as BVH and as MANO and come back: for the default right

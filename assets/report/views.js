@@ -4,9 +4,11 @@
   // fetch the .glb itself).
   var urls = {}, waiting = {};
   window.graspforgeScene = function (id, b64) {
+    if (!waiting[id]) return; // its view was closed while the script loaded
     var s = atob(b64), a = new Uint8Array(s.length);
     for (var i = 0; i < s.length; i++) a[i] = s.charCodeAt(i);
-    var still = unskinned(a);
+    var still = null;
+    try { still = unskinned(a); } catch (e) { console.warn("graspforge report: " + id + ": " + e); }
     urls[id] = {
       scene: URL.createObjectURL(new Blob([a], { type: "model/gltf-binary" })),
       still: still && URL.createObjectURL(new Blob([still], { type: "model/gltf-binary" })),
@@ -80,6 +82,9 @@
       var url = u.still || u.scene;
       v.dataset.closing = u.still ? "separate" : "";
       var mv = document.createElement("model-viewer");
+      // Loaded now: model-viewer would wait until it is on screen, and the queue
+      // waits for it.
+      mv.setAttribute("loading", "eager");
       mv.setAttribute("camera-controls", "");
       mv.setAttribute("interaction-prompt", "none");
       mv.setAttribute("environment-image", "neutral");
@@ -113,6 +118,7 @@
     var mv = v.querySelector("model-viewer");
     if (mv) mv.remove();
     var id = v.dataset.id;
+    delete waiting[id];
     if (urls[id]) {
       URL.revokeObjectURL(urls[id].scene);
       if (urls[id].still) URL.revokeObjectURL(urls[id].still);
@@ -129,9 +135,10 @@
   var auto = document.getElementById("auto3d");
   var io = new IntersectionObserver(function (entries) {
     entries.forEach(function (e) {
+      var state = e.target.dataset.state;
       if (e.isIntersecting) { if (auto.checked) open(e.target); }
-      else if (e.target.dataset.state === "shown") close(e.target);
-      else if (e.target.dataset.state === "queued") delete e.target.dataset.state;
+      else if (state === "queued") delete e.target.dataset.state;
+      else if (state) close(e.target);
     });
   }, { rootMargin: "400px 0px" });
   document.querySelectorAll("div.view").forEach(function (v) {

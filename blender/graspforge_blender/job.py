@@ -71,8 +71,11 @@ class Synthesis:
         self.reader.start()
 
     def _read(self):
-        for line in self.process.stderr:
-            self.lines.put(line)
+        try:
+            for line in self.process.stderr:
+                self.lines.put(line)
+        except ValueError:
+            pass  # the stream was closed: the run was cancelled
 
     def poll(self):
         """Reads what graspforge said; True once it has ended."""
@@ -115,6 +118,7 @@ class Synthesis:
 
     def close(self):
         self.cancel()
+        self.reader.join(timeout=5)
         for stream in (self.process.stdout, self.process.stderr):
             if stream is not None:
                 stream.close()

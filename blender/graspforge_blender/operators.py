@@ -71,6 +71,14 @@ def default_hand(context, path, side):
     return arm, True
 
 
+def _one_line(e):
+    """An error as the one line the report bar shows: ours as they are, anything
+    else (a file gone, a scene changed under the run) named by its kind."""
+    if isinstance(e, ERRORS):
+        return f"graspforge: {e}"
+    return f"graspforge: {type(e).__name__}: {e}".splitlines()[0]
+
+
 class GRASPFORGE_OT_synthesize(bpy.types.Operator):
     """Synthesize grasps of the prop with the hand, in the background (Esc cancels):
     one Action per grasp on the armature"""
@@ -84,10 +92,11 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
         return not context.scene.graspforge.running
 
     def invoke(self, context, event):
+        self._timer, self._job = None, None
         try:
             self._start(context)
-        except ERRORS as e:
-            self.report({"ERROR"}, f"graspforge: {e}")
+        except Exception as e:
+            self.report({"ERROR"}, _one_line(e))
             return {"CANCELLED"}
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
@@ -96,12 +105,12 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
 
     def execute(self, context):
         # Without a window (scripts, `blender -b`): the same run, waited for.
+        self._timer, self._job = None, None
         try:
             self._start(context)
-        except ERRORS as e:
-            self.report({"ERROR"}, f"graspforge: {e}")
+        except Exception as e:
+            self.report({"ERROR"}, _one_line(e))
             return {"CANCELLED"}
-        self._timer = None
         while not self._job.poll():
             time.sleep(0.05)
         return self._finish(context)
@@ -111,18 +120,21 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
         prefs = context.preferences.addons[__package__].preferences
         binary = job.find_binary(prefs.binary)
         prop = prop_of(context, s)
+        # What the run is for, fixed now: the settings may change while it runs, and
+        # undo rebuilds the objects, so they are found again by name at the end.
+        self._scene, self._side, self._prop_name = context.scene.name, s.side, prop.name
         side = s.side.lower()
         folder = job.new_folder()
         try:
             hand_path = os.path.join(folder, f"hand-{side}.glb")
-            self._armature, self._names, self._rest_world = None, None, None
+            self._armature_name, self._names, self._rest_world = None, None, None
             if s.hand_source == "DEFAULT":
                 job.run_quick(binary, ["hand", f"default-{side}", "-o", hand_path])
             else:
                 if s.armature is None:
                     raise rig.RigError("choose the hand's armature, or the default hand")
                 self._names, _ = rig.export_hand(context, s.armature, s.side, hand_path)
-                self._armature, self._rest_world = s.armature, s.armature.matrix_world.copy()
+                self._armature_name, self._rest_world = s.armature.name, s.armature.matrix_world.copy()
             prop_path = os.path.join(folder, "prop.glb")
             rig.export_prop(context, prop, prop_path)
             self._hand_rest = scene_glb.rest(hand_path)
@@ -130,17 +142,24 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)
             raise
-        self._prop, self._hand_path = prop, hand_path
+        self._hand_path = hand_path
         s.running, s.cancel_requested, s.progress = True, False, 0.0
         if context.workspace is not None:
             context.workspace.status_text_set(f"graspforge: grasping {prop.name}, Esc cancels")
 
+    def _settings(self):
+        scene = bpy.data.scenes.get(self._scene)
+        return scene.graspforge if scene is not None else None
+
     def modal(self, context, event):
-        s = context.scene.graspforge
-        if event.type == "ESC" or s.cancel_requested:
+        s = self._settings()
+        if event.type == "ESC" or s is None or s.cancel_requested:
             self._end(context)
             self.report({"WARNING"}, "graspforge: cancelled, nothing changed")
             return {"CANCELLED"}
+        if event.type == "Z" and (event.ctrl or event.oskey):
+            # No undo while graspforge runs: it would take back the run's own start.
+            return {"RUNNING_MODAL"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
         done = self._job.poll()
@@ -150,44 +169,60 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
             return {"PASS_THROUGH"}
         return self._finish(context)
 
+    def cancel(self, context):
+        # Blender ends the modal itself (a new file, the window closed).
+        self._end(context)
+
     def _end(self, context):
-        s = context.scene.graspforge
         if self._timer is not None:
             context.window_manager.event_timer_remove(self._timer)
             self._timer = None
-        self._job.close()
-        s.running, s.cancel_requested = False, False
+        if self._job is not None:
+            self._job.close()
+        s = self._settings()
+        if s is not None:
+            s.running, s.cancel_requested = False, False
         if context.workspace is not None:
             context.workspace.status_text_set(None)
         _redraw(context)
 
     def _finish(self, context):
-        s, scene = context.scene.graspforge, context.scene
         made, imported = [], None
         try:
+            s, scene = self._settings(), bpy.data.scenes[self._scene]
+            prop = bpy.data.objects.get(self._prop_name)
+            if prop is None:
+                raise rig.RigError(f"the prop '{self._prop_name}' is gone")
             summary, scenes, records = self._job.result()
-            arm, names, rest_world = self._armature, self._names, self._rest_world
-            if arm is None:
-                arm, new = default_hand(context, self._hand_path, s.side)
+            names, rest_world = self._names, self._rest_world
+            if self._armature_name is None:
+                arm, new = default_hand(context, self._hand_path, self._side)
                 imported = arm if new else None
-                names = rig.hand_bones(arm, s.side)[1]
+                names = rig.hand_bones(arm, self._side)[1]
                 rest_world = Matrix([list(arm["graspforge_rest_world"])[r * 4 : r * 4 + 4] for r in range(4)])
+            else:
+                arm = bpy.data.objects.get(self._armature_name)
+                if arm is None:
+                    raise rig.RigError(f"the armature '{self._armature_name}' is gone")
             base = arm.animation_data.action if arm.animation_data else None
+            if base is not None and "graspforge_final" in base:
+                # The armature shows a grasp of an earlier run: its own action is the one kept then.
+                base = s.base_action if s.result_armature == arm else None
             fps = scene.render.fps / scene.render.fps_base
             for k, path in enumerate(scenes):
-                label = f"{self._prop.name} grasp {k + 1:02d}"
+                label = f"{prop.name} grasp {k + 1:02d}"
                 closing = scene_glb.closing(path)
                 made.append(
-                    pose.make_action(arm, names, self._hand_rest, rest_world, closing, self._prop, label, scene.frame_current, fps)
+                    pose.make_action(arm, names, self._hand_rest, rest_world, closing, prop, label, scene.frame_current, fps)
                 )
-        except ERRORS as e:
+        except Exception as e:
             for a in made:
                 bpy.data.actions.remove(a)
             if imported is not None:
                 for o in [c for c in imported.children] + [imported]:
                     bpy.data.objects.remove(o)
             self._end(context)
-            self.report({"ERROR"}, f"graspforge: {e}")
+            self.report({"ERROR"}, _one_line(e))
             return {"CANCELLED"}
         self._end(context)
         s.results.clear()
@@ -195,12 +230,11 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
             item = s.results.add()
             item.name, item.action = action.name, action
             item.metric = float(r.get("metric", {}).get("total", 0.0))
-            item.holds = bool(r.get("quality", {}).get("hold", s.grasps < 32))
-        s.result_armature, s.result_prop, s.base_action = arm, self._prop, base
+        s.result_armature, s.result_prop, s.base_action = arm, prop, base
         s.result_index = 0
         self.report(
             {"INFO"},
-            f"graspforge: {len(made)} grasps of {self._prop.name} on {arm.name} in {summary.get('seconds', 0):.1f} s",
+            f"graspforge: {len(made)} grasps of {prop.name} on {arm.name} in {summary.get('seconds', 0):.1f} s",
         )
         return {"FINISHED"}
 
@@ -228,11 +262,15 @@ class GRASPFORGE_OT_apply(bpy.types.Operator):
         if s.base_action is None:
             s.base_action = bpy.data.actions.new(f"{arm.name} pose")
         ad.action = s.base_action
+        # The armature as its own action places it at this frame (not the preview's).
+        context.view_layer.update()
         bases, placed = pose.final_bases(arm, item.action, prop)
         pose.key_pose(arm, bases, placed, context.scene.frame_current)
         if s.parent_to_prop and arm.parent != prop:
+            # Parented where it is: the hand keeps its place and then follows the prop.
+            world = arm.matrix_world.copy()
             arm.parent = prop
-            arm.matrix_parent_inverse = prop.matrix_world.inverted()
+            arm.matrix_parent_inverse = prop.matrix_world.inverted() @ world @ arm.matrix_basis.inverted()
         self.report({"INFO"}, f"graspforge: {item.name} keyed on {arm.name} at frame {context.scene.frame_current}")
         return {"FINISHED"}
 

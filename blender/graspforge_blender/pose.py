@@ -34,18 +34,19 @@ def _walk(bone):
 def bone_bases(armature, names, moved, rest_world, world):
     """The pose of `moved` ({WebXR name: world motion of the hand that rested where
     the armature at `rest_world` rests}) on the armature as it is now placed at
-    `world`: ({bone name: basis matrix}, the armature object's world matrix for it).
-    A wrist connected to its parent (a character's forearm) cannot move by itself:
-    the armature object is moved so that the wrist lands on the grasp."""
+    `world`: ({bone name: basis matrix}, the armature object's world matrix for it,
+    None when it stays). A wrist connected to its parent (a character's forearm)
+    cannot move by itself: the armature object is moved so that the wrist lands on
+    the grasp."""
     data = armature.data
     wrist = data.bones[names["wrist"]]
-    placed = world
+    placed = None
     if wrist.use_connect and wrist.parent is not None:
         parent_pose = armature.pose.bones[wrist.parent.name].matrix
         head = (parent_pose @ wrist.parent.matrix_local.inverted() @ wrist.matrix_local).translation
         want = (moved["wrist"] @ rest_world @ wrist.matrix_local).translation
         placed = Matrix.Translation(want - world @ head) @ world
-    into = placed.inverted()
+    into = (placed or world).inverted()
     target = {names[n]: into @ m @ rest_world for n, m in moved.items() if n in names}
     pose, bases = {}, {}
     # Parents before children: every hand bone's chain (joints may be flat siblings).
@@ -92,11 +93,18 @@ def _key_bone(pb, basis, frame, previous):
     return rot
 
 
-def key_pose(armature, bases, placed, frame, previous=None):
-    """Sets and keys each bone's basis (and the object's place when it moved) at
-    `frame` in the armature's active action; returns the rotations keyed."""
-    if (placed.translation - armature.matrix_world.translation).length > 1e-9:
-        armature.matrix_world = placed
+def key_pose(armature, bases, placed, frame, previous=None, origin=None):
+    """Sets and keys each bone's basis at `frame` in the armature's active action,
+    and the object's place when the wrist is placed by it: moved from `origin`
+    (its world matrix and location when the pose was worked out; by default as they
+    are) to `placed`, which differ by a translation, through its location alone, its
+    rotation and scale left as they are. Returns the rotations keyed."""
+    if placed is not None:
+        world, location = origin or (armature.matrix_world.copy(), armature.location.copy())
+        delta = placed.translation - world.translation
+        if armature.parent is not None:
+            delta = (armature.parent.matrix_world @ armature.matrix_parent_inverse).inverted().to_3x3() @ delta
+        armature.location = location + delta
         armature.keyframe_insert("location", frame=frame, group="Object Transforms")
     previous = previous or {}
     return {
@@ -125,13 +133,17 @@ def make_action(armature, names, hand_rest, rest_world, closing, prop, label, fr
     before = ad.action
     ad.action = action
     world = armature.matrix_world.copy()
+    location = armature.location.copy()
     previous = None
     try:
         for t, f in zip(times, frames):
             bases, placed = bone_bases(armature, names, motions(hand_rest, f), rest_world, world)
-            previous = key_pose(armature, bases, placed, frame_start + t * fps, previous)
+            previous = key_pose(armature, bases, placed, frame_start + t * fps, previous, (world, location))
+    except BaseException:
+        bpy.data.actions.remove(action)
+        raise
     finally:
-        armature.matrix_world = world
+        armature.location = location
         ad.action = before
     final = motions(hand_rest, frames[-1])
     action["graspforge_armature"] = armature.name

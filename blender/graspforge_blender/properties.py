@@ -21,7 +21,6 @@ def _show_grasp(self, context):
 class GraspItem(bpy.types.PropertyGroup):
     action: bpy.props.PointerProperty(type=bpy.types.Action)
     metric: bpy.props.FloatProperty(name="M", description="graspforge's grasp metric (lower is better)")
-    holds: bpy.props.BoolProperty(name="Holds", description="Held in graspforge's physics test")
 
 
 class GraspforgeSettings(bpy.types.PropertyGroup):

@@ -216,7 +216,9 @@ def _write_selected(context, objects, path, skins):
             filepath=path,
             export_format="GLB",
             use_selection=True,
-            export_apply=not skins,
+            # Modifiers applied as Blender shows them (the exporter leaves out
+            # Armature modifiers when it writes skins).
+            export_apply=True,
             export_animations=False,
             export_skins=skins,
             export_yup=True,

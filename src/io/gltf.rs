@@ -216,17 +216,35 @@ fn scene(
     let mut nodes = vec![serde_json::json!({"name": "object", "mesh": object_mesh})];
     let mut roots = Vec::new();
     let mut extra = serde_json::Map::new();
-    for (k, h) in hands.iter().enumerate() {
-        let m = b.mesh(&format!("hand {}", k + 1), &h.positions, &h.normals, &h.triangles, 1);
-        nodes.push(serde_json::json!({"name": format!("hand {}", k + 1), "mesh": m}));
+    // -90 degrees about x: the file's +Z becomes glTF's +Y.
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    let up = glam::Mat4::from_quat(if up_z {
+        glam::Quat::from_xyzw(-h, 0.0, 0.0, h)
+    } else {
+        glam::Quat::IDENTITY
+    });
+    for (k, hand) in hands.iter().enumerate() {
+        let name = format!("hand {}", k + 1);
         match closing.filter(|_| k == 0) {
-            // A skinned mesh's node stays at the scene's root (its joints place it).
+            // A skinned mesh's node stays at the scene's root, out of the turn the
+            // root node gives the rest: its mesh is turned itself, so that read with
+            // or without its skin it is where the grasp is.
             Some(c) => {
+                let turn =
+                    |v: &[Vec3], f: fn(&glam::Mat4, Vec3) -> Vec3| v.iter().map(|p| f(&up, *p)).collect::<Vec<_>>();
+                let positions = turn(&hand.positions, glam::Mat4::transform_point3);
+                let normals = turn(&hand.normals, glam::Mat4::transform_vector3);
+                let m = b.mesh(&name, &positions, &normals, &hand.triangles, 1);
+                nodes.push(serde_json::json!({"name": name, "mesh": m}));
                 roots.push(nodes.len() - 1);
                 let mesh_node = nodes.len() - 1;
-                extra = animate(&mut b, &mut nodes, &mut children, mesh_node, c);
+                extra = animate(&mut b, &mut nodes, &mut children, mesh_node, c, &up);
             }
-            None => children.push(nodes.len() - 1),
+            None => {
+                let m = b.mesh(&name, &hand.positions, &hand.normals, &hand.triangles, 1);
+                nodes.push(serde_json::json!({"name": name, "mesh": m}));
+                children.push(nodes.len() - 1);
+            }
         }
     }
     for s in sensors {
@@ -239,8 +257,6 @@ fn scene(
     }
     let mut root = serde_json::json!({"name": "grasp", "children": children});
     if up_z {
-        // -90 degrees about x: the file's +Z becomes glTF's +Y.
-        let h = std::f32::consts::FRAC_1_SQRT_2;
         root["rotation"] = serde_json::json!([-h, 0.0, 0.0, h]);
     }
     nodes.push(root);
@@ -275,6 +291,7 @@ fn animate(
     children: &mut Vec<usize>,
     mesh_node: usize,
     c: &Closing,
+    up: &glam::Mat4,
 ) -> serde_json::Map<String, serde_json::Value> {
     let n = c.part.len();
     let mesh = nodes[mesh_node]["mesh"].as_u64().expect("a mesh") as usize;
@@ -302,10 +319,11 @@ fn animate(
     }
     let parts = c.names.len();
     nodes[mesh_node]["skin"] = 0.into();
-    // An affine inverse: the last row exactly (0, 0, 0, 1), as glTF requires.
+    // Each undoes its part's place at the grasp under the root's turn (the mesh is
+    // turned already); an affine inverse: the last row exactly (0, 0, 0, 1).
     let ibm: Vec<f32> = grasp
         .iter()
-        .flat_map(|m| glam::Mat4::from(glam::Affine3A::from_mat4(*m).inverse()).to_cols_array())
+        .flat_map(|m| glam::Mat4::from(glam::Affine3A::from_mat4(*up * *m).inverse()).to_cols_array())
         .collect();
     let ibm = b.accessor(
         bytemuck::cast_slice(&ibm),

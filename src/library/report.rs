@@ -252,8 +252,10 @@ fn write_views(out: &Path, dir: &Path, parts: &[ObjectPart]) -> anyhow::Result<(
         .collect();
     jobs.par_iter().try_for_each(|(scene, view, id)| -> anyhow::Result<()> {
         let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+        // Kept only when strictly newer than its scene (a scene rewritten within
+        // the same clock tick is written again).
         if let (Some(v), Some(s)) = (modified(view), modified(scene))
-            && v >= s
+            && v > s
         {
             return Ok(());
         }
