@@ -132,6 +132,7 @@ fn the_blender_add_on_grasps_a_mug_with_four_rigs_applies_undoes_and_cancels() {
     // Cancelled mid-run (Esc, the progress bar moving): no action made.
     let cancel = &w["cancel"];
     assert_eq!(w["cancel_started"], "{'RUNNING_MODAL'}", "{w}");
+    assert_eq!(w["running_at_esc"], true, "{w}");
     let seen = cancel["progress_seen"].as_f64().unwrap();
     assert!(seen > 0.0 && seen < 100.0, "{cancel}");
     assert_eq!(cancel["running_after"], false, "{cancel}");

@@ -164,6 +164,11 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
             return {"PASS_THROUGH"}
         done = self._job.poll()
         s.progress = 100.0 * self._job.progress
+        if context.workspace is not None:
+            # Setting the status text redraws the status bar (not an area of the screen).
+            context.workspace.status_text_set(
+                f"graspforge: grasping {self._prop_name}, {s.progress:.0f}%, Esc cancels"
+            )
         _redraw(context)
         if not done:
             return {"PASS_THROUGH"}

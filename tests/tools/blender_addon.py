@@ -238,6 +238,11 @@ def steps():
             while s.running and seen == 0.0:
                 seen = s.progress
                 yield 0.05
+            # The status bar's progress, once drawn.
+            yield 0.25
+            with bpy.context.temp_override(**window_context()):
+                bpy.ops.screen.screenshot(filepath=os.path.join(OUT, "blender-addon-progress.png"))
+            r["running_at_esc"] = s.running
             win = bpy.context.window_manager.windows[0]
             win.event_simulate(type="ESC", value="PRESS")
             win.event_simulate(type="ESC", value="RELEASE")
