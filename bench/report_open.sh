@@ -4,8 +4,7 @@
 # opened three times by tests/tools/report_views.js (playwright-core, as
 # .ci/install-deps installs it), each time a fresh browser: the load event's time and
 # when the first 3D view was drawn (model-viewer's model-visibility), the first 3
-# views visited. The first opening is the cold one (the browser's files not yet in
-# the page cache).
+# views visited.
 #
 #     bench/report_open.sh [BIN]
 set -euo pipefail
