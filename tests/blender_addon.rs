@@ -81,6 +81,9 @@ fn assert_grasps_and_apply(r: &Value) {
         assert!(c["apply_keys"].as_u64().unwrap() >= 16, "{case}: {c}");
         assert!(c["apply_action"].as_str().unwrap().ends_with(" pose"), "{case}: {c}");
         assert!(c["apply_penetration_mm"].as_f64().unwrap() <= 2.0, "{case}: {c}");
+        // Applied again after the prop moved: on the prop where it is now.
+        assert!(c["moved_prop_penetration_mm"].as_f64().unwrap() <= 2.0, "{case}: {c}");
+        assert!(c["moved_prop_gap_mm"].as_f64().unwrap() <= 3.0, "{case}: {c}");
     }
     let w = &r["cases"]["webxr"];
     assert_eq!(w["parented"], true, "{w}");
@@ -121,7 +124,8 @@ fn the_blender_add_on_grasps_a_mug_with_four_rigs_applies_undoes_and_cancels() {
     assert_grasps_and_apply(&r);
     for case in ["webxr", "default", "rigify", "mixamo"] {
         let c = &r["cases"][case];
-        // Undo takes the keys away, then the grasps.
+        // Undo takes the keys away (the second Apply's, then the first's), then the grasps.
+        assert_eq!(c["undo_moved_keys"], 0, "{case}: {c}");
         assert_eq!(c["undo_apply_keys"], 0, "{case}: {c}");
         assert_eq!(c["undo_apply_armature"], true, "{case}: {c}");
         assert_eq!(strings(&c["undo_apply_actions"]).len(), 4, "{case}: {c}");

@@ -105,7 +105,11 @@ class Synthesis:
         scenes = os.path.join(self.output, "scenes")
         files = sorted(f for f in os.listdir(scenes) if f.endswith(".glb")) if os.path.isdir(scenes) else []
         if not files:
-            raise JobError("graspforge found no grasp (try another seed or grasp type)")
+            said = [l.strip() for l in self.stderr if l.startswith("warning:")]
+            raise JobError(
+                (said[-1][len("warning: "):] if said else "no grasp found")
+                + " (another seed, grasp type or a larger prop may give some)"
+            )
         records = []
         with open(os.path.join(self.output, "grasps.jsonl")) as f:
             records = [json.loads(l) for l in f if l.strip()]

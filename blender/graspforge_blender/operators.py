@@ -239,7 +239,8 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
         s.result_index = 0
         self.report(
             {"INFO"},
-            f"graspforge: {len(made)} grasps of {prop.name} on {arm.name} in {summary.get('seconds', 0):.1f} s",
+            f"graspforge: {len(made)} of {summary.get('requested', len(made))} grasps asked for, "
+            f"of {prop.name} on {arm.name}, in {summary.get('seconds', 0):.1f} s",
         )
         return {"FINISHED"}
 

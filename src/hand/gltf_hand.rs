@@ -104,6 +104,35 @@ fn fit_palm(geometry: &mut HandGeometry, mesh: &SkinnedMesh) {
     geometry.palm_half_thickness = 0.5 * (high - low);
 }
 
+/// Each skin joint's skinning matrix at the file's rest: its global transform times
+/// its inverse bind matrix (identity where the file gives none).
+fn skin_at_rest(
+    path: &Path,
+    skin: &gltf::Skin,
+    buffers: &[gltf::buffer::Data],
+    global: &[Option<Mat4>],
+) -> Result<Vec<Mat4>, HandError> {
+    let ibms: Vec<Mat4> = match skin
+        .reader(|b| buffers.get(b.index()).map(|d| &d.0[..]))
+        .read_inverse_bind_matrices()
+    {
+        Some(m) => m.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
+        None => Vec::new(),
+    };
+    skin.joints()
+        .enumerate()
+        .map(|(k, j)| {
+            let g = global[j.index()].ok_or_else(|| invalid(path, "a skin joint is not in the scene"))?;
+            let m = g * ibms.get(k).copied().unwrap_or(Mat4::IDENTITY);
+            if m.is_finite() {
+                Ok(m)
+            } else {
+                Err(invalid(path, "a skin joint's inverse bind matrix is not finite"))
+            }
+        })
+        .collect()
+}
+
 /// The skin of a glTF hand in the hand frame, bind pose, for rendering.
 #[derive(Clone, Debug)]
 pub struct SkinnedMesh {
@@ -479,8 +508,14 @@ fn read_skin(
             })
             .collect(),
     };
+    // Where the skin lies at rest is where glTF's skinning puts it: each vertex moved
+    // by its joints' global transforms times their inverse bind matrices (the skinned
+    // mesh node's own transform counts for nothing), as Blender and every viewer pose
+    // it. A file whose raw vertices are already in the scene (the WebXR hand's) gives
+    // them back; one written by Blender from an armature away from the origin keeps
+    // its vertices in the mesh's own space.
+    let skinning = skin_at_rest(path, &skin, buffers, global)?;
     for node in doc.nodes().filter(|n| n.skin().is_some() && n.mesh().is_some()) {
-        let m = global[node.index()].unwrap_or(Mat4::IDENTITY);
         for primitive in node.mesh().expect("filtered").primitives() {
             if primitive.mode() != gltf::mesh::Mode::Triangles {
                 continue;
@@ -502,15 +537,35 @@ fn read_skin(
                 ));
             }
             let base = mesh.positions.len() as u32;
-            mesh.positions
-                .extend(pos.map(|p| frame.to_right(m.transform_point3(Vec3::from(p)))));
+            let joints: Vec<[u16; 4]> = joints.into_u16().collect();
+            let weights: Vec<[f32; 4]> = weights.into_f32().collect();
+            let at = |k: usize| -> Mat4 {
+                let (j, w) = (
+                    joints.get(k).copied().unwrap_or([0; 4]),
+                    weights.get(k).copied().unwrap_or([0.0; 4]),
+                );
+                let total: f32 = w.iter().sum();
+                if total <= 0.0 {
+                    return skinning.first().copied().unwrap_or(Mat4::IDENTITY);
+                }
+                (0..4)
+                    .map(|i| skinning.get(j[i] as usize).copied().unwrap_or(Mat4::IDENTITY) * (w[i] / total))
+                    .fold(Mat4::ZERO, |a, b| a + b)
+            };
+            mesh.positions.extend(
+                pos.enumerate()
+                    .map(|(k, p)| frame.to_right(at(k).transform_point3(Vec3::from(p)))),
+            );
             let n = mesh.positions.len() as u32 - base;
             if let Some(normals) = reader.read_normals() {
-                mesh.normals
-                    .extend(normals.map(|v| (frame.basis * m.transform_vector3(Vec3::from(v))).normalize_or_zero()));
+                mesh.normals.extend(
+                    normals
+                        .enumerate()
+                        .map(|(k, v)| (frame.basis * at(k).transform_vector3(Vec3::from(v))).normalize_or_zero()),
+                );
             }
-            mesh.joints.extend(joints.into_u16());
-            mesh.weights.extend(weights.into_f32());
+            mesh.joints.extend(joints);
+            mesh.weights.extend(weights);
             let indices: Vec<u32> = match reader.read_indices() {
                 Some(ix) => ix.into_u32().collect(),
                 None => (0..n).collect(),

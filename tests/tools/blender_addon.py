@@ -9,11 +9,12 @@ or with `blender -b` (no window) the same but Esc, undo and the screenshot (ther
 operators run as a script runs them: Synthesize waits for graspforge to finish).
 
 For each hand (the WebXR right.glb, graspforge's default hand, a Rigify human
-metarig's right hand skinned to a mesh built here, the same with Mixamo's names): Synthesize 4 grasps of the mug,
+metarig's right hand skinned to a mesh built here, the same with Mixamo's names, these
+two with the prop and the character away from the origin, turned): Synthesize 4 grasps of the mug,
 then check that 4 actions exist on the armature; that at each action's last frame
 the evaluated (skinned) mesh keeps its skin within 2 mm outside the prop; that Apply
-keys the pose at the current frame; that undo takes the keys away again and then the
-actions. Once: a camera as the prop, an armature without hand bones, a prop 300 m
+keys the pose at the current frame, and again onto the prop once moved; that undo
+takes the keys away again and then the actions. Once: a camera as the prop, an armature without hand bones, a prop 300 m
 across are each reported in one line with nothing changed; a run cancelled with Esc
 mid-way leaves no action, its progress having been shown. Screenshots of the panel
 with a grasp applied go to OUT_DIR. Prints `RESULT {json}` and quits.
@@ -223,6 +224,11 @@ def steps():
         else:
             s.hand_source = "ARMATURE"
             s.armature = {"webxr": import_webxr, "rigify": rigify_hand, "mixamo": mixamo_hand}[case]()
+        if case in ("rigify", "mixamo"):
+            # Neither the prop nor the character at the origin, as in a user's scene.
+            prop.location, prop.rotation_euler = (0.3, -0.2, 0.8), (0.4, 0.2, 1.0)
+            s.armature.location, s.armature.rotation_euler = (1.0, 2.0, 0.5), (0.0, 0.0, 0.52)
+            bpy.context.view_layer.update()
         r = {}
         # The scene as a user's would be: its making an undo step.
         if WINDOW:
@@ -279,14 +285,24 @@ def steps():
         r["apply_action"] = arm.animation_data.action.name if arm.animation_data.action else None
         r["apply_penetration_mm"] = round(penetration_mm(prop, arm), 3)
         r["parented"] = arm.parent == prop
+        # The prop moved since: Apply puts the hand on it where it is now.
+        prop.location = prop.location + Vector((-0.4, 0.3, 0.2))
+        prop.rotation_euler = (prop.rotation_euler[0] + 0.5, prop.rotation_euler[1], prop.rotation_euler[2])
+        bpy.context.scene.frame_set(120)
+        op("graspforge.apply", "INVOKE_DEFAULT" if WINDOW else "EXEC_DEFAULT")
+        bpy.context.scene.frame_set(120)
+        r["moved_prop_penetration_mm"], r["moved_prop_gap_mm"] = [round(v, 3) for v in skin_against(prop, arm)]
         if not WINDOW:
             result["cases"][case] = r
             continue
         if case == "webxr":
             screenshot(arm, prop, os.path.join(OUT, "blender-addon-panel.png"))
             yield 1.0
-        # Undo: the keys go, then the actions.
+        # Undo: the second Apply's keys go, then the first's, then the actions.
         arm_name, applied = arm.name, r["apply_action"]
+        op("ed.undo")
+        yield 0.1
+        r["undo_moved_keys"] = keys_at(bpy.data.actions.get(applied), 120)
         op("ed.undo")
         yield 0.1
         r["undo_apply_armature"] = arm_name in bpy.data.objects
