@@ -110,7 +110,6 @@ class Synthesis:
                 (said[-1][len("warning: "):] if said else "no grasp found")
                 + " (another seed, grasp type or a larger prop may give some)"
             )
-        records = []
         with open(os.path.join(self.output, "grasps.jsonl")) as f:
             records = [json.loads(l) for l in f if l.strip()]
         return summary, [os.path.join(scenes, f) for f in files], records

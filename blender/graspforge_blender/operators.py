@@ -6,7 +6,7 @@ import shutil
 import time
 
 import bpy
-from mathutils import Matrix, Vector
+from mathutils import Vector
 
 from . import job, pose, rig, scene_glb
 
@@ -67,7 +67,7 @@ def default_hand(context, path, side):
         raise job.JobError("graspforge's default hand did not import as an armature")
     arm.name = f"graspforge default hand ({side.lower()})"
     arm["graspforge_default_hand"] = side
-    arm["graspforge_rest_world"] = [v for row in arm.matrix_world for v in row]
+    arm["graspforge_rest_world"] = pose.flat(arm.matrix_world)
     return arm, True
 
 
@@ -92,11 +92,7 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
         return not context.scene.graspforge.running
 
     def invoke(self, context, event):
-        self._timer, self._job = None, None
-        try:
-            self._start(context)
-        except Exception as e:
-            self.report({"ERROR"}, _one_line(e))
+        if not self._begin(context):
             return {"CANCELLED"}
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
@@ -105,15 +101,21 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
 
     def execute(self, context):
         # Without a window (scripts, `blender -b`): the same run, waited for.
+        if not self._begin(context):
+            return {"CANCELLED"}
+        while not self._job.poll():
+            time.sleep(0.05)
+        return self._finish(context)
+
+    def _begin(self, context):
+        """Starts the run; False, said in the report bar, when it cannot start."""
         self._timer, self._job = None, None
         try:
             self._start(context)
         except Exception as e:
             self.report({"ERROR"}, _one_line(e))
-            return {"CANCELLED"}
-        while not self._job.poll():
-            time.sleep(0.05)
-        return self._finish(context)
+            return False
+        return True
 
     def _start(self, context):
         s = context.scene.graspforge
@@ -204,7 +206,7 @@ class GRASPFORGE_OT_synthesize(bpy.types.Operator):
                 arm, new = default_hand(context, self._hand_path, self._side)
                 imported = arm if new else None
                 names = rig.hand_bones(arm, self._side)[1]
-                rest_world = Matrix([list(arm["graspforge_rest_world"])[r * 4 : r * 4 + 4] for r in range(4)])
+                rest_world = pose.matrix(arm["graspforge_rest_world"])
             else:
                 arm = bpy.data.objects.get(self._armature_name)
                 if arm is None:

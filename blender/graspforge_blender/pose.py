@@ -113,11 +113,14 @@ def key_pose(armature, bases, placed, frame, previous=None, origin=None):
     }
 
 
-def _flat(m):
+def flat(m):
+    """A 4x4 matrix as 16 numbers, row by row (as a custom property keeps it)."""
     return [v for row in m for v in row]
 
 
-def _matrix(values):
+def matrix(values):
+    """The 4x4 matrix of `flat`'s 16 numbers."""
+    values = list(values)
     return Matrix([values[r * 4 : r * 4 + 4] for r in range(4)])
 
 
@@ -148,10 +151,10 @@ def make_action(armature, names, hand_rest, rest_world, closing, prop, label, fr
     final = motions(hand_rest, frames[-1])
     action["graspforge_armature"] = armature.name
     action["graspforge_prop"] = prop.name
-    action["graspforge_prop_matrix"] = _flat(prop.matrix_world)
-    action["graspforge_rest_world"] = _flat(rest_world)
+    action["graspforge_prop_matrix"] = flat(prop.matrix_world)
+    action["graspforge_rest_world"] = flat(rest_world)
     action["graspforge_names"] = json.dumps(names)
-    action["graspforge_final"] = json.dumps({n: _flat(m) for n, m in final.items()})
+    action["graspforge_final"] = json.dumps({n: flat(m) for n, m in final.items()})
     action["graspforge_last_frame"] = frame_start + times[-1] * fps
     return action
 
@@ -160,8 +163,8 @@ def final_bases(armature, action, prop):
     """The bases of an action's final pose for the armature and prop where they are
     now (the prop may have moved since the grasp was made)."""
     names = json.loads(action["graspforge_names"])
-    then = _matrix(list(action["graspforge_prop_matrix"]))
+    then = matrix(action["graspforge_prop_matrix"])
     carry = prop.matrix_world @ then.inverted()
-    moved = {n: carry @ _matrix(v) for n, v in json.loads(action["graspforge_final"]).items()}
-    rest_world = _matrix(list(action["graspforge_rest_world"]))
+    moved = {n: carry @ matrix(v) for n, v in json.loads(action["graspforge_final"]).items()}
+    rest_world = matrix(action["graspforge_rest_world"])
     return bone_bases(armature, names, moved, rest_world, armature.matrix_world.copy())

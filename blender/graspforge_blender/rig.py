@@ -5,13 +5,8 @@ Nothing here changes the user's objects: the export works on copies (armature da
 meshes) that are removed before it returns.
 """
 
-import os
-import struct
-import json
-
 import bmesh
 import bpy
-from mathutils import Matrix
 
 from . import scene_glb
 

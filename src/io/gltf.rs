@@ -10,17 +10,40 @@ use glam::Vec3;
 
 use crate::mesh::{DisplayMesh, Mesh, vertex_normals};
 
-#[derive(Clone)]
-struct Builder {
+/// A glTF file's binary buffer, buffer views, accessors and meshes as they are
+/// added (also [`super::hand_glb`]'s).
+#[derive(Clone, Default)]
+pub(crate) struct Builder {
     /// Where `bin` starts in the file's buffer (after another builder's bytes).
     base: usize,
-    bin: Vec<u8>,
-    views: Vec<serde_json::Value>,
-    accessors: Vec<serde_json::Value>,
-    meshes: Vec<serde_json::Value>,
+    pub(crate) bin: Vec<u8>,
+    pub(crate) views: Vec<serde_json::Value>,
+    pub(crate) accessors: Vec<serde_json::Value>,
+    pub(crate) meshes: Vec<serde_json::Value>,
 }
 
 impl Builder {
+    /// Binds mesh `mesh`'s vertices wholly, each to one joint (`part`, a skin joint
+    /// index per vertex): its JOINTS_0 and WEIGHTS_0.
+    pub(crate) fn rigid_skin(&mut self, mesh: usize, part: &[u16]) {
+        let n = part.len();
+        let joints: Vec<u16> = part.iter().flat_map(|&j| [j, 0, 0, 0]).collect();
+        let joints = self.accessor(
+            bytemuck::cast_slice(&joints),
+            34962,
+            serde_json::json!({"componentType": 5123, "count": n, "type": "VEC4"}),
+        );
+        let weights: Vec<f32> = part.iter().flat_map(|_| [1.0f32, 0.0, 0.0, 0.0]).collect();
+        let weights = self.accessor(
+            bytemuck::cast_slice(&weights),
+            34962,
+            serde_json::json!({"componentType": 5126, "count": n, "type": "VEC4"}),
+        );
+        let attributes = &mut self.meshes[mesh]["primitives"][0]["attributes"];
+        attributes["JOINTS_0"] = joints.into();
+        attributes["WEIGHTS_0"] = weights.into();
+    }
+
     fn push(&mut self, bytes: &[u8], target: u32) -> usize {
         while (self.base + self.bin.len()) % 4 != 0 {
             self.bin.push(0);
@@ -37,7 +60,7 @@ impl Builder {
 
     /// An accessor of `bytes` (`target` 0: none, as animation data and inverse bind
     /// matrices have) described by `accessor` (component type, count, type, ...).
-    fn accessor(&mut self, bytes: &[u8], target: u32, mut accessor: serde_json::Value) -> usize {
+    pub(crate) fn accessor(&mut self, bytes: &[u8], target: u32, mut accessor: serde_json::Value) -> usize {
         accessor["bufferView"] = self.push(bytes, target).into();
         self.accessors.push(accessor);
         self.accessors.len() - 1
@@ -57,7 +80,7 @@ impl Builder {
         self.accessors.len() - 1
     }
 
-    fn mesh(
+    pub(crate) fn mesh(
         &mut self,
         name: &str,
         positions: &[Vec3],
@@ -171,13 +194,7 @@ pub struct SceneObject(Builder);
 
 impl SceneObject {
     pub fn new(object: &Mesh) -> SceneObject {
-        let mut b = Builder {
-            base: 0,
-            bin: Vec::new(),
-            views: Vec::new(),
-            accessors: Vec::new(),
-            meshes: Vec::new(),
-        };
+        let mut b = Builder::default();
         b.mesh(
             "object",
             &object.positions,
@@ -293,23 +310,8 @@ fn animate(
     c: &Closing,
     up: &glam::Mat4,
 ) -> serde_json::Map<String, serde_json::Value> {
-    let n = c.part.len();
     let mesh = nodes[mesh_node]["mesh"].as_u64().expect("a mesh") as usize;
-    let joints: Vec<u16> = c.part.iter().flat_map(|&j| [j, 0, 0, 0]).collect();
-    let joints = b.accessor(
-        bytemuck::cast_slice(&joints),
-        34962,
-        serde_json::json!({"componentType": 5123, "count": n, "type": "VEC4"}),
-    );
-    let weights: Vec<f32> = c.part.iter().flat_map(|_| [1.0f32, 0.0, 0.0, 0.0]).collect();
-    let weights = b.accessor(
-        bytemuck::cast_slice(&weights),
-        34962,
-        serde_json::json!({"componentType": 5126, "count": n, "type": "VEC4"}),
-    );
-    let attributes = &mut b.meshes[mesh]["primitives"][0]["attributes"];
-    attributes["JOINTS_0"] = joints.into();
-    attributes["WEIGHTS_0"] = weights.into();
+    b.rigid_skin(mesh, &c.part);
     let grasp = c.keys.last().expect("a closing has keys");
     let first = nodes.len();
     for (name, m) in c.names.iter().zip(grasp) {

@@ -56,72 +56,28 @@ pub fn rigged_hand(hand: &Hand) -> Vec<u8> {
     }
     // The palm bound to the wrist (skin joint 0), each capsule to its joint.
     let (skin, bound) = drawn_hand(hand, &pose);
-    let mut bin = Vec::new();
-    let mut views = Vec::new();
-    let mut accessors = Vec::new();
-    let mut push = |bytes: &[u8], target: Option<u32>, accessor: serde_json::Value| {
-        while bin.len() % 4 != 0 {
-            bin.push(0);
-        }
-        let mut view = serde_json::json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len()});
-        if let Some(t) = target {
-            view["target"] = t.into();
-        }
-        bin.extend_from_slice(bytes);
-        views.push(view);
-        let mut a = accessor;
-        a["bufferView"] = (views.len() - 1).into();
-        accessors.push(a);
-        accessors.len() - 1
-    };
-    let lo = skin.positions.iter().fold(Vec3::splat(f32::INFINITY), |m, p| m.min(*p));
-    let hi = skin
-        .positions
-        .iter()
-        .fold(Vec3::splat(f32::NEG_INFINITY), |m, p| m.max(*p));
-    let n = skin.positions.len();
-    let flat = |v: &[Vec3]| -> Vec<f32> { v.iter().flat_map(|p| p.to_array()).collect() };
-    let position = push(
-        bytemuck::cast_slice(&flat(&skin.positions)),
-        Some(34962),
-        serde_json::json!({"componentType": 5126, "count": n, "type": "VEC3", "min": lo.to_array(), "max": hi.to_array()}),
+    let mut b = super::gltf::Builder::default();
+    let mesh = b.mesh(
+        &format!("{} skin", hand.id),
+        &skin.positions,
+        &skin.normals,
+        &skin.triangles,
+        0,
     );
-    let normal = push(
-        bytemuck::cast_slice(&flat(&skin.normals)),
-        Some(34962),
-        serde_json::json!({"componentType": 5126, "count": n, "type": "VEC3"}),
-    );
-    let joints: Vec<u16> = bound.iter().flat_map(|&j| [j, 0, 0, 0]).collect();
-    let joints = push(
-        bytemuck::cast_slice(&joints),
-        Some(34962),
-        serde_json::json!({"componentType": 5123, "count": n, "type": "VEC4"}),
-    );
-    let weights: Vec<f32> = bound.iter().flat_map(|_| [1.0f32, 0.0, 0.0, 0.0]).collect();
-    let weights = push(
-        bytemuck::cast_slice(&weights),
-        Some(34962),
-        serde_json::json!({"componentType": 5126, "count": n, "type": "VEC4"}),
-    );
-    let indices: Vec<u32> = skin.triangles.iter().flatten().copied().collect();
-    let indices = push(
-        bytemuck::cast_slice(&indices),
-        Some(34963),
-        serde_json::json!({"componentType": 5125, "count": indices.len(), "type": "SCALAR"}),
-    );
+    b.rigid_skin(mesh, &bound);
     // The bind pose is the flat hand: each joint's inverse bind matrix undoes its
     // rest translation (no joint turns at rest).
     let ibm: Vec<f32> = (0..=20)
         .flat_map(|node| Mat4::from_translation(-rest(node)).to_cols_array())
         .collect();
-    let ibm = push(
+    let ibm = b.accessor(
         bytemuck::cast_slice(&ibm),
-        None,
+        0,
         serde_json::json!({"componentType": 5126, "count": 21, "type": "MAT4"}),
     );
-    nodes.push(serde_json::json!({"name": format!("{} skin", hand.id), "mesh": 0, "skin": 0}));
-    while bin.len() % 4 != 0 {
-        bin.push(0);
+    nodes.push(serde_json::json!({"name": format!("{} skin", hand.id), "mesh": mesh, "skin": 0}));
+    while b.bin.len() % 4 != 0 {
+        b.bin.push(0);
     }
     let json = serde_json::json!({
         "asset": {"version": "2.0", "generator": format!("graspforge {}", crate::PROGRAM_VERSION)},
@@ -129,13 +85,11 @@ pub fn rigged_hand(hand: &Hand) -> Vec<u8> {
         "scenes": [{"name": hand.id, "nodes": [0, 21]}],
         "nodes": nodes,
         "skins": [{"name": hand.id, "joints": (0..=20).collect::<Vec<_>>(), "inverseBindMatrices": ibm, "skeleton": 0}],
-        "meshes": [{"name": format!("{} skin", hand.id), "primitives": [{
-            "attributes": {"POSITION": position, "NORMAL": normal, "JOINTS_0": joints, "WEIGHTS_0": weights},
-            "indices": indices, "material": 0}]}],
+        "meshes": b.meshes,
         "materials": [{"name": "skin", "pbrMetallicRoughness": {"baseColorFactor": [0.87, 0.66, 0.53, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6}}],
-        "accessors": accessors,
-        "bufferViews": views,
-        "buffers": [{"byteLength": bin.len()}],
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
     });
-    super::gltf::container(&json, &bin)
+    super::gltf::container(&json, &b.bin)
 }
